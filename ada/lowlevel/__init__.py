@@ -1,0 +1,24 @@
+"""Low-level planning: BFS over primitive actions for subgoals, and the learned lifted policy."""
+
+from ada.lowlevel.guided import DEFAULT_CONFIG, PolicyConfig, search_subgoal, simulate
+from ada.lowlevel.lifting import Lifter, LiftedSubgoal, bind_context, ground_actions, match_subgoal
+from ada.lowlevel.policy import LiftedTrajectory, Policy, PolicyRecord, hindsight_records, lift_record
+from ada.lowlevel.search import (
+    DEFAULT_BUDGET,
+    BFSRun,
+    FailureReason,
+    Observation,
+    SearchMethod,
+    SearchResult,
+    bfs,
+    bfs_subgoal,
+)
+from ada.lowlevel.subgoal import Subgoal, as_subgoal, literal_holds, pending_literals, subgoal_holds, subgoal_to_pddl
+
+__all__ = [
+    "DEFAULT_BUDGET", "DEFAULT_CONFIG", "BFSRun", "FailureReason", "Lifter", "LiftedSubgoal",
+    "LiftedTrajectory", "Observation", "Policy", "PolicyConfig", "PolicyRecord", "SearchMethod",
+    "SearchResult", "Subgoal", "as_subgoal", "bfs", "bfs_subgoal", "bind_context", "ground_actions",
+    "hindsight_records", "lift_record", "literal_holds", "match_subgoal", "pending_literals",
+    "search_subgoal", "simulate", "subgoal_holds", "subgoal_to_pddl",
+]

@@ -1,0 +1,154 @@
+"""Policy-guided subgoal search: reuse a learned trajectory if one works, else BFS; learn from both.
+
+``search_subgoal(sim, state, subgoal, budget, policy) -> (result, new_policy)``:
+
+1. a subgoal that already holds is solved with no actions;
+2. otherwise the *pending* literals (those that do not hold yet) are looked up in the policy: keys
+   whose literals contain them up to a renaming, fewest side-effect literals first, then by
+   trajectory rank (successes, failures, length). Each candidate is grounded — unification with the
+   pending literals binds the key's variables, the trajectory's context is joined against the
+   current abstract state to bind the rest — and simulated; the first grounding after which the
+   whole subgoal holds wins (its success count goes up), candidates whose groundings all fail get a
+   failure;
+3. otherwise breadth-first search within ``budget`` expansions; every state change it saw is
+   recorded in hindsight, and on success the trajectory is recorded under the lifted pending
+   literals themselves.
+
+The input policy is never modified; the returned policy holds the updates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Hashable, Iterable, TypeVar
+
+from ada.core.env import Simulator
+from ada.core.formula import Formula, Literal
+from ada.core.problem import PlanStep
+from ada.lowlevel.lifting import bind_context, ground_actions, index_atoms, match_subgoal
+from ada.lowlevel.policy import Policy, PolicyRecord, hindsight_records, lift_record
+from ada.lowlevel.search import DEFAULT_BUDGET, SearchMethod, SearchResult, bfs
+from ada.lowlevel.subgoal import as_subgoal, pending_literals, subgoal_holds
+
+S = TypeVar("S", bound=Hashable)
+
+
+@dataclass(frozen=True, slots=True)
+class PolicyConfig:
+    """How the policy is used and what is recorded. Defaults keep each search's cost bounded."""
+
+    use_policy: bool = True  # try learned trajectories before BFS
+    record: bool = True  # return an updated policy (False: the input policy comes back unchanged)
+    max_trajectories_per_key: int = 4
+    max_key_literals: int = 8  # hindsight: skip changes with more literals
+    max_trajectory_length: int = 12  # hindsight: skip longer paths
+    max_context_atoms: int = 32
+    max_observations: int = 2000  # hindsight: shallowest generated nodes considered per search
+    max_policy_attempts: int = 8  # simulated groundings per search
+    max_bindings: int = 2  # groundings tried per trajectory
+    max_candidates: int = 64  # (key, trajectory) pairs considered per search
+    max_extra_literals: int | None = None  # side-effect literals allowed in a reused key
+
+
+DEFAULT_CONFIG = PolicyConfig()
+
+
+def simulate(sim: Simulator[S], state: S, actions: Iterable[PlanStep]) -> tuple[bool, S, int]:
+    """Apply ``actions`` in order; (all ok, final state, steps taken). Stops at the first invalid one."""
+    n = 0
+    for a in actions:
+        out = sim.step(state, a)
+        n += 1
+        if not out.ok:
+            return False, state, n
+        state = out.state
+    return True, state, n
+
+
+def search_subgoal(
+    sim: Simulator[S],
+    state: S,
+    subgoal: Formula | Iterable[Literal],
+    budget: int = DEFAULT_BUDGET,
+    policy: Policy | None = None,
+    *,
+    config: PolicyConfig = DEFAULT_CONFIG,
+) -> tuple[SearchResult[S], Policy]:
+    """Reach ``subgoal`` from ``state``: learned policy first, then BFS. Returns (result, new policy)."""
+    goal = as_subgoal(subgoal)
+    policy = policy if policy is not None else Policy.empty()
+    atoms0 = sim.abstract(state)
+    if subgoal_holds(goal, atoms0):
+        return SearchResult(True, (), 0, state, method=SearchMethod.SATISFIED), policy
+    pending = pending_literals(goal, atoms0)
+    objects = sim.objects(state)
+    lifter = policy.lifter(objects)
+    records: list[PolicyRecord] = []
+    steps = attempts = 0
+
+    if config.use_policy and len(policy):
+        state_index = index_atoms(atoms0)
+        considered = 0
+        for key, traj in policy.ranked_candidates(pending, config.max_extra_literals):
+            if considered >= config.max_candidates or attempts >= config.max_policy_attempts:
+                break
+            considered += 1
+            variables = traj.variables(key.arity)
+            types = key.types + traj.types
+            tried = 0
+            for b0 in match_subgoal(key, pending, objects, config.max_bindings):
+                for b in bind_context(traj.context, b0, variables, types, state_index, objects, config.max_bindings - tried):
+                    actions = ground_actions(traj.actions, b)
+                    attempts += 1
+                    tried += 1
+                    ok, final, n = simulate(sim, state, actions)
+                    steps += n
+                    if ok and subgoal_holds(goal, sim.abstract(final)):
+                        records.append(PolicyRecord(key, replace(traj, successes=1, failures=0)))
+                        records.append(lift_record(lifter, pending, actions, atoms0, config.max_context_atoms))
+                        result = SearchResult(
+                            True, actions, steps, final, None, SearchMethod.POLICY, 0, 0, steps, attempts
+                        )
+                        return result, _update(policy, records, config)
+                    if tried >= config.max_bindings or attempts >= config.max_policy_attempts:
+                        break
+                if tried >= config.max_bindings or attempts >= config.max_policy_attempts:
+                    break
+            if tried:
+                records.append(PolicyRecord(key, replace(traj, successes=0, failures=1)))
+
+    run = bfs(sim, state, goal, budget, observe=config.record, max_observations=config.max_observations)
+    r = run.result
+    result = replace(r, nodes_expanded=r.bfs_expanded + steps, policy_steps=steps, policy_attempts=attempts)
+    if config.record:
+        records.extend(hindsight_records(
+            run.observations,
+            atoms0,
+            lifter,
+            max_key_literals=config.max_key_literals,
+            max_trajectory_length=config.max_trajectory_length,
+            max_context=config.max_context_atoms,
+        ))
+        if r.success:
+            records.append(lift_record(lifter, pending, r.actions, atoms0, config.max_context_atoms))
+    return result, _update(policy, records, config)
+
+
+def _update(policy: Policy, records: list[PolicyRecord], config: PolicyConfig) -> Policy:
+    """Merge this search's records (each (key, trajectory) counted at most once) into ``policy``."""
+    if not config.record:
+        return policy
+    merged: dict = {}
+    for rec in records:
+        ident = (rec.key, rec.trajectory.identity)
+        old = merged.get(ident)
+        if old is None:
+            merged[ident] = rec
+        else:
+            t = old.trajectory
+            merged[ident] = PolicyRecord(rec.key, replace(
+                t,
+                successes=max(t.successes, rec.trajectory.successes),
+                failures=max(t.failures, rec.trajectory.failures),
+            ))
+    return policy.updated(merged.values(), config.max_trajectories_per_key)

@@ -1,0 +1,324 @@
+"""The learned low-level policy: lifted subgoals -> lifted action trajectories with success counts.
+
+A ``Policy`` is an immutable value. Every update returns a new policy; the old value is unchanged.
+
+What is recorded (see ``docs/lowlevel.md`` for the reasoning):
+
+* **keys** are canonical lifted subgoals (``LiftedSubgoal``): conjunctions of literals over
+  variables ``?v0..`` and vocabulary constants, with a type per variable;
+* **trajectories** under a key are lifted primitive-action sequences; their extra variables
+  (objects the actions touch that the subgoal does not mention) have types, and a lifted *context* —
+  the atoms of the start state that speak only about the key's and the trajectory's objects — which
+  is how those extra variables are bound again in a new state (a conjunctive query);
+* ``successes`` counts the searches in which the trajectory was seen achieving the key (hindsight) or
+  was verified achieving it (reuse); ``failures`` counts reuse attempts that failed in simulation.
+
+Under each key at most ``max_per_key`` trajectories are kept, best first: more successes, then
+fewer failures, then shorter, then by text.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter, defaultdict
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+from typing import Any, Iterable, Iterator, Mapping, Sequence
+
+from ada.core.formula import Atom, Literal
+from ada.core.problem import PlanStep
+from ada.errors import ParseError
+from ada.lowlevel.lifting import Lifter, LiftedSubgoal, ground_actions, var_name
+from ada.lowlevel.search import Observation
+
+FORMAT = "ada.lowlevel.policy"
+VERSION = 1
+
+
+@dataclass(frozen=True, slots=True, order=True)
+class LiftedTrajectory:
+    """A lifted action sequence under a key. Variables beyond the key's have ``types`` in order."""
+
+    actions: tuple[PlanStep, ...]
+    types: tuple[str, ...] = ()
+    context: tuple[Atom, ...] = ()
+    successes: int = 0
+    failures: int = 0
+
+    @property
+    def identity(self) -> tuple[tuple[PlanStep, ...], tuple[str, ...]]:
+        return (self.actions, self.types)
+
+    def rank(self) -> tuple:
+        return (-self.successes, self.failures, len(self.actions), self.actions, self.types)
+
+    def variables(self, key_arity: int) -> tuple[str, ...]:
+        return tuple(var_name(i) for i in range(key_arity + len(self.types)))
+
+
+@dataclass(frozen=True, slots=True)
+class PolicyRecord:
+    """One update: add ``successes`` / ``failures`` to (key, trajectory), creating it if new."""
+
+    key: LiftedSubgoal
+    trajectory: LiftedTrajectory  # its counts are the increments
+
+
+def _freeze(table: Mapping[LiftedSubgoal, tuple[LiftedTrajectory, ...]]) -> Mapping:
+    return MappingProxyType(dict(table))
+
+
+@dataclass(frozen=True)
+class Policy:
+    """An immutable dictionary from lifted subgoals to ranked lifted trajectories."""
+
+    table: Mapping[LiftedSubgoal, tuple[LiftedTrajectory, ...]] = field(default_factory=dict)
+    constants: frozenset[str] = frozenset()
+    _cache: dict = field(default_factory=dict, init=False, compare=False, repr=False, hash=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.table, MappingProxyType):
+            object.__setattr__(self, "table", _freeze(self.table))
+        object.__setattr__(self, "constants", frozenset(self.constants))
+
+    __hash__ = None  # type: ignore[assignment]  # a value, but not hashable (mapping inside)
+
+    @staticmethod
+    def empty(constants: Iterable[str] = ()) -> "Policy":
+        return Policy({}, frozenset(constants))
+
+    # -- reading --------------------------------------------------------------------------------------
+
+    def __len__(self) -> int:
+        return len(self.table)
+
+    def __contains__(self, key: object) -> bool:
+        return key in self.table
+
+    def keys(self) -> tuple[LiftedSubgoal, ...]:
+        return tuple(sorted(self.table))
+
+    def trajectories(self, key: LiftedSubgoal) -> tuple[LiftedTrajectory, ...]:
+        return self.table.get(key, ())
+
+    @property
+    def n_trajectories(self) -> int:
+        return sum(len(v) for v in self.table.values())
+
+    def lifter(self, objects: Mapping[str, str]) -> Lifter:
+        return Lifter(objects, self.constants)
+
+    # -- updating -------------------------------------------------------------------------------------
+
+    def updated(self, records: Iterable[PolicyRecord], max_per_key: int = 4) -> "Policy":
+        """A new policy with ``records`` merged in (counts added, contexts of known entries kept)."""
+        grouped: dict[LiftedSubgoal, list[LiftedTrajectory]] = defaultdict(list)
+        for r in records:
+            grouped[r.key].append(r.trajectory)
+        if not grouped:
+            return self
+        table = dict(self.table)
+        for key, new in grouped.items():
+            by_id: dict[Any, LiftedTrajectory] = {t.identity: t for t in table.get(key, ())}
+            for t in new:
+                old = by_id.get(t.identity)
+                if old is None:
+                    by_id[t.identity] = t
+                else:
+                    by_id[t.identity] = replace(
+                        old,
+                        successes=old.successes + t.successes,
+                        failures=old.failures + t.failures,
+                        context=old.context or t.context,
+                    )
+            ranked = sorted(by_id.values(), key=LiftedTrajectory.rank)
+            table[key] = tuple(ranked[:max_per_key])
+        return Policy(table, self.constants)
+
+    # -- lookup ---------------------------------------------------------------------------------------
+
+    def _index(self) -> tuple[dict[tuple[str, bool], list[LiftedSubgoal]], dict[LiftedSubgoal, Counter]]:
+        cached = self._cache.get("index")
+        if cached is None:
+            by_sig: dict[tuple[str, bool], list[LiftedSubgoal]] = defaultdict(list)
+            counts: dict[LiftedSubgoal, Counter] = {}
+            for key in sorted(self.table):
+                c = Counter((lit.atom.predicate, lit.positive) for lit in key.literals)
+                counts[key] = c
+                for sig in c:
+                    by_sig[sig].append(key)
+            cached = self._cache["index"] = (dict(by_sig), counts)
+        return cached
+
+    def candidate_keys(self, pending: Sequence[Literal], max_extra: int | None = None) -> list[LiftedSubgoal]:
+        """Keys whose (predicate, polarity) multiset contains that of ``pending``, fewest extras first."""
+        if not pending:
+            return []
+        by_sig, counts = self._index()
+        need = Counter((lit.atom.predicate, lit.positive) for lit in pending)
+        rarest = min(need, key=lambda s: (len(by_sig.get(s, ())), s))
+        out = []
+        for key in by_sig.get(rarest, ()):
+            c = counts[key]
+            extra = len(key.literals) - len(pending)
+            if extra < 0 or (max_extra is not None and extra > max_extra):
+                continue
+            if all(c[s] >= n for s, n in need.items()):
+                out.append(key)
+        out.sort(key=lambda k: (len(k.literals), k))
+        return out
+
+    def ranked_candidates(self, pending: Sequence[Literal], max_extra: int | None = None) -> Iterator[tuple[LiftedSubgoal, LiftedTrajectory]]:
+        """(key, trajectory) pairs to try for ``pending``: fewest extra literals, then trajectory rank."""
+        pairs = []
+        for key in self.candidate_keys(pending, max_extra):
+            extra = len(key.literals) - len(pending)
+            for t in self.table[key]:
+                pairs.append(((extra, *t.rank(), key), key, t))
+        pairs.sort(key=lambda p: p[0])
+        for _, key, t in pairs:
+            yield key, t
+
+    # -- JSON -----------------------------------------------------------------------------------------
+
+    def to_dict(self) -> dict:
+        entries = []
+        for key in sorted(self.table):
+            entries.append({
+                "subgoal": [_literal_to_json(l) for l in key.literals],
+                "types": list(key.types),
+                "trajectories": [
+                    {
+                        "actions": [[s.action, *s.args] for s in t.actions],
+                        "types": list(t.types),
+                        "context": [[a.predicate, *a.args] for a in t.context],
+                        "successes": t.successes,
+                        "failures": t.failures,
+                    }
+                    for t in self.table[key]
+                ],
+            })
+        return {"format": FORMAT, "version": VERSION, "constants": sorted(self.constants), "entries": entries}
+
+    def to_json(self, indent: int | None = 1) -> str:
+        return json.dumps(self.to_dict(), indent=indent, sort_keys=True) + "\n"
+
+    @staticmethod
+    def from_dict(data: Mapping) -> "Policy":
+        if not isinstance(data, Mapping) or data.get("format") != FORMAT:
+            raise ParseError(f"not an {FORMAT} document")
+        if data.get("version") != VERSION:
+            raise ParseError(f"unsupported {FORMAT} version {data.get('version')!r}")
+        try:
+            table: dict[LiftedSubgoal, tuple[LiftedTrajectory, ...]] = {}
+            for e in data["entries"]:
+                key = LiftedSubgoal(tuple(sorted(_literal_from_json(l) for l in e["subgoal"])), tuple(e["types"]))
+                trajs = []
+                for t in e["trajectories"]:
+                    trajs.append(LiftedTrajectory(
+                        tuple(PlanStep(str(a[0]), tuple(str(x) for x in a[1:])) for a in t["actions"]),
+                        tuple(t["types"]),
+                        tuple(Atom(str(a[0]), tuple(str(x) for x in a[1:])) for a in t["context"]),
+                        int(t["successes"]),
+                        int(t["failures"]),
+                    ))
+                table[key] = tuple(trajs)
+            return Policy(table, frozenset(data.get("constants", ())))
+        except (KeyError, IndexError, TypeError, ValueError) as e:
+            raise ParseError(f"malformed {FORMAT} document: {e}") from e
+
+    @staticmethod
+    def from_json(text: str) -> "Policy":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as e:
+            raise ParseError(f"policy JSON: {e.msg}", line=e.lineno, column=e.colno) from e
+        return Policy.from_dict(data)
+
+
+def _literal_to_json(lit: Literal) -> list:
+    atom = [lit.atom.predicate, *lit.atom.args]
+    return atom if lit.positive else ["not", atom]
+
+
+def _literal_from_json(x: list) -> Literal:
+    if x and x[0] == "not" and len(x) == 2 and isinstance(x[1], list):
+        a = x[1]
+        return Literal(Atom(str(a[0]), tuple(str(t) for t in a[1:])), False)
+    return Literal(Atom(str(x[0]), tuple(str(t) for t in x[1:])), True)
+
+
+# -- recording ------------------------------------------------------------------------------------------
+
+
+def lift_record(
+    lifter: Lifter,
+    literals: Sequence[Literal],
+    actions: Sequence[PlanStep],
+    context_atoms: Iterable[Atom],
+    max_context: int,
+    successes: int = 1,
+    failures: int = 0,
+) -> PolicyRecord:
+    """The record for "``actions`` achieved ``literals`` starting from a state with ``context_atoms``"."""
+    key, mapping = lifter.lift_subgoal(literals)
+    full, extra_types = lifter.extend_mapping(mapping, actions)
+    lifted_actions = ground_actions(actions, full)
+    context = lifter.lift_context(full, context_atoms, max_context)
+    return PolicyRecord(key, LiftedTrajectory(lifted_actions, extra_types, context, successes, failures))
+
+
+def hindsight_records(
+    observations: Iterable[Observation],
+    root_atoms: frozenset[Atom],
+    lifter: Lifter,
+    *,
+    max_key_literals: int = 8,
+    max_trajectory_length: int = 12,
+    max_context: int = 32,
+) -> list[PolicyRecord]:
+    """One record (successes=1) per distinct lifted (change, trajectory) among ``observations``.
+
+    Observations whose change has more than ``max_key_literals`` literals or whose path is longer
+    than ``max_trajectory_length`` are skipped. Isomorphic observations (equal up to renaming
+    objects) are recognised by a cheap name-independent signature before the canonical lifting, and
+    recorded once: the first (shallowest) one's context is kept.
+    """
+    seen_sig: set = set()
+    seen_id: set = set()
+    out: list[PolicyRecord] = []
+    for obs in observations:
+        if len(obs.actions) > max_trajectory_length:
+            continue
+        n_lits = len(obs.added) + len(obs.deleted)
+        if n_lits == 0 or n_lits > max_key_literals:
+            continue
+        lits = sorted([Literal(a, True) for a in obs.added] + [Literal(a, False) for a in obs.deleted])
+        sig = _cheap_signature(lifter, lits, obs.actions)
+        if sig in seen_sig:
+            continue
+        seen_sig.add(sig)
+        rec = lift_record(lifter, lits, obs.actions, root_atoms, max_context)
+        ident = (rec.key, rec.trajectory.identity)
+        if ident in seen_id:
+            continue
+        seen_id.add(ident)
+        out.append(rec)
+    return out
+
+
+def _cheap_signature(lifter: Lifter, lits: list[Literal], actions: Sequence[PlanStep]) -> tuple:
+    """Objects numbered by first appearance (actions, then literals): equal signatures => isomorphic."""
+    m: dict[str, str] = {}
+    for step in actions:
+        for t in step.args:
+            if t not in m and lifter.is_object(t):
+                m[t] = f"?{len(m)}:{lifter.type_of(t)}"
+    for lit in lits:
+        for t in lit.atom.args:
+            if t not in m and lifter.is_object(t):
+                m[t] = f"?{len(m)}:{lifter.type_of(t)}"
+    return (
+        tuple((s.action, tuple(m.get(a, a) for a in s.args)) for s in actions),
+        tuple(sorted((l.positive, l.atom.predicate, tuple(m.get(a, a) for a in l.atom.args)) for l in lits)),
+    )
