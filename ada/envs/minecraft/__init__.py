@@ -27,6 +27,7 @@ from ada.envs.minecraft.reference_plans import (
     NamedStep,
     PlanExecution,
     execute_reference_plan,
+    ground_step_for,
     primitive_for,
     step_to_primitive,
 )
@@ -43,24 +44,19 @@ from ada.envs.minecraft.rules import (
 )
 from ada.envs.minecraft.simulator import PRIMITIVE_ACTIONS, MinecraftSimulator
 from ada.envs.minecraft.solver import GoalTarget, UnsolvableTask, goal_target, solve_with_rules
-from ada.envs.minecraft.state import CraftingState, initial_state_from_problem
+from ada.envs.minecraft.state import CraftingState, initial_state_from_problem, state_atoms, static_atoms
 from ada.envs.minecraft.task_io import load_tasks, save_tasks, task_from_dict, task_to_dict, tasks_from_json, tasks_to_json
 from ada.envs.minecraft.vocabulary import domain_vocabulary, reference_vocabulary, vocabulary
-
-
-def abstract(state: CraftingState, simulator: MinecraftSimulator) -> frozenset:
-    """Φ(state) for ``simulator``'s problem (same as ``simulator.abstract(state)``)."""
-    return simulator.abstract(state)
 
 
 __all__ = [
     "ALL_OUTCOMES", "BENCHMARKS", "CRAFTING_OUTCOMES", "CRAFTING_RULES", "CraftingRule", "CraftingState",
     "GoalTarget", "GroundTruth", "HYPOTHETICAL", "MINING_OUTCOMES", "MINING_RULES", "MinecraftSimulator",
     "MiningRule", "NamedStep", "OBJECT_TYPES", "PRIMITIVE_ACTIONS", "PlanExecution", "REFERENCE_DATASETS",
-    "SPECS", "UnsolvableTask", "abstract", "crafting_operator", "domain_vocabulary", "execute_reference_plan",
-    "generate_benchmark", "generate_records", "goal_target", "ground_truth", "ground_truth_domain",
+    "SPECS", "UnsolvableTask", "crafting_operator", "domain_vocabulary", "execute_reference_plan",
+    "generate_benchmark", "generate_records", "goal_target", "ground_step_for", "ground_truth", "ground_truth_domain",
     "ground_truth_library", "initial_state_from_problem", "load_benchmark", "load_reference", "load_tasks",
     "mining_operator", "operators_equivalent", "primitive_for", "reference_vocabulary", "save_tasks",
-    "solve_with_rules", "step_to_primitive", "task_from_dict", "task_to_dict", "tasks_from_json",
+    "solve_with_rules", "state_atoms", "static_atoms", "step_to_primitive", "task_from_dict", "task_to_dict", "tasks_from_json",
     "tasks_to_json", "vocabulary",
 ]

@@ -5,7 +5,8 @@ the operator's parameter order) or of a learned library with named arguments
 (``mine-wood_2(?t=t10, ?x=o4, ...)``, as in the authors' ``_cw_final_solutions.txt``) maps to one
 primitive action: the argument roles are read from the reference parameter names (``?t``, ``?x``,
 ``?tool``, ``?toolinv``, ``?target``, ``?targetinv``, ``?station``, ``?ingredientK``,
-``?ingredientinvK``) and the product from the rule the operator name stands for.
+``?ingredientinvK``, or unnumbered ``?ingredient``/``?ingredientinv``) and the product from the
+rule the operator name stands for.
 """
 
 from __future__ import annotations
@@ -80,13 +81,18 @@ def primitive_for(name: str, bindings: Mapping[str, str]) -> PlanStep:
         return mine(t, x, s, target)
     assert isinstance(rule, CraftingRule)
     t, station, s, target = need("?t", "?station", "?targetinv", "?target")
-    pairs = []
+    pairs: list[tuple[str, ...]] = []
+    if "?ingredient" in b or "?ingredientinv" in b:  # a one-ingredient operator with unnumbered names
+        pairs.append(need("?ingredientinv", "?ingredient"))
     k = 1
     while f"?ingredient{k}" in b or f"?ingredientinv{k}" in b:
         pairs.append(need(f"?ingredientinv{k}", f"?ingredient{k}"))
         k += 1
     if not pairs:
         raise SimulatorError(f"{name}: no ingredient arguments")
+    # Two ingredient parameters bound to the same slot and object denote one held object (a learned
+    # operator asking for "two planks" unifies both with the same plank): it is consumed once.
+    pairs = list(dict.fromkeys(pairs))
     return craft(t, station, rule.product, s, target, pairs)
 
 
@@ -149,3 +155,39 @@ def execute_reference_plan(
 def plan_reaches_goal(simulator: MinecraftSimulator, steps: Sequence[Step], library: Library | None = None) -> bool:
     res = execute_reference_plan(simulator, steps, library=library)
     return res.ok and res.goal_reached
+
+
+def ground_step_for(state: CraftingState, primitive: PlanStep, rule_name: str = "") -> PlanStep:
+    """The ground-truth operator step a valid primitive action in ``state`` performs.
+
+    ``rule_name`` is the rule the simulator applied (``StepOutcome.reason`` of a successful mine or
+    craft). A tool held while mining a resource that needs none is dropped from the step; craft
+    ingredients are put in the rule's order. The inverse of ``step_to_primitive``.
+    """
+    from ada.envs.minecraft.rules import rule_named
+
+    a = primitive.args
+    if primitive.action in ("move-to", "pick-up", "place-down"):
+        return PlanStep(primitive.action, a)
+    rule = rule_named(rule_name)
+    if primitive.action == "mine":
+        if not isinstance(rule, MiningRule):
+            raise SimulatorError(f"{primitive.to_pddl()}: {rule_name!r} is not a mining rule")
+        t, x, s, target = a[:4]
+        if rule.tool is None:
+            return PlanStep(rule.name, (s, x, target, t))
+        return PlanStep(rule.name, (a[4], s, x, a[5], target, t))
+    if primitive.action == "craft":
+        if not isinstance(rule, CraftingRule):
+            raise SimulatorError(f"{primitive.to_pddl()}: {rule_name!r} is not a crafting rule")
+        t, station, _product, s, target = a[:5]
+        pairs = [(a[k], a[k + 1]) for k in range(5, len(a), 2)]
+        ordered = []
+        for ing in rule.ingredients:
+            match = next((p for p in pairs if state.type_of(p[1]) == ing and p not in ordered), None)
+            if match is None:
+                raise SimulatorError(f"{primitive.to_pddl()}: no held {ing} for {rule.name}")
+            ordered.append(match)
+        return PlanStep(rule.name, tuple(p[0] for p in ordered) + (s, station) + tuple(p[1] for p in ordered)
+                        + (target, t))
+    raise SimulatorError(f"unknown primitive action {primitive.action!r}")

@@ -13,7 +13,8 @@ Primitive actions (``PlanStep``; argument order documented in docs/minecraft.md)
   hypothetical ``?target`` into ``?product`` held in empty slot ``?targetinv``. Ingredients may be
   given in any order. With ``check_station=False`` any object on the agent's tile serves as station.
 
-Invalid actions return ``StepOutcome(ok=False, reason=...)`` with the state unchanged. The
+Invalid actions return ``StepOutcome(ok=False, reason=...)`` with the state unchanged; on success
+``reason`` names the rule a mine or craft applied (``mine-wool1``), and is empty otherwise. The
 semantics follow the reference domain's 29 operators, so a ground-truth plan maps step by step
 to primitive actions (see ``ada.envs.minecraft.reference_plans``).
 """
