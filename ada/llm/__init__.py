@@ -1,0 +1,103 @@
+"""The LLM seam of ada: one facade, narrow backends, content-addressed samples.
+
+Typical use::
+
+    from ada.llm import make_llm, RequestTag
+    llm = make_llm("published:mining", run_dir="runs/mining-0")
+    req = llm.request(prompt_text, tag=RequestTag("goal", "train_5", 1), n=4)
+    response = llm.complete(req)         # samples 0..3
+    one = llm.sample(req, 2)             # sample 2 alone, identical to response.completions[2]
+
+Backends: ``openai`` (live HTTP), ``cassette`` (vcrpy record/replay), ``published`` (the authors'
+GPT-3.5 outputs), ``simulated`` (a seeded TEST DOUBLE, never an LLM). See ``docs/llm.md``.
+"""
+
+from ada.llm.accounting import (
+    DEFAULT_PRICES,
+    Accountant,
+    Budget,
+    CallRecord,
+    Price,
+    UsageSummary,
+    approx_prompt_tokens,
+    approx_tokens,
+)
+from ada.llm.backend import Backend, BaseBackend
+from ada.llm.cache import CachedBackend, SqliteCache
+from ada.llm.client import LLM
+from ada.llm.published import RUNS, PublishedEntry, PublishedRun, PublishedRunBackend
+from ada.llm.retry import RetryPolicy
+from ada.llm.simulated import DictOracle, ErrorRates, GroundTruthOracle, SimulatedBackend, SimulatedServer
+from ada.llm.spec import BackendSpec, make_backend, make_llm, parse_spec
+from ada.llm.types import (
+    ChatMessage,
+    ChatRequest,
+    ChatResponse,
+    Completion,
+    Provenance,
+    RequestTag,
+    SampleReply,
+    Usage,
+    cache_key,
+    request_key,
+    sample_key,
+)
+
+_LAZY = {
+    "OpenAIBackend": "ada.llm.openai_backend",
+    "OpenAIConfig": "ada.llm.openai_backend",
+    "CassetteBackend": "ada.llm.cassette",
+}
+
+
+def __getattr__(name: str):  # lazy: importing openai / vcrpy costs ~0.7 s
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'ada.llm' has no attribute {name!r}")
+
+
+__all__ = [
+    "DEFAULT_PRICES",
+    "LLM",
+    "RUNS",
+    "Accountant",
+    "Backend",
+    "BackendSpec",
+    "BaseBackend",
+    "Budget",
+    "CachedBackend",
+    "CallRecord",
+    "CassetteBackend",
+    "ChatMessage",
+    "ChatRequest",
+    "ChatResponse",
+    "Completion",
+    "DictOracle",
+    "ErrorRates",
+    "GroundTruthOracle",
+    "OpenAIBackend",
+    "OpenAIConfig",
+    "Price",
+    "Provenance",
+    "PublishedEntry",
+    "PublishedRun",
+    "PublishedRunBackend",
+    "RequestTag",
+    "RetryPolicy",
+    "SampleReply",
+    "SimulatedBackend",
+    "SimulatedServer",
+    "SqliteCache",
+    "Usage",
+    "UsageSummary",
+    "approx_prompt_tokens",
+    "approx_tokens",
+    "cache_key",
+    "make_backend",
+    "make_llm",
+    "parse_spec",
+    "request_key",
+    "sample_key",
+]

@@ -1,0 +1,154 @@
+"""Content-addressed completion cache on disk (sqlite, one file per run directory).
+
+Key = :func:`ada.llm.types.cache_key` — sha256 of (backend namespace, normalised request content,
+sample index[, tag for tag-keyed backends]). Value = the completion, its usage and provenance. The
+first answer stored for a key is kept (``INSERT OR IGNORE``), so a resumed run sees exactly what the
+interrupted one saw and re-asks nothing. No timestamps are stored: same inputs, same rows.
+"""
+
+from __future__ import annotations
+
+import os
+import sqlite3
+import threading
+from pathlib import Path
+from typing import Iterator, Sequence
+
+from ada.llm.backend import BaseBackend
+from ada.llm.types import ChatRequest, Completion, Provenance, SampleReply, Usage, cache_key, request_key
+
+CACHE_FILENAME = "llm_cache.sqlite"
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS completions (
+    key TEXT PRIMARY KEY,
+    request_key TEXT NOT NULL,
+    sample INTEGER NOT NULL,
+    model TEXT NOT NULL,
+    kind TEXT NOT NULL,
+    tag_key TEXT NOT NULL,
+    iteration INTEGER NOT NULL,
+    text TEXT NOT NULL,
+    finish_reason TEXT NOT NULL,
+    prompt_tokens INTEGER NOT NULL,
+    completion_tokens INTEGER NOT NULL,
+    usage_estimated INTEGER NOT NULL,
+    backend TEXT NOT NULL,
+    source TEXT NOT NULL,
+    simulated INTEGER NOT NULL
+)
+"""
+
+
+class SqliteCache:
+    """A thread-safe sqlite store of :class:`SampleReply` s by cache key."""
+
+    def __init__(self, path: str | os.PathLike[str]):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._lock = threading.Lock()
+        self._conn = sqlite3.connect(str(self.path), check_same_thread=False, isolation_level=None)
+        with self._lock:
+            self._conn.execute(_SCHEMA)
+
+    @classmethod
+    def for_run_dir(cls, run_dir: str | os.PathLike[str]) -> "SqliteCache":
+        """The cache file ``<run_dir>/llm_cache.sqlite``."""
+        return cls(Path(run_dir) / CACHE_FILENAME)
+
+    def get(self, key: str) -> SampleReply | None:
+        with self._lock:
+            row = self._conn.execute(
+                "SELECT sample, text, finish_reason, prompt_tokens, completion_tokens, usage_estimated, "
+                "backend, source, simulated FROM completions WHERE key = ?",
+                (key,),
+            ).fetchone()
+        if row is None:
+            return None
+        sample, text, finish, pt, ct, est, backend, source, sim = row
+        return SampleReply(
+            completion=Completion(text, int(sample), finish),
+            usage=Usage(int(pt), int(ct), bool(est)),
+            provenance=Provenance(backend, source, bool(sim)),
+            latency_s=0.0,
+        )
+
+    def put(self, key: str, request: ChatRequest, reply: SampleReply) -> None:
+        tag = request.tag
+        c, u, p = reply.completion, reply.usage, reply.provenance
+        with self._lock:
+            self._conn.execute(
+                "INSERT OR IGNORE INTO completions VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+                (
+                    key, request_key(request), c.sample_index, request.model,
+                    tag.kind if tag else "other", tag.key if tag else "", tag.iteration if tag else 0,
+                    c.text, c.finish_reason, u.prompt_tokens, u.completion_tokens, int(u.estimated),
+                    p.backend, p.source, int(p.simulated),
+                ),
+            )
+
+    def __len__(self) -> int:
+        with self._lock:
+            return int(self._conn.execute("SELECT COUNT(*) FROM completions").fetchone()[0])
+
+    def keys(self) -> Iterator[str]:
+        with self._lock:
+            rows = self._conn.execute("SELECT key FROM completions ORDER BY key").fetchall()
+        return iter(r[0] for r in rows)
+
+    def close(self) -> None:
+        with self._lock:
+            self._conn.close()
+
+    def __enter__(self) -> "SqliteCache":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"SqliteCache({str(self.path)!r})"
+
+
+class CachedBackend(BaseBackend):
+    """Any backend behind a :class:`SqliteCache` (the :class:`~ada.llm.client.LLM` facade does the
+    same, with budget checks between cache and backend; use this where a bare Backend is needed)."""
+
+    def __init__(self, inner: BaseBackend, cache: SqliteCache):
+        self.inner = inner
+        self.cache = cache
+        self.name = inner.name
+        self.keyed_by_tag = inner.keyed_by_tag
+        self.cache_namespace = inner.cache_namespace
+        self.simulated = inner.simulated
+        self.default_model = getattr(inner, "default_model", BaseBackend.default_model)
+        self.hits = 0
+        self.misses = 0
+
+    def key(self, request: ChatRequest, k: int) -> str:
+        return cache_key(request, k, namespace=self.cache_namespace, include_tag=self.keyed_by_tag)
+
+    def sample(self, request: ChatRequest, k: int) -> SampleReply:
+        return self.samples(request, [k])[0]
+
+    def samples(self, request: ChatRequest, ks: Sequence[int]) -> list[SampleReply]:
+        found: dict[int, SampleReply] = {}
+        for k in ks:
+            hit = self.cache.get(self.key(request, k))
+            if hit is not None:
+                p = hit.provenance
+                found[k] = SampleReply(hit.completion, hit.usage, Provenance(p.backend, p.source, p.simulated, True))
+        missing = [k for k in ks if k not in found]
+        self.hits += len(ks) - len(missing)
+        self.misses += len(missing)
+        if missing:
+            for k, reply in zip(missing, self.inner.samples(request, missing)):
+                self.cache.put(self.key(request, k), request, reply)
+                found[k] = reply
+        return [found[k] for k in ks]
+
+    def describe(self) -> str:
+        return f"cached({self.inner.describe()}) at {self.cache.path}"
+
+    def probe_request(self, model: str | None = None) -> tuple[ChatRequest, int]:
+        return self.inner.probe_request(model)

@@ -1,0 +1,90 @@
+"""Backend spec strings, the make_llm factory and ``ada llm check``."""
+
+from __future__ import annotations
+
+import pytest
+from typer.testing import CliRunner
+
+from ada.errors import ConfigError
+from ada.llm import (
+    ChatRequest,
+    ErrorRates,
+    OpenAIBackend,
+    RequestTag,
+    SimulatedBackend,
+    SimulatedServer,
+    make_backend,
+    make_llm,
+    parse_spec,
+)
+from ada.llm.cassette import CassetteBackend
+from ada.llm.cli import llm_app
+from ada.llm.simulated.toy import toy_oracle
+
+
+def test_parse_specs():
+    s = parse_spec("openai:gpt-3.5-turbo-16k")
+    assert (s.kind, s.target, s.url) == ("openai", "gpt-3.5-turbo-16k", None)
+    s = parse_spec("openai:my-model@http://127.0.0.1:8000/v1?send_tag=1")
+    assert (s.target, s.url, s.option("send_tag")) == ("my-model", "http://127.0.0.1:8000/v1", "1")
+    s = parse_spec("cassette:cassettes/x.yaml?mode=record&url=http://h:1/v1")
+    assert (s.target, s.option("mode"), s.option("url")) == ("cassettes/x.yaml", "record", "http://h:1/v1")
+    assert parse_spec("published:mining").target == "mining"
+    assert parse_spec("simulated").target == "" and parse_spec("simulated:42").target == "42"
+    for bad in ["", "claude:x", "cassette:", "published:", "simulated:abc", "openai:m@ftp://x"]:
+        with pytest.raises(ConfigError):
+            parse_spec(bad)
+
+
+def test_make_backend_kinds(tmp_path, monkeypatch):
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-test-SECRET123")
+    be = make_backend("openai:gpt-4@http://127.0.0.1:9/v1?sample_mode=batch&attempts=2")
+    assert isinstance(be, OpenAIBackend)
+    assert be.config.model == "gpt-4" and be.config.endpoint == "http://127.0.0.1:9/v1"
+    assert be.batches and be.config.retry.max_attempts == 2
+    sim = make_backend("simulated:3?truncated=0.5&rates=none", oracle=toy_oracle())
+    assert isinstance(sim, SimulatedBackend) and sim.seed == 3
+    assert sim.rates == ErrorRates.none().__class__(**{**ErrorRates.none().as_dict(), "truncated": 0.5})
+    with pytest.raises(ConfigError):
+        make_backend("simulated?truncated=x")
+
+
+def test_make_llm_simulated_roundtrip():
+    llm = make_llm("simulated:1", oracle=toy_oracle())
+    req = llm.request("prompt", tag=RequestTag("decompose", "t-stick", 0), n=2)
+    assert req.model == llm.model
+    assert llm.complete(req).provenance.simulated
+
+
+def test_make_llm_cassette_record_and_replay(tmp_path, monkeypatch):
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    path = tmp_path / "c.yaml"
+    req = ChatRequest.from_prompt("gpt-3.5-turbo-16k", "g", tag=RequestTag("goal", "t-wood", 0), n=2)
+    with SimulatedServer(SimulatedBackend(toy_oracle(), seed=6)) as srv:
+        rec = make_llm(f"cassette:{path}?mode=record&send_tag=1&url={srv.base_url}")
+        assert isinstance(rec.backend, CassetteBackend)
+        texts = rec.complete(req).texts
+    assert make_llm(f"cassette:{path}").complete(req).texts == texts
+
+
+def test_cli_check_simulated_and_failure(tmp_path, monkeypatch):
+    runner = CliRunner()
+    ok = runner.invoke(llm_app, ["check", "--backend", "simulated:0"])
+    assert ok.exit_code == 0, ok.output
+    assert "OK" in ok.output and "simulated" in ok.output.lower() and "test double" in ok.output.lower()
+    bad = runner.invoke(llm_app, ["check", "--backend", f"cassette:{tmp_path / 'none.yaml'}"])
+    assert bad.exit_code == 1 and "FAIL" in bad.output
+    bad = runner.invoke(llm_app, ["check", "--backend", "nonsense:x"])
+    assert bad.exit_code == 1 and "unknown LLM backend" in bad.output
+
+
+def test_cli_check_openai_against_local_endpoint_and_dead_endpoint(monkeypatch):
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-test-SECRET123")
+    runner = CliRunner()
+    with SimulatedServer(SimulatedBackend(None)) as srv:
+        res = runner.invoke(llm_app, ["check", "--backend", f"openai:gpt-3.5-turbo@{srv.base_url}"])
+    assert res.exit_code == 0, res.output
+    assert "prompt_tokens" in res.output and "latency_s" in res.output
+    res = runner.invoke(llm_app, ["check", "--backend", f"openai:m@{srv.base_url}?attempts=1"])
+    assert res.exit_code == 1 and "LLMConnectionError" in res.output
+    assert "SECRET123" not in res.output
