@@ -140,10 +140,11 @@ def test_recording_is_bounded():
 def test_failed_reuse_is_counted_and_bfs_takes_over():
     open_world = corridor(5, 0, keys={"k": 1}, doors={"d": 2}, opens={"k": "d"})
     _, p = search_subgoal(open_world, open_world.initial_state(), [agent_at("c4")], 1000, Policy.empty())
-    # no key in this world: the learned trajectory's context does not hold, nothing is simulated
+    # no key in this world: the key trajectory cannot be grounded; relaxed groundings of other
+    # trajectories may be simulated, within the attempt cap, and fail
     keyless = corridor(5, 0, doors={"d": 2})
-    r, _ = search_subgoal(keyless, keyless.initial_state(), [agent_at("c4")], 1000, p)
-    assert not r.success and r.policy_attempts == 0
+    r, _ = search_subgoal(keyless, keyless.initial_state(), [agent_at("c4")], 1000, p, config=PolicyConfig(max_policy_attempts=3))
+    assert not r.success and r.policy_attempts <= 3 and r.method is SearchMethod.BFS
     # same layout plus a second locked door the trajectory does not know about: it grounds, then fails
     blocked = corridor(5, 0, keys={"k": 1}, doors={"d": 2, "d2": 3}, opens={"k": "d"})
     r3, p3 = search_subgoal(blocked, blocked.initial_state(), [agent_at("c4")], 1000, p)

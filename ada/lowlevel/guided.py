@@ -7,7 +7,9 @@
    whose literals contain them up to a renaming, fewest side-effect literals first, then by
    trajectory rank (successes, failures, length). Each candidate is grounded — unification with the
    pending literals binds the key's variables, the trajectory's context is joined against the
-   current abstract state to bind the rest — and simulated; the first grounding after which the
+   current abstract state to bind the rest — and simulated. A first pass uses the exact context
+   join; a second pass, for candidates without an exact grounding, its tree relaxation (atoms that
+   only close cycles, like "these two tiles are adjacent", are not checked); the first grounding after which the
    whole subgoal holds wins (its success count goes up), candidates whose groundings all fail get a
    failure;
 3. otherwise breadth-first search within ``budget`` expansions; every state change it saw is
@@ -20,13 +22,14 @@ The input policy is never modified; the returned policy holds the updates.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from itertools import islice
 from typing import Hashable, Iterable, TypeVar
 
 from ada.core.env import Simulator
 from ada.core.formula import Formula, Literal
 from ada.core.problem import PlanStep
 from ada.lowlevel.lifting import bind_context, ground_actions, index_atoms, match_subgoal
-from ada.lowlevel.policy import Policy, PolicyRecord, hindsight_records, lift_record
+from ada.lowlevel.policy import Policy, PolicyRecord, hindsight_records, lift_record, merge_contexts
 from ada.lowlevel.search import DEFAULT_BUDGET, SearchMethod, SearchResult, bfs
 from ada.lowlevel.subgoal import as_subgoal, pending_literals, subgoal_holds
 
@@ -88,34 +91,49 @@ def search_subgoal(
 
     if config.use_policy and len(policy):
         state_index = index_atoms(atoms0)
-        considered = 0
-        for key, traj in policy.ranked_candidates(pending, config.max_extra_literals):
-            if considered >= config.max_candidates or attempts >= config.max_policy_attempts:
-                break
-            considered += 1
-            variables = traj.variables(key.arity)
-            types = key.types + traj.types
-            tried = 0
-            for b0 in match_subgoal(key, pending, objects, config.max_bindings):
-                for b in bind_context(traj.context, b0, variables, types, state_index, objects, config.max_bindings - tried):
-                    actions = ground_actions(traj.actions, b)
-                    attempts += 1
-                    tried += 1
-                    ok, final, n = simulate(sim, state, actions)
-                    steps += n
-                    if ok and subgoal_holds(goal, sim.abstract(final)):
-                        records.append(PolicyRecord(key, replace(traj, successes=1, failures=0)))
-                        records.append(lift_record(lifter, pending, actions, atoms0, config.max_context_atoms))
-                        result = SearchResult(
-                            True, actions, steps, final, None, SearchMethod.POLICY, 0, 0, steps, attempts
-                        )
-                        return result, _update(policy, records, config)
+        candidates = list(islice(policy.ranked_candidates(pending, config.max_extra_literals), config.max_candidates))
+        seen_actions: set[tuple[PlanStep, ...]] = set()
+        exact: set[int] = set()
+        failed: list[int] = []
+        # pass 1: exact context joins; pass 2: tree relaxation for candidates that had no exact grounding
+        for relaxed in (False, True):
+            for ci, (key, traj) in enumerate(candidates):
+                if attempts >= config.max_policy_attempts:
+                    break
+                if relaxed and ci in exact:
+                    continue
+                variables = traj.variables(key.arity)
+                types = key.types + traj.types
+                tried = 0
+                for b0 in match_subgoal(key, pending, objects, config.max_bindings):
+                    for b in bind_context(traj.context, b0, variables, types, state_index, objects,
+                                          config.max_bindings, checks=not relaxed):
+                        if not relaxed:
+                            exact.add(ci)
+                        actions = ground_actions(traj.actions, b)
+                        if actions in seen_actions:
+                            continue
+                        seen_actions.add(actions)
+                        attempts += 1
+                        tried += 1
+                        ok, final, n = simulate(sim, state, actions)
+                        steps += n
+                        if ok and subgoal_holds(goal, sim.abstract(final)):
+                            records.extend(PolicyRecord(k, replace(t, successes=0, failures=1))
+                                           for k, t in (candidates[i] for i in failed))
+                            records.append(PolicyRecord(key, replace(traj, successes=1, failures=0)))
+                            records.append(lift_record(lifter, pending, actions, atoms0, config.max_context_atoms))
+                            result = SearchResult(
+                                True, actions, steps, final, None, SearchMethod.POLICY, 0, 0, steps, attempts
+                            )
+                            return result, _update(policy, records, config)
+                        if tried >= config.max_bindings or attempts >= config.max_policy_attempts:
+                            break
                     if tried >= config.max_bindings or attempts >= config.max_policy_attempts:
                         break
-                if tried >= config.max_bindings or attempts >= config.max_policy_attempts:
-                    break
-            if tried:
-                records.append(PolicyRecord(key, replace(traj, successes=0, failures=1)))
+                if tried and ci not in failed:
+                    failed.append(ci)
+        records.extend(PolicyRecord(k, replace(t, successes=0, failures=1)) for k, t in (candidates[i] for i in failed))
 
     run = bfs(sim, state, goal, budget, observe=config.record, max_observations=config.max_observations)
     r = run.result
@@ -150,5 +168,6 @@ def _update(policy: Policy, records: list[PolicyRecord], config: PolicyConfig) -
                 t,
                 successes=max(t.successes, rec.trajectory.successes),
                 failures=max(t.failures, rec.trajectory.failures),
+                context=merge_contexts(t.context, rec.trajectory.context) if rec.trajectory.successes else t.context,
             ))
     return policy.updated(merged.values(), config.max_trajectories_per_key)

@@ -132,11 +132,11 @@ class Lifter:
                     extra.append(self.type_of(t))
         return out, tuple(extra)
 
-    def lift_context(self, mapping: Mapping[str, str], atoms: Iterable[Atom], limit: int) -> tuple[Atom, ...]:
+    def lift_context(self, mapping: Mapping[str, str], atoms: Iterable[Atom], limit: int | None) -> tuple[Atom, ...]:
         """Atoms of a state that speak only about mapped objects (and constants), lifted and sorted.
 
         Atoms mentioning an unmapped object are left out; the first ``limit`` atoms in sorted order
-        are kept.
+        are kept (all when ``limit`` is None).
         """
         out = []
         for a in atoms:
@@ -151,7 +151,7 @@ class Lifter:
             if ok and has_obj:
                 out.append(a.substitute(mapping))
         out.sort()
-        return tuple(out[:limit])
+        return tuple(out if limit is None else out[:limit])
 
 
 def _refine_colours(lits: tuple[Literal, ...], objs: list[str], lifter: Lifter) -> dict[str, int]:
@@ -277,12 +277,18 @@ def bind_context(
     state_index: Mapping[str, list[Atom]],
     objects: Mapping[str, str],
     limit: int,
+    checks: bool = True,
 ) -> Iterator[dict[str, str]]:
     """Extensions of ``binding`` to all ``variables`` such that every context atom holds.
 
     ``types[var_index(v)]`` is the type of variable ``v``. Context atoms are joined against the
     state (most-bound atom first); variables the context does not constrain range over the objects
     of their type in sorted order. Injective; at most ``limit`` results.
+
+    ``checks=False`` is the *tree relaxation*: an atom is used only while it binds a new variable;
+    atoms whose variables are all bound by the time they come up (the ones closing a cycle, such as
+    "the two tiles are adjacent" between two objects' tiles, or facts about already-bound variables)
+    are not checked. The result is a superset of the exact bindings; simulation decides.
     """
     by_type: dict[str, list[str]] = defaultdict(list)
     for o in sorted(objects):
@@ -306,7 +312,7 @@ def bind_context(
         pattern = atoms_left[j]
         rest = atoms_left[:j] + atoms_left[j + 1 :]
         if unbound(pattern) == 0:
-            if pattern.substitute(b) in _state_set(pattern.predicate):
+            if not checks or pattern.substitute(b) in _state_set(pattern.predicate):
                 yield from rec(rest)
             return
         for cand in state_index.get(pattern.predicate, ()):

@@ -10,6 +10,7 @@ What is recorded (see ``docs/lowlevel.md`` for the reasoning):
   (objects the actions touch that the subgoal does not mention) have types, and a lifted *context* —
   the atoms of the start state that speak only about the key's and the trajectory's objects — which
   is how those extra variables are bound again in a new state (a conjunctive query);
+  contexts of repeated successes are intersected (atoms that only happened to hold are dropped);
 * ``successes`` counts the searches in which the trajectory was seen achieving the key (hindsight) or
   was verified achieving it (reuse); ``failures`` counts reuse attempts that failed in simulation.
 
@@ -129,7 +130,7 @@ class Policy:
                         old,
                         successes=old.successes + t.successes,
                         failures=old.failures + t.failures,
-                        context=old.context or t.context,
+                        context=merge_contexts(old.context, t.context) if t.successes else old.context,
                     )
             ranked = sorted(by_id.values(), key=LiftedTrajectory.rank)
             table[key] = tuple(ranked[:max_per_key])
@@ -236,6 +237,12 @@ class Policy:
         return Policy.from_dict(data)
 
 
+def merge_contexts(a: Sequence[Atom], b: Sequence[Atom]) -> tuple[Atom, ...]:
+    """The context of a trajectory seen succeeding in two instances: the atoms common to both."""
+    common = set(b)
+    return tuple(x for x in a if x in common)
+
+
 def _literal_to_json(lit: Literal) -> list:
     atom = [lit.atom.predicate, *lit.atom.args]
     return atom if lit.positive else ["not", atom]
@@ -276,17 +283,23 @@ def hindsight_records(
     max_key_literals: int = 8,
     max_trajectory_length: int = 12,
     max_context: int = 32,
+    max_instances: int = 16,
 ) -> list[PolicyRecord]:
     """One record (successes=1) per distinct lifted (change, trajectory) among ``observations``.
 
     Observations whose change has more than ``max_key_literals`` literals or whose path is longer
     than ``max_trajectory_length`` are skipped. Isomorphic observations (equal up to renaming
-    objects) are recognised by a cheap name-independent signature before the canonical lifting, and
-    recorded once: the first (shallowest) one's context is kept.
+    objects, e.g. "moved from t1 to t2" and "moved from t1 to t7") are recognised by a cheap
+    name-independent signature and make one record; its context is the *intersection* of the
+    contexts of up to ``max_instances`` of them, so atoms that merely happened to hold in the first
+    instance (the two tiles being adjacent) are dropped. The context is cut to ``max_context`` atoms.
     """
-    seen_sig: set = set()
-    seen_id: set = set()
-    out: list[PolicyRecord] = []
+    by_sig: dict[tuple, int] = {}
+    by_ident: dict[tuple, int] = {}
+    tok2var: list[dict[str, str]] = []
+    contexts: list[set[Atom]] = []
+    instances: list[int] = []
+    records: list[PolicyRecord] = []
     for obs in observations:
         if len(obs.actions) > max_trajectory_length:
             continue
@@ -294,21 +307,41 @@ def hindsight_records(
         if n_lits == 0 or n_lits > max_key_literals:
             continue
         lits = sorted([Literal(a, True) for a in obs.added] + [Literal(a, False) for a in obs.deleted])
-        sig = _cheap_signature(lifter, lits, obs.actions)
-        if sig in seen_sig:
+        sig, tokens = _cheap_signature(lifter, lits, obs.actions)
+        idx = by_sig.get(sig)
+        if idx is not None:
+            if instances[idx] < max_instances:
+                mapping = {o: tok2var[idx][tok] for o, tok in tokens.items()}
+                contexts[idx] &= set(lifter.lift_context(mapping, root_atoms, None))
+                instances[idx] += 1
             continue
-        seen_sig.add(sig)
-        rec = lift_record(lifter, lits, obs.actions, root_atoms, max_context)
-        ident = (rec.key, rec.trajectory.identity)
-        if ident in seen_id:
-            continue
-        seen_id.add(ident)
-        out.append(rec)
-    return out
+        key, mapping = lifter.lift_subgoal(lits)
+        full, extra_types = lifter.extend_mapping(mapping, obs.actions)
+        lifted_actions = ground_actions(obs.actions, full)
+        context = set(lifter.lift_context(full, root_atoms, None))
+        ident = (key, lifted_actions, extra_types)
+        idx = by_ident.get(ident)
+        if idx is None:
+            idx = len(records)
+            by_ident[ident] = idx
+            records.append(PolicyRecord(key, LiftedTrajectory(lifted_actions, extra_types, (), 1, 0)))
+            tok2var.append({tok: full[o] for o, tok in tokens.items()})
+            contexts.append(context)
+            instances.append(1)
+        elif instances[idx] < max_instances:
+            contexts[idx] &= context
+            instances[idx] += 1
+        by_sig[sig] = idx
+    return [
+        PolicyRecord(r.key, replace(r.trajectory, context=tuple(sorted(c)[:max_context])))
+        for r, c in zip(records, contexts)
+    ]
 
 
-def _cheap_signature(lifter: Lifter, lits: list[Literal], actions: Sequence[PlanStep]) -> tuple:
-    """Objects numbered by first appearance (actions, then literals): equal signatures => isomorphic."""
+def _cheap_signature(lifter: Lifter, lits: list[Literal], actions: Sequence[PlanStep]) -> tuple[tuple, dict[str, str]]:
+    """Objects numbered by first appearance (actions, then literals): equal signatures => isomorphic.
+
+    Returns the signature and the object -> token numbering (the isomorphism between instances)."""
     m: dict[str, str] = {}
     for step in actions:
         for t in step.args:
@@ -318,7 +351,8 @@ def _cheap_signature(lifter: Lifter, lits: list[Literal], actions: Sequence[Plan
         for t in lit.atom.args:
             if t not in m and lifter.is_object(t):
                 m[t] = f"?{len(m)}:{lifter.type_of(t)}"
-    return (
+    sig = (
         tuple((s.action, tuple(m.get(a, a) for a in s.args)) for s in actions),
         tuple(sorted((l.positive, l.atom.predicate, tuple(m.get(a, a) for a in l.atom.args)) for l in lits)),
     )
+    return sig, m
