@@ -93,3 +93,21 @@ def test_compositional_23_one_task_per_outcome():
         kinds = Counter(a.args[1] for a in t.problem.init if a.predicate == "object-of-type")
         assert kinds["Axe"] == 1 and kinds["Pickaxe"] == 1 and kinds["Hypothetical"] == 6
         assert solve_with_rules(t, check_station=True)
+
+
+def test_compositional_23_needs_four_hypothetical_objects():
+    """With 3 slots (3 hypothetical objects) arrow and bed cannot be made: a sword (or shears) and a
+    feather (or wool) exist while wood and a plank are needed at once. From 4 slots every item can."""
+    from ada.envs.minecraft import UnsolvableTask
+    from ada.envs.minecraft.generator import compositional_23
+
+    failing = []
+    for t in compositional_23(seed=0, inventory_size=3):
+        try:
+            solve_with_rules(t)
+        except UnsolvableTask as e:
+            assert "no hypothetical object left" in str(e)
+            failing.append(dict(t.metadata)["goal_item"])
+    assert failing == ["arrow", "bed"]
+    for t in compositional_23(seed=0, inventory_size=4):
+        solve_with_rules(t)

@@ -158,10 +158,9 @@ def _check_invariants(sim, state, n_objects):
     objs = [o for o, _ in places]
     assert len(objs) == len(set(objs)), "an object is in two places"
     assert len(state.types) == n_objects, "objects appeared or vanished"
-    for h in state.hypotheticals():
-        assert h not in objs
-    for o in objs:
-        assert state.type_of(o) != HYPOTHETICAL
+    for o, t in state.types:  # every object is placed once, or is hypothetical and nowhere
+        assert (o in objs) != (t == HYPOTHETICAL), o
+    assert len(state.hypotheticals()) == sum(1 for _, t in state.types if t == HYPOTHETICAL)
     phi = sim.abstract(state)
     for s, o in state.inventory:
         assert (Atom("inventory-empty", (s,)) in phi) == (o is None)

@@ -13,7 +13,7 @@ See docs/minecraft.md for the primitive action encoding and the task JSON schema
 """
 
 from ada.envs.minecraft.datasets import BENCHMARKS, REFERENCE_DATASETS, load_benchmark, load_reference
-from ada.envs.minecraft.generator import SPECS, generate_benchmark, generate_records
+from ada.envs.minecraft.generator import SPECS, compositional_23, generate_benchmark, generate_records
 from ada.envs.minecraft.ground_truth import (
     GroundTruth,
     crafting_operator,
@@ -53,7 +53,7 @@ __all__ = [
     "ALL_OUTCOMES", "BENCHMARKS", "CRAFTING_OUTCOMES", "CRAFTING_RULES", "CraftingRule", "CraftingState",
     "GoalTarget", "GroundTruth", "HYPOTHETICAL", "MINING_OUTCOMES", "MINING_RULES", "MinecraftSimulator",
     "MiningRule", "NamedStep", "OBJECT_TYPES", "PRIMITIVE_ACTIONS", "PlanExecution", "REFERENCE_DATASETS",
-    "SPECS", "UnsolvableTask", "crafting_operator", "domain_vocabulary", "execute_reference_plan",
+    "SPECS", "UnsolvableTask", "compositional_23", "crafting_operator", "domain_vocabulary", "execute_reference_plan",
     "generate_benchmark", "generate_records", "goal_target", "ground_step_for", "ground_truth", "ground_truth_domain",
     "ground_truth_library", "initial_state_from_problem", "load_benchmark", "load_reference", "load_tasks",
     "mining_operator", "operators_equivalent", "primitive_for", "reference_vocabulary", "save_tasks",

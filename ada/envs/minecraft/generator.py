@@ -22,7 +22,7 @@ compositional-23   25     6      as compositional, one task per item   some slot
 from __future__ import annotations
 
 import random
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Sequence
 
 from ada.core.env import Task
@@ -182,7 +182,7 @@ def compositional_23_records(seed: int = 0, inventory_size: int | None = None) -
     """One record per obtainable item (10 mined, 13 crafted), from raw resources, an axe and a pickaxe."""
     spec = SPECS["compositional-23"]
     if inventory_size is not None:
-        spec = BenchmarkSpec(**{**{f: getattr(spec, f) for f in spec.__slots__}, "inventory_size": inventory_size})
+        spec = replace(spec, inventory_size=inventory_size)
     rng = random.Random(f"ada-minecraft:compositional-23:{seed}")
     return [sample_record(spec, f"test_{k}_{pascal_to_snake(item)}", "test", rng, goal_item=item)
             for k, item in enumerate(spec.outcomes)]
@@ -199,3 +199,9 @@ def generate_benchmark(name: str, seed: int = 0, n_train: int = 100, n_valid: in
     _spec(name)
     records = generate_records(name, seed, n_train, n_valid)
     return records_to_tasks(records, name, "generated", f"generated:{name}:seed={seed}")
+
+
+def compositional_23(seed: int = 0, inventory_size: int | None = None) -> tuple[Task, ...]:
+    """The 23-outcome compositional tasks (default 6 slots, as in the authors' check)."""
+    records = compositional_23_records(seed, inventory_size)
+    return records_to_tasks(records, "compositional-23", "generated", f"generated:compositional-23:seed={seed}")
