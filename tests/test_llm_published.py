@@ -119,3 +119,18 @@ def test_probe_and_usage_are_estimated(data_root):
 def test_unknown_run_is_data_not_found(tmp_path):
     with pytest.raises(DataNotFound, match="known runs"):
         PublishedRun("mining", data_root=tmp_path)
+
+
+def test_nearest_iteration_policy_answers_from_the_closest_iteration(shared_data):
+    from ada.llm import RequestTag, make_llm
+
+    tag = RequestTag("goal", "train_50", 0)  # the Mining run's iteration 0 holds goals for 2 tasks only
+    strict = make_llm("published:mining?on_miss=empty")
+    miss = strict.complete(strict.request("x", tag=tag, n=1))
+    assert miss.completions[0].finish_reason == "no_proposal"
+    near = make_llm("published:mining?iterations=nearest")
+    got = near.complete(near.request("x", tag=tag, n=4))
+    from ada.llm.published import PublishedRun
+
+    assert tuple(c.text for c in got.completions) == PublishedRun("mining").outputs("goal", 1, "train_50")
+    assert "asked for iteration 0" in got.provenance.source

@@ -49,6 +49,7 @@ FILE_PATTERNS: Mapping[str, tuple[str, ...]] = {
 }
 STEP_KINDS: tuple[str, ...] = tuple(FILE_PATTERNS)
 ON_MISS = ("raise", "empty")
+ITERATION_POLICIES = ("exact", "nearest")
 
 
 def resolve_run_dir(run: str | os.PathLike[str], data_root: str | os.PathLike[str] | None = None) -> Path:
@@ -189,15 +190,33 @@ class PublishedRunBackend(BaseBackend):
         *,
         data_root: str | os.PathLike[str] | None = None,
         on_miss: str = "raise",
+        iterations: str = "exact",
     ):
         if on_miss not in ON_MISS:
             raise ConfigError(f"on_miss must be one of {ON_MISS}, got {on_miss!r}")
+        if iterations not in ITERATION_POLICIES:
+            raise ConfigError(f"iterations must be one of {ITERATION_POLICIES}, got {iterations!r}")
+        self.iterations = iterations
         self.run = run if isinstance(run, PublishedRun) else PublishedRun(run, data_root)
         self.on_miss = on_miss
-        self.cache_namespace = f"published:{self.run.path.name}"
+        self.cache_namespace = f"published:{self.run.path.name}" + ("" if iterations == "exact" else f":{iterations}")
 
     def describe(self) -> str:
-        return f"published run {self.run.name} ({self.run.path}) on_miss={self.on_miss}"
+        return (f"published run {self.run.name} ({self.run.path}) on_miss={self.on_miss}"
+                f" iterations={self.iterations}")
+
+    def _iteration_for(self, tag: RequestTag) -> int:
+        """The iteration to answer ``tag`` from: its own, or with ``iterations="nearest"`` the closest
+        iteration holding the key (earlier first). The authors' runs were resumed from checkpoints,
+        so some iteration files hold only the requests made after the resume (e.g. the Mining run's
+        iteration 0 has goal and plan proposals for 2 tasks only)."""
+        if self.iterations == "exact" or self.run.entry(tag.kind, tag.iteration, tag.key) is not None:
+            return tag.iteration
+        its = sorted(self.run.iterations(), key=lambda i: (abs(i - tag.iteration), i > tag.iteration))
+        for it in its:
+            if self.run.entry(tag.kind, it, tag.key) is not None:
+                return it
+        return tag.iteration
 
     def sample(self, request: ChatRequest, k: int) -> SampleReply:
         tag = request.tag
@@ -208,7 +227,8 @@ class PublishedRunBackend(BaseBackend):
                     f"{'an untagged request' if tag is None else 'kind ' + repr(tag.kind)} sample={k} "
                     f"(needs a RequestTag of kind {'/'.join(STEP_KINDS)})"
                 )
-            text = self.run.completion(tag.kind, tag.iteration, tag.key, k)
+            used = self._iteration_for(tag)
+            text = self.run.completion(tag.kind, used, tag.key, k)
         except PublishedRunMiss as miss:
             if self.on_miss == "raise":
                 raise
@@ -217,8 +237,9 @@ class PublishedRunBackend(BaseBackend):
                 usage=approx_usage(request, ""),
                 provenance=Provenance("published", f"MISS, recorded as no proposal: {miss}", False),
             )
-        e = self.run.entry(tag.kind, tag.iteration, tag.key)
-        src = f"{self.run.name} iteration {tag.iteration} {tag.kind}:{tag.key}#{k} ({e.file if e else '?'})"
+        e = self.run.entry(tag.kind, used, tag.key)
+        moved = "" if used == tag.iteration else f" (asked for iteration {tag.iteration})"
+        src = f"{self.run.name} iteration {used}{moved} {tag.kind}:{tag.key}#{k} ({e.file if e else '?'})"
         return SampleReply(
             completion=Completion(text, k, "stop"),
             usage=approx_usage(request, text),

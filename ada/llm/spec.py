@@ -11,6 +11,8 @@ spec                                        backend
 ``published:RUN``                           the authors' published run (``mining``, ``crafting``,
                                             ``alfred-dev``, ``alfred-linearized`` or a folder)
 ``published:RUN?on_miss=empty``             misses become empty "no proposal" completions
+``published:RUN?iterations=nearest``        a key absent at the asked iteration is answered from
+                                            the closest iteration that has it (provenance says so)
 ``simulated`` / ``simulated:SEED``          the simulated TEST DOUBLE (needs ``oracle=`` for
                                             goal/decompose/operator requests)
 ``simulated:SEED?truncated=0.3&...``        override single error rates (``rates=none``: all 0)
@@ -153,6 +155,7 @@ def make_backend(
             s.target,
             data_root=data_root if data_root is not None else s.option("data_root"),
             on_miss=s.option("on_miss", "raise") or "raise",
+            iterations=s.option("iterations", "exact") or "exact",
         )
     from ada.llm.simulated.model import SimulatedBackend
 
