@@ -263,3 +263,89 @@ def test_timeout_before_planning():
     assert res.failure is TaskFailure.TIMEOUT and not res.success
 
 
+
+
+# -- Mini Minecraft integration (reference tasks, ground-truth library and goals) ----------------------
+
+try:
+    from ada.envs import minecraft
+    from ada.envs.minecraft.paths import has_reference_data, shared_data_root
+
+    _DATA, _WHERE = has_reference_data(), shared_data_root()
+except ImportError:  # pragma: no cover - the environment package is part of the project
+    minecraft, _DATA, _WHERE = None, False, "(ada.envs.minecraft not importable)"
+
+needs_data = pytest.mark.skipif(not _DATA, reason=f"shared data not found at {_WHERE}")
+
+
+def as_literals_or_skip(formula):
+    from ada.core.formula import as_literals
+
+    lits = as_literals(formula)
+    if lits is None:
+        pytest.skip("goal is not a conjunction of literals")
+    return lits
+
+
+def _reference_train(benchmark: str, n: int):
+    return [t for t in minecraft.load_benchmark(benchmark) if t.split == "train"][:n]
+
+
+@needs_data
+@pytest.mark.shared_data
+@pytest.mark.parametrize("benchmark,n", [("mining", 4), ("crafting", 3), ("crafting-exists", 2)])
+def test_minecraft_reference_tasks_with_ground_truth_library(benchmark, n):
+    from ada.planning.lifted import LiftedPlanner
+
+    domain = minecraft.ground_truth_domain()
+    policy = Policy.empty(c.name for c in domain.vocabulary.constants)
+    for task in _reference_train(benchmark, n):
+        sim = minecraft.MinecraftSimulator(task.problem)
+        res, policy = solve_task(task, domain, sim, LiftedPlanner(), budget=1000, policy=policy, timeout=60)
+        assert res.plan_status is PlanStatus.SOLVED, (task.id, res.message)
+        assert res.success, (task.id, res.failure, res.message)
+        assert all(s.success for s in res.steps)
+        assert [o.operator for o in res.operator_outcomes] == [s.action for s in res.plan.steps]
+        ok, final, _ = simulate(sim, sim.initial_state(), res.actions)
+        assert ok and sim.goal_satisfied(final)
+    assert len(policy) > 0
+
+
+@needs_data
+@pytest.mark.shared_data
+def test_minecraft_wrong_candidate_goal_fails_the_hidden_goal():
+    from ada.planning.lifted import LiftedPlanner
+
+    task = _reference_train("mining", 1)[0]
+    hidden = [l for l in as_literals_or_skip(task.hidden_goal) if l.atom.predicate == "object-of-type"]
+    other = "Potato" if hidden[0].atom.args[1] != "Potato" else "SugarCane"
+    obj = hidden[0].atom.args[0]
+    slot = [l.atom.args[0] for l in as_literals_or_skip(task.hidden_goal) if l.atom.predicate == "inventory-holding"][0]
+    wrong = parse_formula(f"(and (inventory-holding {slot} {obj}) (object-of-type {obj} {other}))")
+    sim = minecraft.MinecraftSimulator(task.problem)
+    res, _ = solve_task(task, minecraft.ground_truth_domain(), sim, LiftedPlanner(), goal=wrong, timeout=60)
+    assert res.planned_goal_reached and not res.success
+    assert res.failure is TaskFailure.HIDDEN_GOAL_NOT_REACHED
+
+
+@needs_data
+@pytest.mark.shared_data
+def test_minecraft_policy_reuse_cuts_goal_only_search():
+    """Low-level search straight for the hidden goal (no high-level plan) on the first Mining tasks:
+    threading the policy through solves at least as many and expands fewer nodes in total."""
+    from ada.lowlevel import as_subgoal, search_subgoal
+
+    tasks = _reference_train("mining", 12)
+    totals = {}
+    for use in (False, True):
+        policy, solved, nodes = Policy.empty(), 0, 0
+        for task in tasks:
+            sim = minecraft.MinecraftSimulator(task.problem)
+            r, new = search_subgoal(sim, sim.initial_state(), as_subgoal(task.hidden_goal), 1000, policy)
+            if use:
+                policy = new
+            solved += r.success
+            nodes += r.nodes_expanded
+        totals[use] = (solved, nodes)
+    assert totals[True][0] >= totals[False][0]
+    assert totals[True][1] < totals[False][1]
