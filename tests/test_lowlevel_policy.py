@@ -237,3 +237,54 @@ def test_json_is_independent_of_insertion_order(order):
 def test_bad_json_raises_parse_error(text):
     with pytest.raises(ParseError):
         Policy.from_json(text)
+
+
+# -- properties over random corridors ---------------------------------------------------------------------
+
+
+@st.composite
+def corridors(draw):
+    n = draw(st.integers(3, 7))
+    n_keys = draw(st.integers(0, 2))
+    keys = {f"k{i}": draw(st.integers(0, n - 1)) for i in range(n_keys)}
+    door_pos = draw(st.lists(st.integers(0, n - 2), max_size=2, unique=True))
+    doors = {f"d{i}": p for i, p in enumerate(door_pos)}
+    opens = {}
+    for k in keys:
+        if doors and draw(st.booleans()):
+            opens[k] = draw(st.sampled_from(sorted(doors)))
+    return corridor(n, draw(st.integers(0, n - 1)), keys, doors, opens, cell_prefix=draw(st.sampled_from(["c", "x"])))
+
+
+@st.composite
+def subgoal_for(draw, w):
+    objs = w.objects()
+    cells = sorted(o for o, t in objs.items() if t == "cell")
+    choices = [Literal(Atom("agent-at", (c,))) for c in cells]
+    choices += [holding(k) for k in w.keys()]
+    choices += [unlocked(d) for d, _ in w.doors]
+    return draw(st.lists(st.sampled_from(choices), min_size=1, max_size=2, unique=True))
+
+
+@settings(max_examples=40, deadline=None)
+@given(data=st.data())
+def test_policy_never_loses_a_solution_and_every_success_replays(data):
+    worlds = [data.draw(corridors()) for _ in range(3)]
+    policy = Policy.empty()
+    for w in worlds:
+        goal = data.draw(subgoal_for(w))
+        plain, _ = search_subgoal(w, w.initial_state(), goal, 200, Policy.empty(), config=PolicyConfig(use_policy=False))
+        guided, policy = search_subgoal(w, w.initial_state(), goal, 200, policy)
+        if plain.success:
+            assert guided.success  # the BFS fallback keeps its full budget
+        if guided.success:
+            state = w.initial_state()
+            for a in guided.actions:
+                out = w.step(state, a)
+                assert out.ok
+                state = out.state
+            assert state == guided.final_state
+            assert all((l.atom in w.abstract(state)) == l.positive for l in goal)
+        else:
+            assert guided.actions == () and guided.final_state == w.initial_state()
+    assert Policy.from_json(policy.to_json()) == policy
