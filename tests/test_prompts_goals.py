@@ -19,6 +19,7 @@ from ada.prompts.goals import (
     GoalExample,
     GoalParse,
     build_goal_messages,
+    goal_examples,
     parse_goal_completion,
     supervised_goal_examples,
 )
@@ -52,6 +53,15 @@ def test_supervised_sample_is_a_seeded_ten_percent():
     assert len(supervised_goal_examples(tasks[:3], 0.1, random.Random(0))) == 1
     assert supervised_goal_examples(tasks, 0.0, random.Random(0)) == ()
     assert supervised_goal_examples([], 0.1) == ()
+
+
+def test_goal_examples_add_sampled_solved_goals():
+    sup = supervised_goal_examples([task(i) for i in range(20)], 0.1, random.Random(0))
+    solved = [GoalExample(f"s{i}", parse_formula("(inventory-empty i1)")) for i in range(6)]
+    a = goal_examples(sup, solved, n_solved=3, rng=random.Random(2))
+    assert a[:2] == sup and len(a) == 5 and len({e.language for e in a[2:]}) == 3
+    assert a == goal_examples(sup, solved, n_solved=3, rng=random.Random(2))
+    assert goal_examples(sup, [], n_solved=3, rng=random.Random(2)) == sup
 
 
 def test_prompt_shape_and_hidden_goal():

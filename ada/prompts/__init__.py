@@ -37,6 +37,7 @@ from ada.prompts.goals import (
     GoalExample,
     GoalParse,
     build_goal_messages,
+    goal_examples,
     parse_goal_completion,
     supervised_goal_examples,
 )
@@ -56,7 +57,7 @@ __all__ = [
     "OperatorExample", "OperatorParse", "ParseIssue", "PlanSketch", "StateSpec",
     "build_decompose_messages", "build_goal_messages", "build_operator_messages", "canonical_formula",
     "canonical_operator", "constructed_examples", "decompose_examples", "definition_key",
-    "distinct_definitions", "example_from_solved", "formula_key", "new_operator_usages",
+    "distinct_definitions", "example_from_solved", "formula_key", "goal_examples", "new_operator_usages",
     "parse_decomposition", "parse_goal_completion", "parse_operator_completion",
     "parse_operator_completions", "render_objects", "render_state", "render_vocabulary",
     "same_definition", "sample_examples", "supervised_goal_examples", "usage_counts",

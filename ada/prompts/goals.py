@@ -73,6 +73,19 @@ def supervised_goal_examples(
     return tuple(GoalExample(t.language, t.problem.goal) for t in rng.sample(pool, k))
 
 
+def goal_examples(
+    supervised: Sequence[GoalExample],
+    solved: Sequence[GoalExample],
+    *,
+    n_solved: int,
+    rng: random.Random,
+) -> tuple[GoalExample, ...]:
+    """The examples of one prompt: the supervised sample, then ``n_solved`` drawn from ``solved``
+    (solved tasks' goals, from iteration 1 on) without replacement."""
+    extra = tuple(rng.sample(list(solved), min(n_solved, len(solved)))) if n_solved > 0 and solved else ()
+    return tuple(supervised) + extra
+
+
 def _goal_text(goal: Formula) -> str:
     return f"(:goal {goal.to_pddl()})"
 
