@@ -41,7 +41,9 @@ atom and its negation at top level (``contradictory-precondition``); there are m
 with ``balance="reject"`` (the default), the operator is *unbalanced*: it deletes an atom that is
 not one of the positive top-level conjuncts of its precondition (``unbalanced``). With
 ``balance="drop"`` such deletes are dropped instead (``unbalanced-delete``), with ``balance="off"``
-they are kept. The rule is conservative: an add without a matching delete is never flagged.
+they are kept. The rule is conservative: an add without a matching delete is never flagged. The
+29 reference Mini Minecraft operators pass it unchanged; the reference ALFRED domain does not (its
+Put operators delete ``holdsAny`` without requiring it), so ALFRED repairs with ``balance="off"``.
 
 Goals: the same atom checks over the task's objects and the vocabulary's constants; free variables
 are closed existentially (fix ``existential-closure``) unless ``close_free_variables=False``, in

@@ -454,3 +454,21 @@ def test_repair_of_published_operator_definitions(shared_data):
     assert sum(counts.values()) == 138
     assert counts["ok"] >= 100
     assert set(counts) <= {"ok"} | REJECT_REASONS
+
+
+def test_reference_alfred_operators_need_balance_off(shared_data):
+    """The reference ALFRED domain's Put operators delete (holdsAny ?a) without requiring it (it is
+    implied by (holds ?a ?o) only through an invariant), so ALFRED runs repair with balance="off":
+    then all 12 reference operators pass unchanged."""
+    from ada.pddl import parse_vocabulary
+    from ada.prompts.operators import read_operator_blocks
+
+    text = (shared_data / "ada-reference/data/domains/alfred_linearized.pddl").read_text()
+    vocab = parse_vocabulary(text)
+    ops, errors = read_operator_blocks(text)
+    assert len(ops) == 12 and not errors
+    for o, _ in ops:
+        r = repair_operator(o, vocab, max_arity=9, balance="off")
+        assert r.ok and r.operator == o and not r.changed, o.name
+    rejected = sorted(o.name for o, _ in ops if repair_operator(o, vocab, max_arity=9).rejected_reason == "unbalanced")
+    assert rejected == ["PutObjectInReceptacle", "PutObjectInReceptacleObject"]
