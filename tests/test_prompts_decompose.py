@@ -269,3 +269,8 @@ def test_every_published_decomposition_parses(shared_data):
             body = text.split("<END>")[0]
             assert len(sk.steps) == sum(1 for line in body.split("\n") if line.strip().startswith("(")), (run, key)
         assert n == expected, run
+
+
+def test_describe_step_leaves_out_constants():
+    s = describe_step(PlanStep("put-in", ("i1", "o2", "Wood", "t3")), PROBLEM, MINECRAFT_STATE, ("inventory",))
+    assert s == "Put in the axe at t3."

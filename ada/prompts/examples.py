@@ -187,12 +187,13 @@ def words(name: str) -> str:
 
 
 def describe_step(step: PlanStep, problem: Problem, spec: StateSpec, hide_types: Iterable[str] = ()) -> str:
-    """A goal sentence from a plan's last step: its verb, the categories of its arguments."""
+    """A goal sentence from a plan's last step: its verb, the categories of its arguments and the
+    last argument without a category (a place; constants and ``hide_types`` are left out)."""
     cats = object_categories(problem, spec)
     hidden = set(hide_types)
     types = {o.name: o.type for o in problem.objects}
     things = [f"the {words(cats[a].split(', ')[0])}" for a in step.args if a in cats]
-    places = [a for a in step.args if a not in cats and types.get(a) not in hidden]
+    places = [a for a in step.args if a not in cats and a in types and types[a] not in hidden]
     text = words(step.action)
     if things:
         text += " " + " and ".join(things)
