@@ -13,7 +13,6 @@ The graph is exact for delete-relaxed reachability (components share no variable
 
 from __future__ import annotations
 
-import heapq
 import itertools
 
 from ada.planning.lifted.grounding import GroundTask
@@ -24,8 +23,9 @@ INF = float("inf")
 class FFHeuristic:
     """Build once per grounded task; ``evaluate(state_mask)`` per state."""
 
-    def __init__(self, task: GroundTask) -> None:
+    def __init__(self, task: GroundTask, dual: bool = True) -> None:
         self.task = task
+        self.dual = dual
         n_atoms = len(task.atoms)
         parents: list[list[int]] = [[] for _ in range(n_atoms)]
         n_children: list[int] = [0] * n_atoms
@@ -34,6 +34,8 @@ class FFHeuristic:
         # per effect node: (op index, per-component child node, per-component constrained?)
         eff_info: dict[int, tuple[int, tuple[int, ...], tuple[bool, ...]]] = {}
         sources: list[int] = []
+        # (op, component, binding node) -> the binding's atoms the operator deletes (consumes)
+        consumed: dict[tuple[int, int, int], tuple[int, ...]] = {}
 
         def new_node(and_node: bool, w: int = 0) -> int:
             parents.append([])
@@ -50,18 +52,22 @@ class FFHeuristic:
             s = gop.schema
             # binding nodes: a binding with one fluent atom is that atom's node
             bind_nodes: list[list[int]] = []
-            for comp in gop.components:
+            for ci, comp in enumerate(gop.components):
                 nodes = []
-                for ids in comp.atom_ids:
+                for vals, ids in zip(comp.values, comp.atom_ids):
                     if len(ids) == 1:
-                        nodes.append(ids[0])
+                        b = ids[0]
                     else:
                         b = new_node(True)
                         for i in ids:
                             edge(i, b)
                         if not ids:
                             sources.append(b)
-                        nodes.append(b)
+                    nodes.append(b)
+                    eaten = _consumed(s, comp.vars, vals, ids, task.atom_id)
+                    if eaten:
+                        key = (oi, ci, b)
+                        consumed[key] = tuple(sorted(set(consumed.get(key, ())) | set(eaten)))
                 bind_nodes.append(nodes)
             proj_nodes: dict[tuple[int, tuple[int, ...], tuple[str, ...]], int] = {}
 
@@ -133,6 +139,7 @@ class FFHeuristic:
         self.weight = weight
         self.is_and = is_and
         self.eff_info = eff_info
+        self.consumed = consumed
         kids: list[list[int]] = [[] for _ in parents]
         for child, ps in enumerate(parents):
             for p in ps:
@@ -143,8 +150,12 @@ class FFHeuristic:
         self.goal = task.goal_id
         self.n_atoms = n_atoms
 
-    def evaluate(self, state: int) -> tuple[float, int]:
-        """(h_FF, helpful-atom mask) of the state given as a bitmask over the task's atoms."""
+    def evaluate(self, state: int):
+        """(h, helpful-atom mask) of a state given as a bitmask over the task's atoms.
+
+        ``h`` is h_FF (free-alternative consumption repair), or with ``dual`` the pair
+        (that, h_FF with one level of paid repair); ``INF`` for a dead end.
+        """
         if self.goal < 0:
             return INF, 0
         n = self.n_nodes
@@ -153,63 +164,125 @@ class FFHeuristic:
         remaining = self.n_children[:]
         acc = [0] * n
         parents, weight, is_and = self.parents, self.weight, self.is_and
-        heap: list[tuple[int, int]] = []
-        push, pop = heapq.heappush, heapq.heappop
+        # integer costs: a bucket queue (generalised Dijkstra; OR nodes inherit their child's cost)
+        first: list[int] = []
         bits = bin(state)[:1:-1]
-        for i, ch in enumerate(bits):
-            if ch == "1":
-                cost[i] = 0
-                heap.append((0, i))
+        i = bits.find("1")
+        while i >= 0:
+            cost[i] = 0
+            first.append(i)
+            i = bits.find("1", i + 1)
+        buckets: list[list[int]] = [first]
         for s in self.sources:
             c = weight[s]
             cost[s] = c
-            heap.append((c, s))
-        heapq.heapify(heap)
+            while len(buckets) <= c:
+                buckets.append([])
+            buckets[c].append(s)
         goal = self.goal
-        while heap:
-            c, node = pop(heap)
-            if c > cost[node]:
-                continue
-            if node == goal:
-                break
-            for p in parents[node]:
-                if is_and[p]:
-                    acc[p] += c
-                    r = remaining[p] - 1
-                    remaining[p] = r
-                    if r == 0:
-                        cp = acc[p] + weight[p]
-                        if cp < cost[p]:
-                            cost[p] = cp
-                            push(heap, (cp, p))
-                elif c < cost[p]:
-                    cost[p] = c
-                    best[p] = node
-                    push(heap, (c, p))
+        cur = 0
+        done = False
+        while cur < len(buckets) and not done:
+            bucket = buckets[cur]
+            k = 0
+            while k < len(bucket):
+                node = bucket[k]
+                k += 1
+                if cost[node] != cur:
+                    continue
+                if node == goal:
+                    done = True
+                    break
+                for p in parents[node]:
+                    if is_and[p]:
+                        acc[p] += cur
+                        r = remaining[p] - 1
+                        remaining[p] = r
+                        if r == 0:
+                            cp = acc[p] + weight[p]
+                            if cp < cost[p]:
+                                cost[p] = cp
+                                while len(buckets) <= cp:
+                                    buckets.append([])
+                                buckets[cp].append(p)
+                    elif cur < cost[p]:
+                        cost[p] = cur
+                        best[p] = node
+                        bucket.append(p)
+            cur += 1
         if cost[goal] == INF:
             return INF, 0
-        # relaxed plan extraction from the best supporters
+        h0, helpful = self._extract(cost, best, 0)
+        if not self.dual:
+            return h0, helpful
+        h1, _ = self._extract(cost, best, 1)
+        return (h0, h1), helpful
+
+    def _extract(self, cost: list[float], best: list[int], level: int) -> tuple[int, int]:
+        # relaxed plan extraction from the best supporters. Consumption-aware: when an action
+        # deletes a precondition atom that another relaxed-plan action already consumed (a stick
+        # used by two recipes, a slot filled twice), it takes the cheapest binding that is still
+        # unconsumed — preferring one already achieved — so the relaxed plan pays for producing
+        # the resource again.
+        # ``level`` 1 also allows one not-yet-achieved alternative per consumer (its producers are
+        # then counted) outside repaired sub-plans; level 0 only free alternatives.
+        parents, weight, is_and = self.parents, self.weight, self.is_and
+        goal = self.goal
         eff_info = self.eff_info
         children_of = self.children
+        cons = self.consumed
+        eaten: set[int] = set()
         seen = set()
-        stack = [goal]
+        stack = [(goal, False)]
         chosen: dict[int, list[list]] = {}  # op -> merged actions: per component (constrained, bind)
         helpful = 0
         n_atoms = self.n_atoms
         while stack:
-            node = stack.pop()
+            node, repaired = stack.pop()
             if node in seen or cost[node] == 0:
                 continue
             seen.add(node)
             if not is_and[node]:
-                stack.append(best[node])
+                stack.append((best[node], repaired))
                 continue
-            stack.extend(children_of[node])
             info = eff_info.get(node)
-            if info is None or not weight[node]:
+            if info is None:
+                stack.extend((c, repaired) for c in children_of[node])
                 continue
             oi, children, constrained = info
-            binds = [ch if (ch < n_atoms or is_and[ch]) else best[ch] for ch in children]
+            binds = []
+            for ci, ch in enumerate(children):
+                if ch < n_atoms or is_and[ch]:
+                    b = ch
+                    r = repaired
+                else:
+                    r = repaired
+                    b = best[ch]
+                    cb = cons.get((oi, ci, b))
+                    if cb and not eaten.isdisjoint(cb):
+                        alt, alt_key = -1, None
+                        for m in children_of[ch]:
+                            cm = cost[m]
+                            if cm == INF:
+                                continue
+                            em = cons.get((oi, ci, m), ())
+                            if em and not eaten.isdisjoint(em):
+                                continue
+                            k = (0 if cm == 0 or m in seen else 1, cm)
+                            if k[0] > (0 if repaired else level):
+                                continue
+                            if alt_key is None or k < alt_key:
+                                alt, alt_key = m, k
+                        if alt >= 0:
+                            b = alt
+                            r = r or alt_key[0] > 0
+                cb = cons.get((oi, ci, b))
+                if cb:
+                    eaten.update(cb)
+                binds.append(b)
+                stack.append((b, r))
+            if not weight[node]:
+                continue
             groups = chosen.setdefault(oi, [])
             for g in groups:
                 if all(not (gc and con and gb != b) for (gc, gb), con, b in zip(g, constrained, binds)):
@@ -222,5 +295,30 @@ class FFHeuristic:
             if cost[node] == weight[node]:
                 for p in parents[node]:
                     helpful |= 1 << p
-        h = sum(len(g) for g in chosen.values())
-        return h, helpful
+        return sum(len(g) for g in chosen.values()), helpful
+
+
+def _consumed(schema, comp_vars, values, ids, atom_id) -> tuple[int, ...]:
+    """Atoms of one component binding that the operator deletes and does not re-add."""
+    val = dict(zip(comp_vars, values))
+
+    def inst(args):
+        if all(not isinstance(a, int) or a in val for a in args):
+            return tuple(a if isinstance(a, str) else val[a] for a in args)
+        return None
+
+    added = set()
+    for pred, args in schema.add:
+        g = inst(args)
+        if g is not None:
+            added.add((pred, *g))
+    out = []
+    for pred, args in schema.delete:
+        g = inst(args)
+        if g is None:
+            continue
+        atom = (pred, *g)
+        i = atom_id.get(atom)
+        if i is not None and i in ids and atom not in added:
+            out.append(i)
+    return tuple(out)

@@ -14,6 +14,7 @@ from ada.planning.lifted.heuristic import INF, FFHeuristic
 from ada.planning.lifted.normalize import normalize
 from ada.planning.lifted.relevance import relevant_operators
 from ada.planning.lifted.search import greedy_search
+from ada.planning.lifted.symmetry import Canonicalizer, interchangeable_classes
 from ada.planning.lifted.successors import Action, SuccessorGenerator
 
 
@@ -25,6 +26,8 @@ class LiftedPlanner:
     """
 
     name: str = "lifted-gbfs"
+    symmetry: bool = True
+    dual_heuristic: bool = True
 
     def plan(self, domain: Domain, problem: Problem, timeout: float = 60.0) -> PlanResult:
         start = time.perf_counter()
@@ -52,14 +55,20 @@ class LiftedPlanner:
             lap("ground")
             if gtask.goal_id < 0 or not any(g.schema.op.is_goal for g in gtask.operators):
                 return result(PlanStatus.UNSOLVABLE, message="goal is relaxed-unreachable", expanded=0)
-            heuristic = FFHeuristic(gtask)
+            heuristic = FFHeuristic(gtask, self.dual_heuristic)
             successors = SuccessorGenerator(gtask)
             lap("heuristic")
             h0, _ = heuristic.evaluate(gtask.init_mask)
             if h0 == INF:
                 lap("search")
                 return result(PlanStatus.UNSOLVABLE, message="goal is relaxed-unreachable", expanded=0)
-            outcome = greedy_search(gtask.init_mask, gtask.goal_id, successors, heuristic, deadline)
+            canonical = None
+            if self.symmetry:
+                classes = interchangeable_classes(task, ops)
+                if classes:
+                    canonical = Canonicalizer(gtask, classes)
+            outcome = greedy_search(gtask.init_mask, gtask.goal_id, successors, heuristic, deadline,
+                                    canonical)
             lap("search")
         except Deadline:
             lap("search")

@@ -51,11 +51,11 @@ def greedy_search(
     via: list[Action | None] = [None]
     seen: dict[int, int] = {canon(init): 0}
     expanded_flags = bytearray(1)
-    regular: list[tuple[float, int, int]] = [(0, 0, 0)]
-    preferred: list[tuple[float, int, int]] = []
-    prio = [0, 0]  # regular, preferred
+    # one regular and one preferred open list per heuristic value; queues[2k] regular, [2k+1] preferred
+    queues: list[list[tuple[float, int, int]]] = [[(0, 0, 0)], []]
+    prio = [0, 0]
+    best_h: list[float] = []
     counter = 1
-    best_h = INF
     expanded = evaluated = generated = 0
     push, pop = heapq.heappush, heapq.heappop
 
@@ -66,15 +66,17 @@ def greedy_search(
             i = parent[i]
         return tuple(reversed(out))  # type: ignore[arg-type]
 
-    while regular or preferred:
+    while True:
         if (evaluated & 31) == 0 and time.perf_counter() > deadline:
             raise Deadline()
-        if preferred and (not regular or prio[1] <= prio[0]):
-            _, _, ni = pop(preferred)
-            prio[1] += 1
-        else:
-            _, _, ni = pop(regular)
-            prio[0] += 1
+        qi = -1
+        for k, q in enumerate(queues):
+            if q and (qi < 0 or prio[k] < prio[qi]):
+                qi = k
+        if qi < 0:
+            break
+        _, _, ni = pop(queues[qi])
+        prio[qi] += 1
         if expanded_flags[ni]:
             continue
         expanded_flags[ni] = 1
@@ -83,9 +85,20 @@ def greedy_search(
         evaluated += 1
         if h == INF:
             continue
-        if h < best_h:
-            best_h = h
-            prio[1] -= BOOST
+        hs = h if isinstance(h, tuple) else (h,)
+        if len(queues) < 2 * len(hs):
+            queues.extend([] for _ in range(2 * len(hs) - len(queues)))
+            prio.extend(0 for _ in range(len(queues) - len(prio)))
+        if not best_h:
+            best_h = [INF] * len(hs)
+        progress = False
+        for k, v in enumerate(hs):
+            if v < best_h[k]:
+                best_h[k] = v
+                progress = True
+        if progress:
+            for k in range(1, len(queues), 2):
+                prio[k] -= BOOST
         expanded += 1
         for action in successors.applicable(state):
             _, _, am, dm = action
@@ -104,8 +117,10 @@ def greedy_search(
             expanded_flags.append(0)
             if child & goal_mask:
                 return SearchOutcome(path(ci), expanded, evaluated, generated)
-            push(regular, (h, counter, ci))
-            if am & helpful:
-                push(preferred, (h, counter, ci))
+            pref = bool(am & helpful)
+            for k, v in enumerate(hs):
+                push(queues[2 * k], (v, counter, ci))
+                if pref:
+                    push(queues[2 * k + 1], (v, counter, ci))
             counter += 1
     return SearchOutcome(None, expanded, evaluated, generated)

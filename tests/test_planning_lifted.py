@@ -1,0 +1,341 @@
+"""The lifted planner on random small typed STRIPS tasks (against brute force) and targeted cases."""
+
+from __future__ import annotations
+
+import itertools
+import os
+import random
+import subprocess
+import sys
+from collections import deque
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ada.core.domain import Domain, Library, Operator, Predicate, TypeDecl, Vocabulary
+from ada.core.evaluate import holds
+from ada.core.formula import And, Atom, Exists, Forall, Formula, Literal, Not, Or, Param
+from ada.core.problem import Plan, PlanStep, Problem
+from ada.pddl import parse_domain, parse_problem
+from ada.planning.base import PlanStatus
+from ada.planning.lifted import LiftedPlanner
+from ada.planning.validate import apply_step, typed_objects, validate_plan
+
+TYPES = (TypeDecl("ta"), TypeDecl("tb"), TypeDecl("tc", "ta"))
+
+
+def _pick_args(rng: random.Random, pred: Predicate, terms: list[Param], vocab: Vocabulary):
+    args = []
+    for p in pred.params:
+        cands = [t for t in terms if t.type == p.type or vocab.is_subtype(t.type, p.type)]
+        if not cands:
+            return None
+        args.append(rng.choice(cands).name)
+    return tuple(args)
+
+
+def random_task(rng: random.Random, *, exists_goal: bool | None = None) -> tuple[Domain, Problem]:
+    """A random typed STRIPS domain (negative preconditions, equalities, a constant) and problem."""
+    n_preds = rng.randint(2, 4)
+    type_names = ["ta", "tb", "tc"]
+    preds = []
+    for i in range(n_preds):
+        arity = rng.choice([0, 1, 1, 2, 2])
+        preds.append(Predicate(f"p{i}", tuple(Param(f"?a{j}", rng.choice(type_names[:2])) for j in range(arity))))
+    constants = (Param("k0", "tb"),) if rng.random() < 0.3 else ()
+    vocab = Vocabulary("rand", TYPES, constants, tuple(preds), (":strips", ":typing", ":negative-preconditions"))
+    ops = []
+    for oi in range(rng.randint(2, 5)):
+        params = tuple(Param(f"?x{j}", rng.choice(type_names)) for j in range(rng.randint(0, 3)))
+        terms = list(params) + list(constants)
+        pre: list[Formula] = []
+        for _ in range(rng.choice([0, 1, 1, 2, 2, 3])):
+            p = rng.choice(preds)
+            args = _pick_args(rng, p, terms, vocab)
+            if args is None:
+                continue
+            a = Atom(p.name, args)
+            pre.append(a if rng.random() < 0.6 else Not(a))
+        if len(params) >= 2 and rng.random() < 0.2:
+            eq = Atom("=", (params[0].name, params[1].name))
+            pre.append(eq if rng.random() < 0.5 else Not(eq))
+        effs = []
+        for _ in range(rng.randint(1, 3)):
+            p = rng.choice(preds)
+            args = _pick_args(rng, p, list(params), vocab)
+            if args is None:
+                continue
+            effs.append(Literal(Atom(p.name, args), rng.random() < 0.7 or not effs))
+        if not effs:
+            continue
+        ops.append(Operator(f"op{oi}", params, And(tuple(pre)), tuple(dict.fromkeys(effs))))
+    domain = Domain(vocab, Library(tuple(ops)))
+    obj_types = ["ta", "tb", "tc"][: rng.randint(2, 3)] + [rng.choice(type_names) for _ in range(rng.randint(0, 2))]
+    objects = tuple(Param(f"o{i}", t) for i, t in enumerate(obj_types))
+    all_objs = list(objects) + list(constants)
+    ground_atoms = []
+    for p in preds:
+        doms = [[o.name for o in all_objs if o.type == q.type or vocab.is_subtype(o.type, q.type)] for q in p.params]
+        for combo in itertools.product(*doms):
+            ground_atoms.append(Atom(p.name, combo))
+    init = frozenset(a for a in ground_atoms if rng.random() < 0.5)
+    problem = Problem("rand-p", "rand", objects, init, And(()))
+    # most goals are read off the end of a random walk (solvable, usually not trivially), the rest
+    # are random literals (often unsolvable)
+    final = set(init)
+    if rng.random() < 0.85:
+        steps = ground_steps(domain, problem)
+        objs = typed_objects(domain, problem)
+        state = frozenset(init)
+        for _ in range(rng.randint(2, 10)):
+            succ = [nxt for st in steps if (nxt := apply_step(domain, objs, state, st)[0]) is not None]
+            succ = [x for x in succ if x != state]
+            if not succ:
+                break
+            state = rng.choice(succ)
+        final = set(state)
+        pool = sorted(final - init) or ground_atoms
+        negatives = sorted(set(ground_atoms) - final)
+    else:
+        pool = ground_atoms
+        negatives = ground_atoms
+    use_exists = rng.random() < 0.25 if exists_goal is None else exists_goal
+    goal: Formula = And(())
+    lits: list[Formula] = []
+    for _ in range(rng.randint(1, 3)):
+        if pool:
+            lits.append(rng.choice(pool))
+    if negatives and rng.random() < 0.3:
+        lits.append(Not(rng.choice(negatives)))
+    goal = And(tuple(dict.fromkeys(lits)))
+    if use_exists:
+        with_args = [a for a in lits if isinstance(a, Atom) and a.args]
+        if with_args:
+            a = with_args[0]
+            o = a.args[0]
+            t = next(x.type for x in all_objs if x.name == o)
+            body = And(tuple(l.substitute({o: "?g"}) for l in lits))
+            goal = Exists((Param("?g", t),), body)
+    return domain, Problem("rand-p", "rand", objects, init, goal)
+
+
+def ground_steps(domain: Domain, problem: Problem) -> list[PlanStep]:
+    objs = typed_objects(domain, problem)
+    vocab = domain.vocabulary
+    out = []
+    for op in domain.library:
+        doms = [[o for o, t in objs.items() if t == p.type or vocab.is_subtype(t, p.type)] for p in op.parameters]
+        for combo in itertools.product(*doms):
+            out.append(PlanStep(op.name, tuple(combo)))
+    return out
+
+
+def brute_force(domain: Domain, problem: Problem, max_states: int = 20000) -> Plan | None | str:
+    """Shortest plan by breadth-first search over ground states; None if unsolvable; "unknown" if too big."""
+    objs = typed_objects(domain, problem)
+    steps = ground_steps(domain, problem)
+    start = frozenset(problem.init)
+    sub = domain.vocabulary.is_subtype
+    if holds(problem.goal, start, objs, sub):
+        return Plan(())
+    parent: dict[frozenset, tuple[frozenset, PlanStep] | None] = {start: None}
+    queue = deque([start])
+    while queue:
+        s = queue.popleft()
+        for st in steps:
+            nxt, _ = apply_step(domain, objs, s, st)
+            if nxt is None or nxt in parent:
+                continue
+            parent[nxt] = (s, st)
+            if holds(problem.goal, nxt, objs, sub):
+                plan = []
+                cur = nxt
+                while parent[cur] is not None:
+                    prev, step = parent[cur]  # type: ignore[misc]
+                    plan.append(step)
+                    cur = prev
+                return Plan(tuple(reversed(plan)))
+            if len(parent) > max_states:
+                return "unknown"
+            queue.append(nxt)
+    return None
+
+
+# ----------------------------------------------------------------------------- against brute force
+
+PLANNERS = [LiftedPlanner(), LiftedPlanner(symmetry=False, dual_heuristic=False)]
+
+
+def check_against_brute_force(domain: Domain, problem: Problem) -> None:
+    expected = brute_force(domain, problem)
+    if expected == "unknown":
+        return
+    for planner in PLANNERS:
+        res = planner.plan(domain, problem, timeout=30)
+        if expected is None:
+            assert res.status is PlanStatus.UNSOLVABLE, (res, domain.to_pddl(), problem.to_pddl())
+        else:
+            assert res.status is PlanStatus.SOLVED, (res, domain.to_pddl(), problem.to_pddl())
+            report = validate_plan(domain, problem, res.plan)
+            assert report.valid, (report.reason, res.plan.to_pddl(), domain.to_pddl(), problem.to_pddl())
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1))
+def test_random_tasks_agree_with_brute_force(seed):
+    domain, problem = random_task(random.Random(seed))
+    check_against_brute_force(domain, problem)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1))
+def test_random_exists_goals_agree_with_brute_force(seed):
+    domain, problem = random_task(random.Random(seed), exists_goal=True)
+    check_against_brute_force(domain, problem)
+
+
+# ----------------------------------------------------------------------------- targeted cases
+
+COUNTER = """
+(define (domain counter)
+  (:requirements :strips :typing :negative-preconditions)
+  (:types slot item)
+  (:predicates (free ?s - slot) (holding ?s - slot ?i - item) (at-base ?i - item) (done))
+  (:action take :parameters (?s - slot ?i - item)
+    :precondition (and (free ?s) (at-base ?i))
+    :effect (and (holding ?s ?i) (not (free ?s)) (not (at-base ?i))))
+  (:action drop :parameters (?s - slot ?i - item)
+    :precondition (and (holding ?s ?i))
+    :effect (and (free ?s) (at-base ?i) (not (holding ?s ?i))))
+  (:action finish :parameters ()
+    :precondition (and (not (done)))
+    :effect (and (done)))
+)
+"""
+
+
+def counter_problem(n_items: int, n_slots: int, goal: str) -> Problem:
+    items = " ".join(f"x{i}" for i in range(n_items))
+    slots = " ".join(f"s{i}" for i in range(n_slots))
+    init = " ".join(f"(at-base x{i})" for i in range(n_items)) + " " + " ".join(f"(free s{i})" for i in range(n_slots))
+    return parse_problem(f"(define (problem c) (:domain counter) (:objects {items} - item {slots} - slot)"
+                         f" (:init {init}) (:goal {goal}))")
+
+
+def test_solves_and_validates_with_symmetric_objects():
+    d = parse_domain(COUNTER)
+    p = counter_problem(4, 3, "(and (holding s2 x3) (exists (?s - slot) (holding ?s x1)))")
+    res = LiftedPlanner().plan(d, p)
+    assert res.solved and validate_plan(d, p, res.plan).valid
+    assert dict(res.timings).keys() >= {"prune", "ground", "search"}
+    assert res.expanded is not None and res.expanded >= 1
+
+
+def test_unsolvable_by_exhaustion_is_reported():
+    # relaxed-reachable (every item can be taken) but three items cannot be held in two slots
+    d = parse_domain(COUNTER)
+    p = counter_problem(3, 2, "(and (holding s0 x0) (holding s1 x1) (exists (?s - slot) (holding ?s x2)))")
+    for planner in PLANNERS:
+        res = planner.plan(d, p, timeout=30)
+        assert res.status is PlanStatus.UNSOLVABLE and res.plan is None
+
+
+def test_relaxed_unreachable_goal_is_unsolvable():
+    d = parse_domain(COUNTER)
+    p = counter_problem(2, 2, "(and (holding s0 x0) (not (at-base x0)) (holding s1 x0))")
+    assert LiftedPlanner().plan(d, p).status is PlanStatus.UNSOLVABLE
+
+
+def test_negative_precondition_blocks_second_finish():
+    d = parse_domain(COUNTER)
+    p = counter_problem(1, 1, "(and (done) (holding s0 x0))")
+    res = LiftedPlanner().plan(d, p)
+    assert res.solved and validate_plan(d, p, res.plan).valid
+    assert sum(1 for s in res.plan if s.action == "finish") == 1
+
+
+def test_disjunctive_and_universal_goals():
+    d = parse_domain(COUNTER)
+    p = counter_problem(3, 3, "(or (holding s0 x9-missing) (forall (?i - item) (not (at-base ?i))))")
+    res = LiftedPlanner().plan(d, p)
+    assert res.solved and validate_plan(d, p, res.plan).valid
+
+
+def test_empty_goal_gives_empty_plan():
+    d = parse_domain(COUNTER)
+    p = counter_problem(1, 1, "(and)")
+    res = LiftedPlanner().plan(d, p)
+    assert res.solved and len(res.plan) == 0
+
+
+def test_timeout_is_reported_not_raised():
+    d = parse_domain(COUNTER)
+    p = counter_problem(6, 3, "(and (holding s0 x0) (holding s1 x1) (holding s2 x2))")
+    res = LiftedPlanner().plan(d, p, timeout=0.0)
+    assert res.status is PlanStatus.TIMEOUT and res.plan is None
+
+
+def test_unsupported_effect_variable_is_an_error_result():
+    d = parse_domain(COUNTER)
+    bad = Operator("bad", (Param("?s", "slot"),), And(()), (Literal(Atom("free", ("?nope",)), True),))
+    d2 = d.with_library(d.library.with_operators([bad]))
+    p = counter_problem(1, 1, "(and (free s0) (done))")
+    res = LiftedPlanner().plan(d2, p)
+    assert res.status is PlanStatus.ERROR and "nope" in res.message
+
+
+def test_equality_preconditions():
+    d = parse_domain("""
+    (define (domain eq) (:types thing)
+      (:predicates (marked ?x - thing) (pair ?x - thing ?y - thing))
+      (:action mark-other :parameters (?x - thing ?y - thing)
+        :precondition (and (marked ?x) (not (= ?x ?y)))
+        :effect (and (marked ?y)))
+      (:action pair-self :parameters (?x - thing ?y - thing)
+        :precondition (and (marked ?x) (= ?x ?y))
+        :effect (and (pair ?x ?y))))""")
+    p = parse_problem("(define (problem e) (:domain eq) (:objects a b - thing) (:init (marked a))"
+                      " (:goal (and (pair b b))))")
+    res = LiftedPlanner().plan(d, p)
+    assert res.solved and validate_plan(d, p, res.plan).valid
+    assert [s.action for s in res.plan] == ["mark-other", "pair-self"]
+
+
+def _plan_in_subprocess(seed: str) -> str:
+    code = (
+        "import random, sys; sys.path.insert(0, 'tests');"
+        "from test_planning_lifted import random_task, counter_problem, COUNTER;"
+        "from ada.pddl import parse_domain; from ada.planning.lifted import LiftedPlanner;"
+        "d = parse_domain(COUNTER);"
+        "p = counter_problem(5, 3, '(and (holding s2 x4) (exists (?s - slot) (holding ?s x1)))');"
+        "print(LiftedPlanner().plan(d, p).plan.to_pddl());"
+        "outs = []\n"
+        "for k in range(40):\n"
+        "    dd, pp = random_task(random.Random(k))\n"
+        "    r = LiftedPlanner().plan(dd, pp, timeout=20)\n"
+        "    outs.append(r.status.value + ':' + (r.plan.to_pddl() if r.plan else ''))\n"
+        "print('|'.join(outs))"
+    )
+    env = {**os.environ, "PYTHONHASHSEED": seed}
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    return subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True,
+                          text=True, check=True, timeout=120).stdout
+
+
+def test_deterministic_across_hash_seeds():
+    assert _plan_in_subprocess("1") == _plan_in_subprocess("12345")
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(1, 4), st.integers(1, 3), st.lists(st.tuples(st.integers(0, 3), st.integers(0, 3), st.integers(0, 4)),
+                                                      min_size=1, max_size=3))
+def test_symmetric_counter_tasks_agree_with_brute_force(n_items, n_slots, specs):
+    # many interchangeable items and slots: exercises the symmetry reduction's completeness
+    lits = []
+    for kind, i, s in specs:
+        i, s = i % n_items, s % n_slots
+        lits.append([f"(holding s{s} x{i})", f"(at-base x{i})", f"(not (free s{s}))",
+                     f"(exists (?s - slot) (holding ?s x{i}))", "(done)"][kind])
+    p = counter_problem(n_items, n_slots, "(and " + " ".join(lits) + ")")
+    check_against_brute_force(parse_domain(COUNTER), p)
