@@ -1,0 +1,42 @@
+"""Where the ALFRED data lives: ``$ADA_DATA`` or ``../shared/data`` beside the project root.
+
+The data is third-party and read-only; nothing from it is copied into the project.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from ada.errors import DataNotFound
+
+PROJECT_ROOT = Path(__file__).resolve().parents[3]
+
+
+def shared_data_root(explicit: str | os.PathLike | None = None) -> Path:
+    """``explicit``, else ``$ADA_DATA``, else ``<project>/../shared/data`` (existence not checked)."""
+    if explicit is not None:
+        return Path(explicit)
+    env = os.environ.get("ADA_DATA")
+    if env:
+        return Path(env)
+    return PROJECT_ROOT.parent / "shared" / "data"
+
+
+def alfred_root(data_root: str | os.PathLike | None = None) -> Path:
+    """The ALFRED trial folders: ``<data>/alfred/json_2.1.1``."""
+    return shared_data_root(data_root) / "alfred" / "json_2.1.1"
+
+
+def constants_path(data_root: str | os.PathLike | None = None) -> Path:
+    return shared_data_root(data_root) / "alfred" / "metadata" / "alfred_constants.json"
+
+
+def ada_dataset_dir(data_root: str | os.PathLike | None = None) -> Path:
+    return shared_data_root(data_root) / "ada-reference" / "data" / "dataset"
+
+
+def require(path: Path, what: str) -> Path:
+    if not path.exists():
+        raise DataNotFound(f"{what} not found at {path} (set ADA_DATA or pass data_root)")
+    return path
