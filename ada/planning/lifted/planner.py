@@ -25,9 +25,13 @@ class LiftedPlanner:
     Pure Python; no grounding of full operators (see docs/planner.md).
     """
 
-    name: str = "lifted-gbfs"
-    symmetry: bool = True
-    dual_heuristic: bool = True
+    symmetry: bool = True  # prune states symmetric to seen ones (interchangeable objects)
+    dual_heuristic: bool = True  # alternate two consumption-aware h_FF variants (else one)
+
+    @property
+    def name(self) -> str:
+        """``lifted-gbfs``, with a suffix per non-default setting (for caches and reports)."""
+        return "lifted-gbfs" + ("" if self.symmetry else "-nosym") + ("" if self.dual_heuristic else "-single")
 
     def plan(self, domain: Domain, problem: Problem, timeout: float = 60.0) -> PlanResult:
         start = time.perf_counter()

@@ -1,0 +1,151 @@
+"""Mini Minecraft high-level planning with the full ground-truth library: the lifted planner.
+
+For each benchmark (mining, crafting, crafting-exists, compositional; train + valid) every task is
+planned with ``LiftedPlanner`` on the reference 29-operator domain, every plan is validated on the
+symbolic model (``ada.planning.validate``), and the script prints per benchmark: tasks, solved
+(and valid), median / p95 / max planning time (wall clock of ``plan()``: normalise, prune, ground,
+search), and the peak RSS of the process that planned that benchmark. Each benchmark runs in its
+own fresh Python process, so its peak RSS (``resource.getrusage(RUSAGE_SELF).ru_maxrss``) is the
+whole process's high-water mark: interpreter, imports, data and planner included.
+
+    .venv/bin/python benchmarks/minecraft_planning.py            # full sweep (~ a few minutes)
+    .venv/bin/python benchmarks/minecraft_planning.py --limit 5  # CI smoke
+    .venv/bin/python benchmarks/minecraft_planning.py --fd       # + Fast Downward on one mining task
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+DATASETS = {
+    "mining": "crafting_world_v20230204_mining_only",
+    "crafting": "crafting_world_v20230829_crafting_only",
+    "crafting-exists": "crafting_world_v20230829_crafting_only_exists",
+    "compositional": "crafting_world_v20230913_mixed",
+}
+DOMAIN = "ada-reference/data/domains/crafting_world_teleport/domain.pddl"
+
+
+def _paths(data: Path, bench: str) -> tuple[Path, Path]:
+    return data / DOMAIN, data / "ada-reference/data/dataset" / DATASETS[bench] / "dataset.json"
+
+
+def run_benchmark(data: Path, bench: str, limit: int | None, timeout: float) -> dict:
+    from ada.pddl import parse_domain, parse_problem
+    from ada.planning.lifted import LiftedPlanner
+    from ada.planning.validate import validate_plan
+
+    dom_path, ds_path = _paths(data, bench)
+    domain = parse_domain(dom_path.read_text(), source=str(dom_path))
+    records = json.loads(ds_path.read_text())
+    tasks = [r for split in ("train", "valid") for r in records[split]]
+    if limit is not None:
+        tasks = tasks[:limit]
+    planner = LiftedPlanner()
+    times, lengths, failures, expanded = [], [], [], []
+    for r in tasks:
+        problem = parse_problem(r["problem_pddl"], source=f"{bench}/{r['split']}/{r['problem_id']}")
+        t0 = time.perf_counter()
+        res = planner.plan(domain, problem, timeout=timeout)
+        dt = time.perf_counter() - t0
+        times.append(dt)
+        valid = res.solved and validate_plan(domain, problem, res.plan).valid
+        if valid:
+            lengths.append(len(res.plan))
+            expanded.append(res.expanded or 0)
+        else:
+            failures.append(f"{r['split']}/{r['problem_id']}: {res.status.value} {res.message}")
+    times.sort()
+    return {
+        "benchmark": bench,
+        "tasks": len(tasks),
+        "solved": len(lengths),
+        "median_s": statistics.median(times) if times else 0.0,
+        "p95_s": times[max(0, -(-95 * len(times) // 100) - 1)] if times else 0.0,
+        "max_s": times[-1] if times else 0.0,
+        "mean_plan_length": statistics.mean(lengths) if lengths else 0.0,
+        "median_expanded": statistics.median(expanded) if expanded else 0,
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "failures": failures,
+    }
+
+
+def fast_downward_once(data: Path, timeout: float) -> str:
+    try:
+        from ada.planning.fast_downward import FastDownwardPlanner
+    except ImportError as e:  # pragma: no cover
+        return f"Fast Downward adapter unavailable ({e})"
+    from ada.pddl import parse_domain, parse_problem
+
+    dom_path, ds_path = _paths(data, "mining")
+    domain = parse_domain(dom_path.read_text())
+    rec = json.loads(ds_path.read_text())["train"][0]
+    problem = parse_problem(rec["problem_pddl"])
+    t0 = time.perf_counter()
+    res = FastDownwardPlanner().plan(domain, problem, timeout=timeout)
+    dt = time.perf_counter() - t0
+    from ada.planning.lifted import LiftedPlanner
+
+    t1 = time.perf_counter()
+    lres = LiftedPlanner().plan(domain, problem, timeout=timeout)
+    dl = time.perf_counter() - t1
+    return (f"mining train/{rec['problem_id']}: Fast Downward (lama-first, via ada.planning.fast_downward) "
+            f"{res.status.value} in {dt:.2f} s; lifted {lres.status.value} in {dl:.3f} s")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--data", type=Path, default=None, help="benchmark data root (default: ../shared/data or $ADA_DATA)")
+    ap.add_argument("--limit", type=int, default=None, help="plan only the first N tasks of each benchmark")
+    ap.add_argument("--timeout", type=float, default=60.0, help="per-task planner timeout in seconds")
+    ap.add_argument("--benchmarks", default=",".join(DATASETS), help="comma-separated subset")
+    ap.add_argument("--fd", action="store_true", help="also time Fast Downward on one mining task")
+    ap.add_argument("--json", action="store_true", help="print one JSON line per benchmark")
+    ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    from ada.paths import data_root
+
+    data = args.data if args.data is not None else data_root()
+    if args.worker:
+        print(json.dumps(run_benchmark(data, args.worker, args.limit, args.timeout)))
+        return 0
+    if not (data / DOMAIN).exists():
+        print(f"benchmark data not found at {data} (use --data or ADA_DATA)", file=sys.stderr)
+        return 2
+    ok = True
+    print(f"{'benchmark':16} {'tasks':>5} {'solved':>6} {'median s':>9} {'p95 s':>7} {'max s':>7} "
+          f"{'len':>5} {'exp':>5} {'peak RSS MB':>11}")
+    for bench in [b for b in args.benchmarks.split(",") if b]:
+        cmd = [sys.executable, __file__, "--worker", bench, "--data", str(data), "--timeout", str(args.timeout)]
+        if args.limit is not None:
+            cmd += ["--limit", str(args.limit)]
+        out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+        r = json.loads(out.strip().splitlines()[-1])
+        if args.json:
+            print(json.dumps(r))
+        else:
+            print(f"{bench:16} {r['tasks']:5d} {r['solved']:6d} {r['median_s']:9.3f} {r['p95_s']:7.3f} "
+                  f"{r['max_s']:7.2f} {r['mean_plan_length']:5.1f} {r['median_expanded']:5.0f} {r['peak_rss_mb']:11.1f}")
+        for f in r["failures"]:
+            print(f"    not solved: {f}")
+        ok = ok and r["solved"] == r["tasks"]
+    print("time = wall clock of LiftedPlanner.plan (normalise + prune + ground + search); validation excluded.")
+    print("peak RSS = ru_maxrss of the fresh process that planned the benchmark (interpreter and data included).")
+    if args.fd:
+        print(fast_downward_once(data, args.timeout))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
