@@ -1,0 +1,161 @@
+"""What the learning loop needs from an environment, and the registry of benchmarks.
+
+A ``LearningEnvironment`` bundles the domain vocabulary the learner writes operators over, the
+operators it starts with, how to build a simulator for a task, the high-level planner, the
+low-level budget and the prompt rendering of initial states. Benchmarks are looked up by name
+(``mining``, ``crafting``, ``crafting-exists``, ``compositional``, ``compositional-23``).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
+
+from ada.core.domain import Library, Vocabulary
+from ada.core.env import Simulator, Task
+from ada.errors import ConfigError
+from ada.planning.base import Planner
+from ada.prompts.render import MINECRAFT_STATE, StateSpec
+
+
+@dataclass(frozen=True)
+class LearningEnvironment:
+    name: str
+    vocabulary: Vocabulary
+    initial_library: Library
+    """Operators the learner is given (and the only ones prompt examples may use)."""
+    static_predicates: frozenset[str]
+    state_spec: StateSpec
+    make_simulator: Callable[[Task], Simulator]
+    make_planner: Callable[[], Planner]
+    low_level_budget: int
+    max_arity: int
+    ground_truth_library: Library | None = None
+    """For oracle checks, the simulated model and reports; never shown to the learner."""
+    example_problems: tuple = ()
+    """Problems (not from the benchmark) to construct decomposition examples from."""
+    hide_types: tuple[str, ...] = ()
+    notes: tuple[str, ...] = field(default=())
+
+    def simulator(self, task: Task) -> Simulator:
+        return self.make_simulator(task)
+
+
+# ----------------------------------------------------------------------------- Mini Minecraft
+
+MINECRAFT_BENCHMARKS = ("mining", "crafting", "crafting-exists", "compositional", "compositional-23")
+
+# The operators the authors' published runs started from (their command_args.txt): the learner is
+# given the movement operators plus one example skill per benchmark, never the skills to learn.
+MINECRAFT_INITIAL = {
+    "mining": ("move-to", "pick-up", "place-down", "mine-iron-ore"),
+    "crafting": ("move-to", "pick-up", "place-down", "craft-wood-plank", "craft-arrow"),
+    "crafting-exists": ("move-to", "pick-up", "place-down", "craft-wood-plank", "craft-arrow"),
+    "compositional": ("move-to", "pick-up", "place-down"),
+    "compositional-23": ("move-to", "pick-up", "place-down"),
+}
+
+
+MINECRAFT_MAX_ARITY = {"mining": 7}
+
+
+def minecraft_environment(
+    benchmark: str = "mining",
+    *,
+    check_station: bool = True,
+    planner: str = "lifted",
+    budget: int = 1000,
+    max_arity: int | None = None,
+) -> LearningEnvironment:
+    """Mini Minecraft. ``check_station=False`` reproduces the authors' crafting simulator, which
+    did not check the station type."""
+    from ada.envs.minecraft import MinecraftSimulator, generate_benchmark, ground_truth_library, vocabulary
+    from ada.planning import make_planner
+
+    if benchmark not in MINECRAFT_INITIAL:
+        raise ConfigError(f"unknown Mini Minecraft benchmark {benchmark!r} (known: {', '.join(MINECRAFT_BENCHMARKS)})")
+    gt = ground_truth_library(check_station)
+    initial = Library(tuple(gt.get(n) for n in MINECRAFT_INITIAL[benchmark]))
+    examples = tuple(t.problem for t in generate_benchmark("mining", seed=12345)[:3])
+    if max_arity is None:  # the authors' limits: 7 for their Mining run, 9 for Crafting
+        max_arity = MINECRAFT_MAX_ARITY.get(benchmark, 9)
+    return LearningEnvironment(
+        name=f"minecraft:{benchmark}",
+        vocabulary=vocabulary(),
+        initial_library=initial,
+        static_predicates=frozenset({"tile-up", "tile-down", "tile-left", "tile-right"}),
+        state_spec=MINECRAFT_STATE,
+        make_simulator=lambda task: MinecraftSimulator(task.problem, check_station=check_station),
+        make_planner=lambda: make_planner(planner),
+        low_level_budget=budget,
+        max_arity=max_arity,
+        ground_truth_library=gt,
+        example_problems=examples,
+        notes=() if check_station else ("station type not checked (the authors' published crafting setting)",),
+    )
+
+
+def load_tasks(
+    benchmark: str, *, source: str = "reference", data_root: str | os.PathLike | None = None,
+    splits: Sequence[str] | None = ("train",), seed: int = 0,
+) -> tuple[Task, ...]:
+    if benchmark in MINECRAFT_INITIAL:
+        from ada.envs.minecraft import load_benchmark
+
+        tasks = load_benchmark(benchmark, data_root=data_root, source=source, seed=seed)
+        return tuple(t for t in tasks if splits is None or t.split in splits or benchmark == "compositional-23")
+    raise ConfigError(f"unknown benchmark {benchmark!r} (known: {', '.join(MINECRAFT_BENCHMARKS)})")
+
+
+def environment_for(benchmark: str, **kwargs) -> LearningEnvironment:
+    if benchmark in MINECRAFT_INITIAL:
+        return minecraft_environment(benchmark, **kwargs)
+    raise ConfigError(f"unknown benchmark {benchmark!r} (known: {', '.join(MINECRAFT_BENCHMARKS)})")
+
+
+# ----------------------------------------------------------------------------- simulated-model oracle
+
+
+@dataclass(frozen=True)
+class TaskOracle:
+    """The ground truth the simulated model (a test double) answers from: per task id its true goal
+    and plan sketch, per operator name its true definition."""
+
+    goals: Mapping[str, str]
+    plans: Mapping[str, tuple[tuple[str, tuple[str, ...]], ...]]
+    operators: Mapping[str, str]
+    vocabulary: Vocabulary
+
+    def goal_pddl(self, task_id: str) -> str | None:
+        return self.goals.get(task_id)
+
+    def plan_sketch(self, task_id: str):
+        return self.plans.get(task_id)
+
+    def operator_pddl(self, name: str) -> str | None:
+        return self.operators.get(name)
+
+    def predicates(self) -> Mapping[str, Sequence[str]]:
+        return {p.name: p.types for p in self.vocabulary.predicates}
+
+    def constants(self) -> Mapping[str, str]:
+        return {c.name: c.type for c in self.vocabulary.constants}
+
+
+def minecraft_oracle(tasks: Sequence[Task], check_station: bool = True) -> TaskOracle:
+    from ada.envs.minecraft import ground_truth
+
+    gt = ground_truth(check_station)
+    plans = {}
+    for t in tasks:
+        try:
+            plans[t.id] = tuple((s.action, s.args) for s in gt.plan(t))
+        except Exception:  # an unsolvable task: the simulated model has no sketch for it
+            continue
+    return TaskOracle(
+        goals={t.id: gt.goal_pddl(t) for t in tasks},
+        plans=plans,
+        operators={o.name: o.to_pddl(indent="") for o in gt.library},
+        vocabulary=gt.vocabulary,
+    )

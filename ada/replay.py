@@ -1,0 +1,66 @@
+"""Replaying the Ada authors' published GPT-3.5 runs through ada's own loop.
+
+The published files hold real LLM outputs keyed by (iteration, task id or operator name, sample).
+This module holds the settings the authors ran with, so ``ada learn mining --llm published``
+reproduces their setting rather than a different one:
+
+- the benchmark's published run (``mining`` -> the Mining run; ``crafting``/``crafting-exists`` ->
+  the Crafting run, which used the crafting-exists dataset);
+- their simulator: the Crafting run did not check the station type (``check_station=False``);
+- their sampling: one proposal per completion, 4 goal and 5 decomposition completions per task,
+  3 operator completions per name (``ada.loop.PUBLISHED_REPLAY``);
+- their goal supervision: the tasks the run never asked goals for (train_0..2 in both runs) were
+  the supervised ones; they are supervised here too;
+- answers missing at an iteration are taken from the nearest iteration that has them
+  (``iterations=nearest``): the runs were resumed from checkpoints, and e.g. the Mining run's
+  iteration-0 files hold goal and plan proposals for 2 tasks only. ``strict=True`` turns this off.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Sequence
+
+from ada.core.env import Task
+from ada.errors import ConfigError
+from ada.loop import PUBLISHED_REPLAY, AdaConfig
+
+PUBLISHED_FOR_BENCHMARK = {"mining": "mining", "crafting": "crafting", "crafting-exists": "crafting"}
+PUBLISHED_DATASET = {"mining": "mining", "crafting": "crafting-exists"}
+PUBLISHED_CHECK_STATION = {"mining": True, "crafting": False}
+PUBLISHED_COUNTS = {"mining": (5, 100), "crafting": (81, 99, 100)}
+"""Training tasks solved after each iteration, as the published logs report (out of 100)."""
+
+
+@dataclass(frozen=True, slots=True)
+class ReplaySetting:
+    run: str
+    benchmark: str
+    llm_spec: str
+    check_station: bool
+    config: AdaConfig
+
+
+def published_supervised_ids(run: str, tasks: Sequence[Task], data_root=None) -> tuple[str, ...]:
+    """Tasks the published run never asked a goal for in any iteration (its supervised tasks)."""
+    from ada.llm.published import PublishedRun
+
+    r = PublishedRun(run, data_root)
+    asked: set[str] = set()
+    for it in r.iterations():
+        asked |= set(r.keys("goal", it))
+    return tuple(t.id for t in tasks if t.id not in asked)
+
+
+def replay_setting(
+    benchmark: str, tasks: Sequence[Task], *, strict: bool = False, check_station: bool | None = None,
+    config: AdaConfig | None = None, data_root=None,
+) -> ReplaySetting:
+    if benchmark not in PUBLISHED_FOR_BENCHMARK:
+        raise ConfigError(f"no published run for {benchmark!r} (published: mining, crafting)")
+    run = PUBLISHED_FOR_BENCHMARK[benchmark]
+    spec = f"published:{run}?on_miss=empty" + ("" if strict else "&iterations=nearest")
+    base = config if config is not None else AdaConfig()
+    cfg = replace(base, **PUBLISHED_REPLAY, supervised_ids=published_supervised_ids(run, tasks, data_root))
+    station = PUBLISHED_CHECK_STATION[run] if check_station is None else check_station
+    return ReplaySetting(run, benchmark, spec, station, cfg)
