@@ -339,3 +339,23 @@ def test_symmetric_counter_tasks_agree_with_brute_force(n_items, n_slots, specs)
                      f"(exists (?s - slot) (holding ?s x{i}))", "(done)"][kind])
     p = counter_problem(n_items, n_slots, "(and " + " ".join(lits) + ")")
     check_against_brute_force(parse_domain(COUNTER), p)
+
+
+def test_operators_with_disjunctive_and_existential_preconditions():
+    d = parse_domain("""
+    (define (domain q) (:types box key)
+      (:predicates (has ?k - key) (open ?b - box) (red ?b - box) (blue ?b - box) (won))
+      (:action open-any :parameters (?b - box)
+        :precondition (and (exists (?k - key) (has ?k)) (or (red ?b) (blue ?b)))
+        :effect (and (open ?b)))
+      (:action win :parameters ()
+        :precondition (forall (?b - box) (open ?b))
+        :effect (and (won))))""")
+    p = parse_problem("(define (problem q1) (:domain q) (:objects b1 b2 - box k1 k2 - key)"
+                      " (:init (has k2) (red b1) (blue b2)) (:goal (and (won))))")
+    res = LiftedPlanner().plan(d, p)
+    assert res.solved and validate_plan(d, p, res.plan).valid
+    assert all(len(s.args) == (1 if s.action == "open-any" else 0) for s in res.plan)
+    p2 = parse_problem("(define (problem q2) (:domain q) (:objects b1 b2 - box k1 - key)"
+                       " (:init (has k1) (red b1)) (:goal (and (won))))")
+    assert LiftedPlanner().plan(d, p2).status is PlanStatus.UNSOLVABLE
