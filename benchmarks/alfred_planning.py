@@ -92,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
             "plan_time": res.timing("plan"), "lowlevel_time": res.timing("lowlevel"), "wall": wall,
             "plan_length": len(res.plan) if res.plan else None, "actions": len(res.actions),
             "nodes": res.nodes_expanded, "child_max_rss_mb": child_kb / 1024,
+            "steps": len(res.steps), "multi_action_steps": sum(1 for s in res.steps if len(s.actions) > 1),
+            "max_step_actions": max((len(s.actions) for s in res.steps), default=0),
         }
         rows.append(row)
         if not args.quiet:
@@ -117,6 +119,11 @@ def main(argv: list[str] | None = None) -> int:
     print(f"wall time per task (plan + low-level + execution): median {statistics.median(wt) if wt else float('nan'):.3f}s  "
           f"p95 {percentile(wt, 0.95):.3f}s")
     print(f"peak RSS: this process {peak_self / 2**20:.0f} MB, largest planner subprocess {child_mb:.0f} MB")
+    steps = sum(r["steps"] for r in rows)
+    multi = sum(r["multi_action_steps"] for r in rows)
+    nodes = [r["nodes"] for r in rows]
+    print(f"high-level steps executed: {steps}, refined by more than one primitive action: {multi}; "
+          f"low-level expansions per task: median {statistics.median(nodes) if nodes else 0:.0f}, max {max(nodes, default=0)}")
     print(f"planner {planner.name}, library {args.library} ({len(library)} operators), budget {args.budget}")
     failures = [r for r in rows if not r["success"]]
     if failures:

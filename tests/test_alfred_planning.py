@@ -40,10 +40,8 @@ def test_toy_tasks_solved_with_ground_truth_operators(planner, task_type, params
     task = Task("toy", task_type, scene_problem(sim, goal, "toy"))
     res, _ = solve_task(task, alfred_domain(ground_truth_library()), sim, planner, budget=ALFRED_BUDGET)
     assert res.success, (res.failure, res.message)
-    # every ground-truth step is refined by one primitive action; the one exception: heating again
-    # in a microwave left on takes (toggle_off, toggle_on)
-    for s in res.steps:
-        assert len(s.actions) <= 1 or [a.action for a in s.actions] == ["toggle_off", "toggle_on"], (s.operator, s.actions)
+    # every ground-truth step is refined by (at most) one primitive action
+    assert all(len(s.actions) <= 1 for s in res.steps), [(s.operator, s.actions) for s in res.steps]
 
 
 def test_initial_library_cannot_heat(planner):

@@ -92,7 +92,10 @@ def test_heat_needs_closed_microwave_switched_on(sim):
     assert not out.ok and "open" in out.reason
     s = run(sim, ("close", toy.MW), ("toggle_on", toy.MW), state=s)
     assert A("isHot", toy.APPLE) in atoms(sim, s)
-    s = run(sim, ("toggle_off", toy.MW), ("open", toy.MW), ("pickup", toy.APPLE), state=s)
+    assert not sim.step(s, PlanStep("toggle_on", (toy.MW,))).ok  # already on
+    s = run(sim, ("open", toy.MW), state=s)  # opening switches it off
+    assert not sim.step(s, PlanStep("toggle_off", (toy.MW,))).ok
+    s = run(sim, ("pickup", toy.APPLE), state=s)
     assert A("isHot", toy.APPLE) in atoms(sim, s)  # stays hot
 
 

@@ -6,8 +6,8 @@
   here as valid PDDL (the reference file's ``PutReceptacleObjectInReceptacle`` is commented out and
   uses ``forall``/``when`` effects; its version here moves only the held object).
 * ``ground_truth_library()`` — for oracle checks: every operator is refined by one primitive action
-  of the simulator (two when heating again in a microwave left on: off, on), so bi-level planning
-  with it tests the environment, not the 50-node search budget. It is the pick-and-place library made aware of closed
+  of the simulator, so bi-level planning with it tests the environment, not the 50-node search
+  budget. It is the pick-and-place library made aware of closed
   receptacles (separate pick/put operators for openable receptacles, which must be opened),
   ``OpenObject``/``CloseObject``, and the five skills the learner is meant to acquire:
   ``ToggleObject`` (a lamp), ``SliceObject`` (with a knife or a butter knife), ``HeatObject``
@@ -21,7 +21,7 @@
 from __future__ import annotations
 
 from ada.core.domain import Domain, Library, Operator
-from ada.core.formula import And, Atom, Forall, Formula, Literal, Not, Param
+from ada.core.formula import And, Atom, Forall, Formula, Literal, Not, Or, Param
 from ada.envs.alfred.vocabulary import alfred_vocabulary
 
 
@@ -131,12 +131,17 @@ def _at_receptacle(rtype: str | None = None) -> tuple[Formula, ...]:
 
 
 def _slice(name: str, knife_type: str) -> Operator:
-    # the pieces are new objects: whatever was hot, cool or clean is gone (so: slice first)
+    # the pieces are new objects: whatever was hot, cool or clean is gone (so: slice first);
+    # the object must be in view: in no closed receptacle
+    re = "?re"
+    visible = Forall((Param(re, "receptacle"),), Or((
+        Not(_A("inReceptacle", "?o", re)), Not(_A("openable", re)), _A("opened", re),
+    )))
     return Operator(
         name, (A, L, O, K),
         _pre(
             _A("atLocation", "?a", "?l"), _A("objectAtLocation", "?o", "?l"), _A("sliceable", "?o"),
-            Not(_A("isSliced", "?o")), _A("holds", "?a", "?k"), _A("objectType", "?k", knife_type),
+            Not(_A("isSliced", "?o")), _A("holds", "?a", "?k"), _A("objectType", "?k", knife_type), visible,
         ),
         _eff(_A("isSliced", "?o"), Not(_A("isHot", "?o")), Not(_A("isCool", "?o")), Not(_A("isClean", "?o"))),
     )

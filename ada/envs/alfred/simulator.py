@@ -10,7 +10,8 @@ Primitive actions (``PlanStep``):
 ``put(O, R)``          holding ``O``; ``R`` a receptacle here (opened if openable) or a receptacle
                        object here; ``canContain(class R, class O)``
 ``open(R)``/``close``  an openable receptacle here
-``toggle_on(X)``       a toggleable object here (lamp, faucet) or a microwave here (door closed)
+``toggle_on(X)``       a toggleable object here (lamp, faucet) or a microwave here (door closed;
+                       opening a running microwave switches it off, as in AI2-THOR)
 ``toggle_off(X)``      the same, switched on
 ``slice(O)``           holding a knife (class contains ``Knife``); ``O`` sliceable, unsliced, here
 =====================  =====================================================================
@@ -412,8 +413,8 @@ class AlfredSimulator:
     def _apply(self, s: AlfredState, v: _View, kind: str, a: tuple[int, ...]) -> AlfredState:
         if kind == "goto":
             return _replace(s, agent=a[0])
-        if kind == "open":
-            return _replace(s, opened=s.opened | {a[0]})
+        if kind == "open":  # opening a running microwave switches it off (AI2-THOR)
+            return _replace(s, opened=s.opened | {a[0]}, on_receptacles=s.on_receptacles - {a[0]})
         if kind == "close":
             r = a[0]
             new = _replace(s, opened=s.opened - {r})
