@@ -1,7 +1,8 @@
 """ALFRED bi-level planning benchmark: success per task type, planning time, peak memory.
 
     .venv/bin/python benchmarks/alfred_planning.py [--benchmark alfred-223] [--library gt]
-        [--planner fd|lifted] [--no-prune] [--limit N] [--budget 50] [--timeout 60] [--json out.json]
+        [--planner fd|lifted] [--no-prune] [--macros] [--limit N] [--budget 50] [--timeout 60]
+        [--json out.json]
 
 For every task: bi-level planning + execution (``ada.envs.alfred.solve``) with the chosen library
 and the hidden goal as the planning goal (the oracle setting). Prints one line per task, then
@@ -14,7 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import statistics
 import sys
 import time
@@ -22,6 +22,8 @@ from collections import defaultdict
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import threading  # noqa: E402
 
 import psutil  # noqa: E402
 
@@ -40,6 +42,41 @@ def percentile(xs: list[float], q: float) -> float:
     k = (len(xs) - 1) * q
     lo, hi = int(k), min(int(k) + 1, len(xs) - 1)
     return xs[lo] + (xs[hi] - xs[lo]) * (k - lo)
+
+
+class ChildMemory:
+    """Samples the summed RSS of this process's descendants (the planner processes) every 10 ms.
+
+    (``RUSAGE_CHILDREN`` cannot be used: a forked child's high-water mark includes the parent's
+    pages before ``exec``.)"""
+
+    def __init__(self, interval: float = 0.01):
+        self.interval, self.peak, self._stop = interval, 0, threading.Event()
+        self._me = psutil.Process()
+        self._t = threading.Thread(target=self._run, daemon=True)
+        self._t.start()
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            total = 0
+            try:
+                for c in self._me.children(recursive=True):
+                    try:
+                        total += c.memory_info().rss
+                    except psutil.Error:
+                        pass
+            except psutil.Error:
+                pass
+            self.peak = max(self.peak, total)
+            self._stop.wait(self.interval)
+
+    def take(self) -> int:
+        p, self.peak = self.peak, 0
+        return p
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._t.join()
 
 
 def make_planner(name: str, prune: bool):
@@ -62,6 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--library", default="gt", choices=sorted(LIBRARIES))
     ap.add_argument("--planner", default="fd", choices=("fd", "lifted"))
     ap.add_argument("--no-prune", action="store_true")
+    ap.add_argument("--macros", action="store_true", help="simulator with heat/cool/clean macro actions")
     ap.add_argument("--limit", type=int, default=None)
     ap.add_argument("--budget", type=int, default=ALFRED_BUDGET)
     ap.add_argument("--timeout", type=float, default=60.0)
@@ -79,19 +117,21 @@ def main(argv: list[str] | None = None) -> int:
     proc = psutil.Process()
     peak_self = proc.memory_info().rss
     rows = []
+    mem = ChildMemory()
     for task in bench:
         t1 = time.perf_counter()
-        res, _ = solve(task, library, planner, budget=args.budget, timeout=args.timeout, data_root=args.data)
+        res, _ = solve(task, library, planner, budget=args.budget, timeout=args.timeout, data_root=args.data,
+                       macros=args.macros)
         wall = time.perf_counter() - t1
         peak_self = max(peak_self, proc.memory_info().rss)
-        child_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        child_peak = mem.take()
         meta = dict(task.metadata)
         row = {
             "task": task.id, "type": meta["goal_prefix"], "success": res.success,
             "failure": res.failure.value if res.failure else "", "message": res.message,
             "plan_time": res.timing("plan"), "lowlevel_time": res.timing("lowlevel"), "wall": wall,
             "plan_length": len(res.plan) if res.plan else None, "actions": len(res.actions),
-            "nodes": res.nodes_expanded, "child_max_rss_mb": child_kb / 1024,
+            "nodes": res.nodes_expanded, "planner_peak_rss_mb": child_peak / 2**20,
             "steps": len(res.steps), "multi_action_steps": sum(1 for s in res.steps if len(s.actions) > 1),
             "max_step_actions": max((len(s.actions) for s in res.steps), default=0),
         }
@@ -112,19 +152,22 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'all':42s} {n_ok:8d} {len(rows):6d} {100 * n_ok / max(1, len(rows)):6.1f}%")
     pt = [r["plan_time"] for r in rows]
     wt = [r["wall"] for r in rows]
-    child_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    mem.stop()
+    child = [r["planner_peak_rss_mb"] for r in rows]
     print()
     print(f"planning time per task: median {statistics.median(pt) if pt else float('nan'):.3f}s  "
           f"p95 {percentile(pt, 0.95):.3f}s  max {max(pt) if pt else float('nan'):.3f}s")
     print(f"wall time per task (plan + low-level + execution): median {statistics.median(wt) if wt else float('nan'):.3f}s  "
           f"p95 {percentile(wt, 0.95):.3f}s")
-    print(f"peak RSS: this process {peak_self / 2**20:.0f} MB, largest planner subprocess {child_mb:.0f} MB")
+    print(f"peak RSS: this process {peak_self / 2**20:.0f} MB; planner processes per task (sampled every 10 ms): "
+          f"median {statistics.median(child) if child else 0:.0f} MB, max {max(child, default=0):.0f} MB")
     steps = sum(r["steps"] for r in rows)
     multi = sum(r["multi_action_steps"] for r in rows)
     nodes = [r["nodes"] for r in rows]
     print(f"high-level steps executed: {steps}, refined by more than one primitive action: {multi}; "
           f"low-level expansions per task: median {statistics.median(nodes) if nodes else 0:.0f}, max {max(nodes, default=0)}")
-    print(f"planner {planner.name}, library {args.library} ({len(library)} operators), budget {args.budget}")
+    print(f"planner {planner.name}, library {args.library} ({len(library)} operators), budget {args.budget}"
+          f"{', macro actions' if args.macros else ''}")
     failures = [r for r in rows if not r["success"]]
     if failures:
         print("\nfailures:")

@@ -245,3 +245,33 @@ def test_invariants_on_random_walks_real_scenes(real_sims, k, choices, data):
     sim = real_sims[k % len(real_sims)]
     junk = data.draw(st.lists(junk_actions, min_size=len(choices), max_size=len(choices)))
     random_walk(sim, choices, junk)
+
+
+# ------------------------------------------------------------------------ macro actions
+
+
+def test_macros_are_off_by_default(sim):
+    s = run(sim, ("goto", toy.L_COUNTER), ("pickup", toy.APPLE), ("goto", toy.L_MW))
+    assert not sim.step(s, PlanStep("heat", (toy.APPLE, toy.MW))).ok
+    assert all(a.action not in ("heat", "cool", "clean") for a in sim.actions(s))
+
+
+def test_macros_run_the_expert_procedures():
+    msim = AlfredSimulator(toy_scene(), macros=True)
+    s = run(msim, ("goto", toy.L_COUNTER), ("pickup", toy.APPLE), ("goto", toy.L_MW))
+    assert PlanStep("heat", (toy.APPLE, toy.MW)) in msim.actions(s)
+    s = run(msim, ("heat", toy.APPLE, toy.MW), state=s)
+    phi = msim.abstract(s)
+    assert A("isHot", toy.APPLE) in phi and A("holds", "agent1", toy.APPLE) in phi and A("opened", toy.MW) not in phi
+    assert not s.on_receptacles
+    s = run(msim, ("goto", toy.L_FRIDGE), ("cool", toy.APPLE, toy.FRIDGE), ("goto", toy.L_SINK),
+            ("clean", toy.APPLE, toy.SINK), state=s)
+    phi = msim.abstract(s)
+    assert {A("isCool", toy.APPLE), A("isClean", toy.APPLE), A("isCool", toy.TOMATO)} <= phi
+    assert A("holds", "agent1", toy.APPLE) in phi and not s.on and A("opened", toy.FRIDGE) not in phi
+    out = msim.step(s, PlanStep("heat", (toy.APPLE, toy.SINK)))
+    assert not out.ok and "Microwave" in out.reason
+    # a macro whose put is refused changes nothing
+    s2 = run(msim, ("goto", toy.L_TABLE), ("pickup", toy.BOOK), ("goto", toy.L_SINK))
+    out = msim.step(s2, PlanStep("clean", (toy.BOOK, toy.SINK)))
+    assert not out.ok and "cannot contain" in out.reason and out.state is s2

@@ -105,9 +105,31 @@ def prune_problem(domain: Domain, problem: Problem) -> Problem:
     return Problem(problem.name, problem.domain_name, objects, init, problem.goal)
 
 
+def unreachable_goal_predicates(domain: Domain, problem: Problem) -> tuple[str, ...]:
+    """Predicates the goal needs true (outside negation and ``or``) that no operator adds and no
+    initial fact has: if any, the problem is unsolvable whatever is pruned."""
+    added = {e.atom.predicate for op in domain.library for e in op.effects if e.positive}
+    present = {a.predicate for a in problem.init}
+    needed: set[str] = set()
+
+    def walk(f: Formula) -> None:
+        if isinstance(f, Atom):
+            if f.predicate != "=":
+                needed.add(f.predicate)
+        elif isinstance(f, And):
+            for a in f.args:
+                walk(a)
+        elif isinstance(f, Exists):
+            walk(f.body)
+
+    walk(problem.goal)
+    return tuple(sorted(p for p in needed if p not in added and p not in present))
+
+
 @dataclass(frozen=True)
 class PrunedPlanner:
-    """Plan on the pruned problem; if that is unsolvable (and ``fallback``), on the full one."""
+    """Plan on the pruned problem; if that is unsolvable (and ``fallback``), on the full one —
+    unless the goal needs a predicate no operator adds and no fact has (then: unsolvable at once)."""
 
     inner: Planner
     fallback: bool = True
@@ -120,6 +142,10 @@ class PrunedPlanner:
         import time
 
         t0 = time.perf_counter()
+        missing = unreachable_goal_predicates(domain, problem)
+        if missing:
+            return PlanResult(PlanStatus.UNSOLVABLE, self.name, message=f"no operator achieves {', '.join(missing)}",
+                              timings=(("prune", time.perf_counter() - t0),))
         small = prune_problem(domain, problem)
         t_prune = time.perf_counter() - t0
         res = self.inner.plan(domain, small, timeout)

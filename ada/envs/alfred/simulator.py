@@ -16,6 +16,12 @@ Primitive actions (``PlanStep``):
 ``slice(O)``           holding a knife (class contains ``Knife``); ``O`` sliceable, unsliced, here
 =====================  =====================================================================
 
+With ``macros=True`` three more actions run ALFRED's expert procedures as one step, ending with the
+object in the hand and the appliance closed and off: ``heat(O, Microwave)`` (open, put, close, on,
+off, open, pick up, close), ``cool(O, Fridge)`` (open, put, close, open, pick up, close) and
+``clean(O, SinkBasin)`` (put, faucet on, faucet off, pick up). They are off by default; they make the
+reference domain's "holding the object at the appliance" operators refinable within the budget.
+
 ALFRED's state rules: a microwave switched on heats everything inside any microwave; closing a
 fridge cools everything inside any fridge; switching a faucet on cleans everything in its sink
 basin (contents include objects inside receptacle objects in it). Slicing turns ``O`` into pieces:
@@ -47,6 +53,8 @@ ABSENT = -2  # a slice piece that does not exist yet
 FREE = -3  # in no container: at the object's static location
 
 ACTION_NAMES = ("goto", "pickup", "put", "open", "close", "toggle_on", "toggle_off", "slice")
+MACRO_NAMES = ("heat", "cool", "clean")
+_MACRO_APPLIANCE = {"heat": "Microwave", "cool": "Fridge", "clean": "SinkBasin"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,9 +86,11 @@ class _View:
 class AlfredSimulator:
     """``ada.core.env.Simulator`` over ``AlfredState`` for one scene."""
 
-    def __init__(self, scene: Scene, *, alfworld_initial_cool: bool = False, cache_size: int = 8192):
+    def __init__(self, scene: Scene, *, alfworld_initial_cool: bool = False, macros: bool = False,
+                 cache_size: int = 2048):
         self.scene = scene
         self.alfworld_initial_cool = alfworld_initial_cool
+        self.macros = macros
         self.locations: tuple[str, ...] = tuple(sorted(set(scene.locations) | {scene.agent_start}))
         self._loc = {n: i for i, n in enumerate(self.locations)}
         recs = scene.receptacles
@@ -154,10 +164,20 @@ class AlfredSimulator:
             for o in v.here:
                 cands.append(("slice", (o,)))
         out = [self._to_step(k, a) for k, a in cands if self._check(state, v, k, a) is None]
+        if self.macros and state.held >= 0:
+            for name in MACRO_NAMES:
+                for r in here_recs:
+                    if self.rec_cls[r] == _MACRO_APPLIANCE[name] and not isinstance(self._macro(state, name, state.held, r), str):
+                        out.append(PlanStep(name, (self.obj_names[state.held], self.rec_names[r])))
         out += [PlanStep("goto", (self.locations[l],)) for l in self.goto_targets if l != state.agent]
         return out
 
     def step(self, state: AlfredState, action: PlanStep) -> StepOutcome[AlfredState]:
+        if self.macros and action.action in MACRO_NAMES:
+            if len(action.args) != 2 or action.args[0] not in self._obj or action.args[1] not in self._rec:
+                return StepOutcome(False, state, f"{action.action} takes an object and a receptacle")
+            out = self._macro(state, action.action, self._obj[action.args[0]], self._rec[action.args[1]])
+            return StepOutcome(False, state, out) if isinstance(out, str) else StepOutcome(True, out)
         try:
             kind, args = self._resolve(state, action)
         except _Invalid as e:
@@ -183,6 +203,38 @@ class AlfredSimulator:
             got.update(self.scene.type_constants())
             self._objects_cache[active] = got
         return got
+
+    def _macro(self, s: AlfredState, name: str, o: int, r: int) -> AlfredState | str:
+        """ALFRED's expert procedure for heat / cool / clean as one action (``macros=True``):
+        the final state or the reason it fails. Ends holding ``o``, the appliance closed and off."""
+        if s.held != o:
+            return f"{name}: not holding {self.obj_names[o]}"
+        if self.rec_cls[r] != _MACRO_APPLIANCE[name]:
+            return f"{name} needs a {_MACRO_APPLIANCE[name]}, {self.rec_names[r]} is a {self.rec_cls[r]}"
+        seq: list[tuple[str, tuple[int, ...]]] = []
+        if name in ("heat", "cool"):
+            if r not in s.opened:
+                seq.append(("open", (r,)))
+            seq += [("put_r", (o, r)), ("close", (r,))]
+            if name == "heat":
+                seq += [("toggle_on_r", (r,)), ("toggle_off_r", (r,))]
+            seq += [("open", (r,)), ("pickup", (o,)), ("close", (r,))]
+        else:
+            faucets = [i for i in range(self.N) if self.faucet_basin[i] == r]
+            if not faucets:
+                return f"clean: {self.rec_names[r]} has no faucet"
+            f = faucets[0]
+            seq.append(("put_r", (o, r)))
+            if f in s.on:
+                seq.append(("toggle_off", (f,)))
+            seq += [("toggle_on", (f,)), ("toggle_off", (f,)), ("pickup", (o,))]
+        for kind, args in seq:
+            v = self._view(s)
+            reason = self._check(s, v, kind, args)
+            if reason is not None:
+                return f"{name}: {reason}"
+            s = self._apply(s, v, kind, args)
+        return s
 
     # ------------------------------------------------------------------ helpers (public)
 

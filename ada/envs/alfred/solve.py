@@ -37,16 +37,18 @@ def solve(
     policy=None,
     timeout: float = 60.0,
     data_root: str | os.PathLike | None = None,
+    macros: bool = False,
     **kwargs,
 ):
     """``ada.bilevel.solve_task`` on an ALFRED task with its scene's simulator; returns (result, policy).
 
     ``library`` defaults to the ground-truth library, ``goal`` to the hidden goal (the oracle
-    setting), ``planner`` to ``default_planner()``.
+    setting), ``planner`` to ``default_planner()``; ``macros`` adds the simulator's heat/cool/clean
+    macro actions.
     """
     from ada.bilevel import solve_task
 
     domain = alfred_domain(library if library is not None else ground_truth_library())
-    sim = simulator_for(task, data_root)
+    sim = simulator_for(task, data_root, macros=macros)
     return solve_task(task, domain, sim, planner if planner is not None else default_planner(), goal,
                       budget, policy, timeout, **kwargs)

@@ -217,11 +217,11 @@ def task_trial_id(task: Task) -> str:
     return meta["file_name"]
 
 
-@lru_cache(maxsize=64)
-def simulator_for_trial(trial: Trial) -> AlfredSimulator:
-    return AlfredSimulator(trial.scene)
+@lru_cache(maxsize=16)
+def simulator_for_trial(trial: Trial, macros: bool = False) -> AlfredSimulator:
+    return AlfredSimulator(trial.scene, macros=macros)
 
 
-def simulator_for(task: Task, data_root: str | os.PathLike | None = None) -> AlfredSimulator:
-    """The simulator of an ALFRED task's scene."""
-    return simulator_for_trial(load_trial(task_trial_id(task), data_root))
+def simulator_for(task: Task, data_root: str | os.PathLike | None = None, *, macros: bool = False) -> AlfredSimulator:
+    """The simulator of an ALFRED task's scene (``macros``: with heat/cool/clean macro actions)."""
+    return simulator_for_trial(load_trial(task_trial_id(task), data_root), macros)
