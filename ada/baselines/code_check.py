@@ -1,0 +1,182 @@
+"""Static check of generated code before it runs (first of the sandbox's three layers).
+
+``check_program(source, api_names)`` walks the AST and reports every :class:`Violation`:
+
+=======================  ======================================================================
+kind                     what
+=======================  ======================================================================
+``forbidden-import``     ``import X`` / ``from X import ...`` for X not in :data:`ALLOWED_MODULES`
+                         (``os``, ``subprocess``, ``socket``, ``sys``, ``time``, ...), relative imports
+``forbidden-call``       a call of ``open``, ``eval``, ``exec``, ``compile``, ``__import__``,
+                         ``getattr``/``setattr``/``delattr``, ``globals``/``locals``/``vars``,
+                         ``input``, ``breakpoint``, ``help``, ``dir``, ``type``, ``object``,
+                         ``super``, ``memoryview``, ``exit``/``quit`` (:data:`FORBIDDEN_CALLS`)
+``forbidden-name``       any use of a name starting with ``__`` (``__builtins__``, ``__import__``,
+                         ``__class__``...) or of a forbidden callable without calling it
+``forbidden-attribute``  ``x._anything`` (dunders included) and the frame / code attributes
+                         (``gi_frame``, ``f_globals``, ``f_back``, ``tb_frame``, ``co_code``, ...)
+``forbidden-construct``  ``class`` definitions, ``async`` code, decorators, ``global`` of an API name
+``shadows-api``          a skill, assignment or parameter that rebinds an API function
+=======================  ======================================================================
+
+The check is conservative and syntactic; it is not the only defence: the child process also runs
+with restricted builtins (no ``open``; ``__import__`` limited to the allow-list) and resource limits
+(``ada.baselines.sandbox``). ``check_program`` never raises on bad input: a syntax error is a
+violation of kind ``syntax-error``.
+"""
+
+from __future__ import annotations
+
+import ast
+from dataclasses import dataclass
+from typing import Iterable
+
+ALLOWED_MODULES: tuple[str, ...] = ("collections", "functools", "heapq", "itertools", "math")
+
+FORBIDDEN_CALLS: frozenset[str] = frozenset({
+    "open", "eval", "exec", "compile", "__import__", "getattr", "setattr", "delattr", "hasattr",
+    "globals", "locals", "vars", "input", "breakpoint", "help", "dir", "type", "object", "super",
+    "memoryview", "exit", "quit", "classmethod", "staticmethod", "property",
+})
+
+FORBIDDEN_ATTRIBUTES: frozenset[str] = frozenset({
+    "gi_frame", "gi_code", "gi_yieldfrom", "cr_frame", "cr_code", "cr_await", "ag_frame", "ag_code",
+    "f_back", "f_globals", "f_locals", "f_builtins", "f_code", "f_trace", "tb_frame", "tb_next",
+    "co_code", "co_consts", "co_names", "func_globals", "func_code", "mro",
+})
+
+
+@dataclass(frozen=True, slots=True)
+class Violation:
+    kind: str
+    detail: str
+    line: int = 0
+
+    def __str__(self) -> str:
+        return f"{self.kind}: line {self.line}: {self.detail}" if self.line else f"{self.kind}: {self.detail}"
+
+
+class _Checker(ast.NodeVisitor):
+    def __init__(self, api_names: frozenset[str]):
+        self.api = api_names
+        self.out: list[Violation] = []
+
+    def add(self, kind: str, detail: str, node: ast.AST) -> None:
+        self.out.append(Violation(kind, detail, getattr(node, "lineno", 0)))
+
+    # imports
+    def visit_Import(self, node: ast.Import) -> None:
+        for alias in node.names:
+            if alias.name not in ALLOWED_MODULES:
+                self.add("forbidden-import", f"import {alias.name}", node)
+            self._bind(alias.asname or alias.name.split(".")[0], node)
+
+    def visit_ImportFrom(self, node: ast.ImportFrom) -> None:
+        mod = node.module or ""
+        if node.level or mod not in ALLOWED_MODULES:
+            self.add("forbidden-import", f"from {'.' * node.level}{mod} import ...", node)
+        for alias in node.names:
+            if alias.name == "*":
+                self.add("forbidden-import", f"from {mod} import *", node)
+            elif alias.name.startswith("_"):
+                self.add("forbidden-name", f"imports private name {alias.name}", node)
+            self._bind(alias.asname or alias.name, node)
+
+    # names, attributes, calls
+    def visit_Name(self, node: ast.Name) -> None:
+        if node.id.startswith("__"):
+            self.add("forbidden-name", node.id, node)
+        elif node.id in FORBIDDEN_CALLS:
+            self.add("forbidden-call" if isinstance(getattr(node, "_ada_parent", None), ast.Call) else "forbidden-name",
+                     node.id, node)
+        if isinstance(node.ctx, (ast.Store, ast.Del)):
+            self._bind(node.id, node)
+
+    def visit_Attribute(self, node: ast.Attribute) -> None:
+        if node.attr.startswith("_"):
+            self.add("forbidden-attribute", f".{node.attr}", node)
+        elif node.attr in FORBIDDEN_ATTRIBUTES:
+            self.add("forbidden-attribute", f".{node.attr}", node)
+        self.generic_visit(node)
+
+    def visit_Call(self, node: ast.Call) -> None:
+        if isinstance(node.func, ast.Name):
+            node.func._ada_parent = node  # type: ignore[attr-defined]
+        self.generic_visit(node)
+
+    # definitions
+    def _bind(self, name: str, node: ast.AST) -> None:
+        if name in self.api:
+            self.add("shadows-api", f"rebinds API function {name}", node)
+
+    def _function(self, node: ast.FunctionDef | ast.Lambda) -> None:
+        if isinstance(node, ast.FunctionDef):
+            if node.name.startswith("__"):
+                self.add("forbidden-name", node.name, node)
+            self._bind(node.name, node)
+            if node.decorator_list:
+                self.add("forbidden-construct", f"decorator on {node.name}", node)
+        a = node.args
+        for arg in a.posonlyargs + a.args + a.kwonlyargs + [x for x in (a.vararg, a.kwarg) if x is not None]:
+            if arg.arg.startswith("__"):
+                self.add("forbidden-name", arg.arg, node)
+            self._bind(arg.arg, node)
+        self.generic_visit(node)
+
+    def visit_FunctionDef(self, node: ast.FunctionDef) -> None:
+        self._function(node)
+
+    def visit_Lambda(self, node: ast.Lambda) -> None:
+        self._function(node)
+
+    def visit_AsyncFunctionDef(self, node: ast.AsyncFunctionDef) -> None:
+        self.add("forbidden-construct", f"async def {node.name}", node)
+
+    def visit_ClassDef(self, node: ast.ClassDef) -> None:
+        self.add("forbidden-construct", f"class {node.name}", node)
+
+    def visit_Await(self, node: ast.Await) -> None:
+        self.add("forbidden-construct", "await", node)
+        self.generic_visit(node)
+
+    def visit_Global(self, node: ast.Global) -> None:
+        for n in node.names:
+            if n.startswith("__"):
+                self.add("forbidden-name", n, node)
+            self._bind(n, node)
+
+    def visit_Nonlocal(self, node: ast.Nonlocal) -> None:
+        for n in node.names:
+            if n.startswith("__"):
+                self.add("forbidden-name", n, node)
+
+    def visit_ExceptHandler(self, node: ast.ExceptHandler) -> None:
+        if node.name:
+            self._bind(node.name, node)
+        self.generic_visit(node)
+
+
+def check_program(source: str, api_names: Iterable[str] = ()) -> tuple[Violation, ...]:
+    """Every violation in ``source`` (empty tuple: the program may run), in line order."""
+    try:
+        tree = ast.parse(source)
+    except SyntaxError as e:
+        return (Violation("syntax-error", e.msg or "invalid syntax", e.lineno or 0),)
+    except (ValueError, RecursionError, MemoryError) as e:
+        return (Violation("syntax-error", str(e)[:200]),)
+    checker = _Checker(frozenset(api_names))
+    try:
+        checker.visit(tree)
+    except RecursionError:
+        return (Violation("forbidden-construct", "nesting too deep to check"),)
+    seen: set[tuple[str, str, int]] = set()
+    out = []
+    for v in sorted(checker.out, key=lambda v: (v.line, v.kind, v.detail)):
+        key = (v.kind, v.detail, v.line)
+        if key not in seen:
+            seen.add(key)
+            out.append(v)
+    return tuple(out)
+
+
+__all__ = ["ALLOWED_MODULES", "FORBIDDEN_ATTRIBUTES", "FORBIDDEN_CALLS", "Violation", "check_program"]
