@@ -114,6 +114,107 @@ def plan_cmd(
         raise typer.Exit(1)
 
 
+@app.command("learn")
+def learn_cmd(
+    benchmark: str = typer.Argument("mining", help="mining | crafting | crafting-exists | compositional"),
+    llm: Optional[str] = typer.Option(None, "--llm", help="LLM source: published | simulated[:SEED] | openai:MODEL[@URL] | cassette:PATH. Default: the project's cassette (simulated model)."),
+    iterations: int = typer.Option(2, "--iterations", "-m", help="Learning iterations."),
+    seed: int = typer.Option(0, "--seed", "-s"),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Run directory (default runs/BENCHMARK-LLM-sSEED)."),
+    resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
+    source: str = typer.Option("generated", "--source", help="Tasks: generated (ours, no data needed) | reference (the authors' datasets)."),
+    check_station: Optional[bool] = typer.Option(None, "--check-station/--no-check-station", help="Whether crafting checks the station type (default: yes; the published crafting replay: no)."),
+    planner: str = typer.Option("lifted", "--planner", help="High-level planner: lifted | fd | up[:ENGINE]."),
+    limit: Optional[int] = typer.Option(None, "--limit", help="Use only the first N tasks."),
+    strict_replay: bool = typer.Option(False, "--strict-replay", help="Published replay: answer only from the asked iteration's files."),
+    data: Optional[Path] = typer.Option(None, "--data", help="Benchmark data root (default ../shared/data or $ADA_DATA)."),
+) -> None:
+    """Learn an operator library for BENCHMARK from natural-language tasks (Ada)."""
+    import time
+
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+    from ada.learning import learn_benchmark
+
+    console = Console()
+    if llm == "published":
+        source = "reference"
+    run_dir = resume or out or Path("runs") / f"{benchmark}-{(llm or 'cassette').split(':')[0].split('?')[0]}-s{seed}"
+    kwargs = dict(llm=llm, source=source, seed=seed, iterations=iterations, check_station=check_station,
+                  planner=planner, limit=limit, strict_replay=strict_replay,
+                  data_root=str(data) if data else None)
+    t0 = time.perf_counter()
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TextColumn("{task.fields[info]}"), console=console, transient=True) as progress:
+        bar = progress.add_task("starting", total=1, info="")
+
+        def on_event(kind, iteration, done, total, **info):
+            extra = f"solved {info['solved']}" if "solved" in info else info.get("name", "")
+            progress.update(bar, description=f"iteration {iteration}: {kind}", completed=done, total=total, info=extra)
+
+        def on_iteration(state, report):
+            s = report.summary
+            rej = ", ".join(f"{k} {v}" for k, v in s.rejected_by_reason) or "none"
+            progress.console.print(
+                f"iteration {s.iteration}: solved {s.solved_after}/{s.n_tasks} (+{s.solved_after - s.solved_before})"
+                f" | operators accepted {len(s.accepted)}, rejected: {rej} | library {s.library_size}"
+                f" | LLM calls {s.llm_calls}, tokens {s.prompt_tokens}+{s.completion_tokens}")
+
+        try:
+            if resume:
+                state, setup = learn_benchmark(benchmark, resume, resume=True, on_event=on_event,
+                                               on_iteration=on_iteration, iterations=iterations)
+            else:
+                state, setup = learn_benchmark(benchmark, run_dir, on_event=on_event, on_iteration=on_iteration, **kwargs)
+        except AdaError as e:
+            console.print(f"[red]error:[/red] {e}")
+            raise typer.Exit(2) from None
+    console.print(f"LLM source: {setup.llm_label}")
+    console.print(f"{setup.benchmark}: solved {len(state.solved)}/{len(setup.tasks)} training tasks in "
+                  f"{state.iteration} iteration(s); library of {len(state.library)} operators -> {run_dir}/library.pddl "
+                  f"({time.perf_counter() - t0:.1f}s)")
+
+
+@app.command("evaluate")
+def evaluate_cmd(
+    benchmark: str = typer.Argument(..., help="mining | crafting | crafting-exists | compositional | compositional-23"),
+    library: Optional[list[Path]] = typer.Option(None, "--library", "-l", help="Library file(s) (PDDL); several are merged."),
+    run: Optional[list[Path]] = typer.Option(None, "--run", "-r", help="Run directory(ies): their libraries and learned low-level policies, merged."),
+    source: str = typer.Option("reference", "--source", help="reference | generated"),
+    split: Optional[list[str]] = typer.Option(None, "--split", help="Only these splits (default: all)."),
+    check_station: bool = typer.Option(True, "--check-station/--no-check-station"),
+    planner: str = typer.Option("lifted", "--planner"),
+    limit: Optional[int] = typer.Option(None, "--limit"),
+    data: Optional[Path] = typer.Option(None, "--data"),
+    as_json: bool = typer.Option(False, "--json"),
+) -> None:
+    """Solve BENCHMARK with a fixed library and the tasks' true goals (no learning)."""
+    from ada.learning import evaluate_library, load_libraries, load_runs
+
+    if not library and not run:
+        raise typer.BadParameter("give --library FILE or --run RUN_DIR (several are merged)")
+    try:
+        lib, policy = load_runs(run) if run else (None, None)
+        if library:
+            extra = load_libraries(library)
+            lib = extra if lib is None else lib.with_operators(o for o in extra if o.name not in lib)
+        res = evaluate_library(lib, benchmark, source=source, splits=split, check_station=check_station,
+                               planner=planner, data_root=str(data) if data else None, limit=limit, policy=policy)
+    except (AdaError, OSError) as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from None
+    if as_json:
+        typer.echo(json.dumps({"benchmark": res.benchmark, "n_tasks": res.n_tasks, "solved": len(res.solved),
+                               "rate": res.rate, "failures": [list(f) for f in res.failures]}, indent=1))
+    else:
+        typer.echo(f"{benchmark}: solved {len(res.solved)}/{res.n_tasks} ({100 * res.rate:.1f}%) with "
+                   f"{len(lib)} operators from {', '.join(map(str, [*(run or []), *(library or [])]))}"
+                   + (" and their learned low-level policies" if run else ""))
+        for tid, why in res.failures:
+            typer.echo(f"  unsolved {tid}: {why[:160]}")
+
+
 def _register_subcommands() -> None:
     """Sub-apps of other packages, registered when present."""
     try:

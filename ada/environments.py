@@ -67,11 +67,11 @@ def minecraft_environment(
     planner: str = "lifted",
     budget: int = 1000,
     max_arity: int | None = None,
+    distinct_parameters: bool = True,
 ) -> LearningEnvironment:
     """Mini Minecraft. ``check_station=False`` reproduces the authors' crafting simulator, which
     did not check the station type."""
     from ada.envs.minecraft import MinecraftSimulator, generate_benchmark, ground_truth_library, vocabulary
-    from ada.planning import make_planner
 
     if benchmark not in MINECRAFT_INITIAL:
         raise ConfigError(f"unknown Mini Minecraft benchmark {benchmark!r} (known: {', '.join(MINECRAFT_BENCHMARKS)})")
@@ -87,13 +87,21 @@ def minecraft_environment(
         static_predicates=frozenset({"tile-up", "tile-down", "tile-left", "tile-right"}),
         state_spec=MINECRAFT_STATE,
         make_simulator=lambda task: MinecraftSimulator(task.problem, check_station=check_station),
-        make_planner=lambda: make_planner(planner),
+        make_planner=lambda: _planner(planner, distinct_parameters),
         low_level_budget=budget,
         max_arity=max_arity,
         ground_truth_library=gt,
         example_problems=examples,
         notes=() if check_station else ("station type not checked (the authors' published crafting setting)",),
     )
+
+
+def _planner(name: str, distinct: bool) -> Planner:
+    from ada.planning import make_planner
+    from ada.planning.distinct import DistinctParametersPlanner
+
+    p = make_planner(name)
+    return DistinctParametersPlanner(p) if distinct else p
 
 
 def load_tasks(

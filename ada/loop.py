@@ -67,9 +67,9 @@ class AdaConfig:
     iterations: int = 2
     n_plan_samples: int = 4
     n_goals: int = 4
-    goal_completions: int = 1
-    """Completions asked per goal request (each may hold up to ``n_goals`` goals). The published
-    runs hold one goal per completion and 4 completions: replay sets this to 4."""
+    goal_completions: int = 4
+    """Completions asked per goal request — the paper's 4 goal samples; each may hold up to
+    ``n_goals`` goals, and the first ``n_goals`` distinct ones are kept."""
     n_definitions: int = 3
     operator_completions: int = 1
     """Completions per operator request (each may hold up to ``n_definitions`` definitions). The
@@ -110,6 +110,7 @@ class AdaConfig:
 
 
 PUBLISHED_REPLAY = dict(goal_completions=4, operator_completions=3, n_plan_samples=5)
+# (operator_completions: the published files hold one definition per completion, 3 per name)
 """Overrides for replaying the authors' published runs (their files hold 4 goal completions,
 up to 5 decompositions and 3 operator completions per key, one proposal each)."""
 

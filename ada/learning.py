@@ -1,0 +1,205 @@
+"""The Python API behind ``ada learn`` and ``ada evaluate``.
+
+``learn_benchmark`` builds the environment, tasks and LLM for a benchmark, runs the loop and writes
+the run directory (resuming it when asked); ``evaluate_library`` solves a benchmark with a fixed
+library and no learning. LLM sources (``llm=``):
+
+- ``None`` — the project's own cassette for the benchmark (answers of the *simulated* model, a test
+  double, recorded through its local HTTP endpoint): no key, no network;
+- ``"published"`` — the authors' published GPT-3.5 outputs, in the setting they ran (``ada.replay``);
+- ``"simulated[:SEED]"`` — the simulated model (test double) live, answering from the ground truth;
+- any other ``make_llm`` spec (``openai:MODEL@URL``, ``cassette:PATH``, ...).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Callable, Sequence
+
+from ada.core.domain import Library
+from ada.core.env import Task
+from ada.environments import LearningEnvironment, environment_for, load_tasks, minecraft_oracle
+from ada.errors import ConfigError, DataNotFound
+from ada.lowlevel.policy import Policy, PolicyRecord
+from ada.llm import LLM, make_llm
+from ada.loop import AdaConfig, IterationReport, LearnerState, attempt_goal, initial_state, run_iteration
+from ada.paths import PROJECT_ROOT
+from ada.replay import replay_setting
+from ada.runs import RunDirectory
+
+CASSETTE_DIR = PROJECT_ROOT / "cassettes"
+
+
+def default_cassette(benchmark: str, source: str) -> Path:
+    return CASSETTE_DIR / f"{benchmark}-{source}-simulated.json"
+
+
+@dataclass(frozen=True)
+class LearnSetup:
+    benchmark: str
+    source: str
+    tasks: tuple[Task, ...]
+    env: LearningEnvironment
+    llm_spec: str
+    llm_label: str
+    simulated: bool
+    config: AdaConfig
+    check_station: bool
+
+
+def resolve_setup(
+    benchmark: str, *, llm: str | None = None, source: str = "reference", seed: int = 0,
+    iterations: int = 2, check_station: bool | None = None, planner: str = "lifted",
+    data_root: str | os.PathLike | None = None, config: AdaConfig | None = None, limit: int | None = None,
+    strict_replay: bool = False,
+) -> LearnSetup:
+    """Everything a learning run needs, from the user's choices."""
+    base = replace(config if config is not None else AdaConfig(), iterations=iterations, seed=seed)
+    if llm == "published" or (llm or "").startswith("published-strict"):
+        bench = "crafting-exists" if benchmark == "crafting" else benchmark
+        tasks = load_tasks(bench, source="reference", data_root=data_root)[:limit]
+        rs = replay_setting(bench, tasks, strict=strict_replay or llm == "published-strict",
+                            check_station=check_station, config=base, data_root=data_root)
+        env = environment_for(bench, check_station=rs.check_station, planner=planner)
+        label = f"published GPT-3.5 outputs ({rs.run} run, {'strict' if strict_replay else 'nearest'} iterations)"
+        return LearnSetup(bench, "reference", tasks, env, rs.llm_spec, label, False, rs.config, rs.check_station)
+    station = True if check_station is None else check_station
+    tasks = load_tasks(benchmark, source=source, data_root=data_root, seed=seed)[:limit]
+    env = environment_for(benchmark, check_station=station, planner=planner)
+    if llm is None:
+        path = default_cassette(benchmark, source)
+        if not path.exists():
+            raise ConfigError(f"no project cassette for {benchmark} ({source}) at {path}; pass --llm")
+        spec = f"cassette:{path}?send_tag=1"
+        label = f"project cassette {path.name} (SIMULATED model, a test double — not an LLM)"
+        return LearnSetup(benchmark, source, tasks, env, spec, label, True, base, station)
+    simulated = llm.startswith("simulated")
+    label = f"{llm} (SIMULATED model, a test double — not an LLM)" if simulated else llm
+    return LearnSetup(benchmark, source, tasks, env, llm, label, simulated, base, station)
+
+
+def make_setup_llm(setup: LearnSetup, cache_path: Path | None = None) -> LLM:
+    kwargs = {}
+    if setup.simulated or setup.llm_spec.startswith("cassette:"):
+        kwargs["oracle"] = minecraft_oracle(setup.tasks, setup.check_station)
+    cache = None
+    if cache_path is not None:
+        from ada.llm import SqliteCache
+
+        cache = SqliteCache(cache_path)
+    return make_llm(setup.llm_spec, cache=cache, **kwargs)
+
+
+def learn_benchmark(
+    benchmark: str, out: str | os.PathLike, *, resume: bool = False, on_event: Callable = lambda *a, **k: None,
+    on_iteration: Callable[[LearnerState, IterationReport], None] | None = None, **setup_kwargs,
+) -> tuple[LearnerState, LearnSetup]:
+    """Run (or resume) Ada on ``benchmark``, writing the run directory ``out``."""
+    run = RunDirectory(out)
+    if resume:
+        cfg = run.config()
+        setup = resolve_setup(cfg["benchmark_asked"], **cfg["setup"])
+        if "iterations" in setup_kwargs:  # allow extending a finished run
+            setup = replace(setup, config=replace(setup.config, iterations=setup_kwargs["iterations"]))
+        state = run.last_state() or initial_state(setup.env)
+    else:
+        setup = resolve_setup(benchmark, **setup_kwargs)
+        run.create({
+            "benchmark_asked": benchmark, "benchmark": setup.benchmark, "source": setup.source,
+            "llm": setup.llm_label, "simulated": setup.simulated, "check_station": setup.check_station,
+            "n_tasks": len(setup.tasks), "ada": setup.config.to_dict(),
+            "setup": {k: (str(v) if isinstance(v, Path) else v) for k, v in setup_kwargs.items() if k != "config"},
+        })
+        state = initial_state(setup.env)
+    llm = make_setup_llm(setup, run.cache_path)
+    labels = {"source": setup.llm_label, "simulated": setup.simulated}
+    try:
+        while state.iteration < setup.config.iterations and len(state.solved_ids) < len(setup.tasks):
+            state, report = run_iteration(state, setup.tasks, setup.env, llm, setup.config, on_event)
+            run.write_iteration(state, report, setup.env.vocabulary, labels)
+            if on_iteration is not None:
+                on_iteration(state, report)
+    finally:
+        llm.close()
+    return state, setup
+
+
+# ----------------------------------------------------------------------------- evaluation
+
+
+@dataclass(frozen=True)
+class EvaluationResult:
+    benchmark: str
+    n_tasks: int
+    solved: tuple[str, ...]
+    failures: tuple[tuple[str, str], ...]
+
+    @property
+    def rate(self) -> float:
+        return len(self.solved) / self.n_tasks if self.n_tasks else 0.0
+
+
+def load_libraries(paths: Sequence[str | os.PathLike]) -> Library:
+    """The union of the operators of several library files (PDDL domains or bare action lists).
+    An operator whose name is already taken by a *different* definition is renamed ``name__fileN``."""
+    from ada.pddl import parse_operators
+
+    ops: dict[str, object] = {}
+    for n, p in enumerate(paths):
+        text = Path(p).read_text()
+        for op in parse_operators(text, source=str(p)):
+            if op.name in ops and ops[op.name] != op:
+                op = op.renamed(f"{op.name}__file{n}")
+            ops.setdefault(op.name, op)
+    return Library(tuple(ops.values()))
+
+
+def merge_policies(policies: Sequence[Policy]) -> Policy | None:
+    """One policy holding every trajectory of ``policies`` (success counts added)."""
+    if not policies:
+        return None
+    out = policies[0]
+    for p in policies[1:]:
+        out = Policy(out.table, out.constants | p.constants)
+        out = out.updated([PolicyRecord(k, t) for k in p.keys() for t in p.trajectories(k)], max_per_key=8)
+    return out
+
+
+def load_runs(paths: Sequence[str | os.PathLike]) -> tuple[Library, Policy | None]:
+    """Libraries and learned low-level policies of run directories, merged."""
+    libs = [Path(p) / "library.pddl" for p in paths]
+    for f in libs:
+        if not f.exists():
+            raise DataNotFound(f"no library at {f}")
+    policies = []
+    for p in paths:
+        st = RunDirectory(p).last_state()
+        if st is not None:
+            policies.append(st.policy)
+    return load_libraries(libs), merge_policies(policies)
+
+
+def evaluate_library(
+    library: Library, benchmark: str, *, source: str = "reference", splits: Sequence[str] | None = None,
+    check_station: bool = True, planner: str = "lifted", data_root=None, limit: int | None = None,
+    config: AdaConfig = AdaConfig(), on_task: Callable = lambda *a, **k: None, policy: Policy | None = None,
+) -> EvaluationResult:
+    """Solve every task with a fixed library (and, if given, a learned low-level policy) and the
+    tasks' true goals: no LLM, no learning of operators. The low-level policy keeps being updated
+    from task to task, as during learning."""
+    tasks = load_tasks(benchmark, source=source, data_root=data_root, splits=splits)[:limit]
+    env = environment_for(benchmark, check_station=check_station, planner=planner)
+    env = replace(env, initial_library=Library(tuple(o for o in library if o.name in env.initial_library)))
+    planner_ = env.make_planner()
+    policy = policy if policy is not None else initial_state(env).policy
+    solved, failures = [], []
+    for i, t in enumerate(tasks):
+        result, policy, attempts = attempt_goal(t, t.problem.goal, library, env, planner_, policy, config)
+        if result.success:
+            solved.append(t.id)
+        else:
+            failures.append((t.id, f"{attempts[-1].failure}: {attempts[-1].message}"))
+        on_task(i + 1, len(tasks), t.id, result.success)
+    return EvaluationResult(benchmark, len(tasks), tuple(solved), tuple(failures))

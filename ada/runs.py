@@ -1,0 +1,197 @@
+"""Run directories: what a learning run writes, and how a stopped run resumes.
+
+Layout of ``RUN_DIR``::
+
+    config.json              what was asked: benchmark, task source, LLM spec, seed, loop settings
+    llm-cache.sqlite         every completion, keyed by content + sample index (resuming re-asks nothing)
+    iterations/<i>/
+        library.pddl         the library after iteration i, as a PDDL domain
+        candidates.json      every proposed operator: definition, provenance, repairs, b, s, verdict
+        tasks.json           per task: sketches, candidate goals, attempts, solved?
+        summary.json         counts: solved, accepted/rejected by reason, LLM calls and tokens
+        state.json           the learner state after iteration i (resume starts from the last one)
+    library.pddl             the latest library
+    summary.json             all iteration summaries, and the labels of the LLM source
+
+Nothing time-dependent is written, so the same inputs, seed and cassettes give byte-identical
+run directories (timings are printed, not stored). Writes go through a temporary file and a rename,
+so a run stopped at any moment leaves complete files only.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from ada import __version__
+from ada.core.domain import Domain, Library
+from ada.core.problem import PlanStep
+from ada.errors import ConfigError, DataNotFound
+from ada.loop import (
+    AdaConfig,
+    Candidate,
+    IterationReport,
+    IterationSummary,
+    LearnerState,
+    SolvedTask,
+)
+from ada.lowlevel.policy import Policy
+from ada.pddl import parse_formula, parse_operator
+from ada.core.domain import Vocabulary
+
+CONFIG = "config.json"
+CACHE = "llm-cache.sqlite"
+
+
+def _dump(path: Path, data: Any) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False) + "\n")
+    os.replace(tmp, path)
+
+
+def _write_text(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+# ----------------------------------------------------------------------------- (de)serialisation
+
+
+def candidate_to_json(c: Candidate) -> dict:
+    return {
+        "name": c.name, "base": c.base, "iteration": c.iteration, "status": c.status, "reason": c.reason,
+        "b": c.b, "s": c.s, "repairs": list(c.repairs), "source": c.source,
+        "pddl": None if c.operator is None else c.operator.to_pddl(indent=""),
+    }
+
+
+def candidate_from_json(d: dict) -> Candidate:
+    op = None if d["pddl"] is None else parse_operator(d["pddl"])
+    return Candidate(d["name"], d["base"], d["iteration"], op, d["status"], d["reason"], d["b"], d["s"],
+                     tuple(d["repairs"]), d["source"])
+
+
+def summary_to_json(s: IterationSummary) -> dict:
+    d = asdict(s)
+    d["rejected_by_reason"] = dict(s.rejected_by_reason)
+    d["goals_rejected_by_reason"] = dict(s.goals_rejected_by_reason)
+    return d
+
+
+def summary_from_json(d: dict) -> IterationSummary:
+    d = dict(d)
+    d["rejected_by_reason"] = tuple(sorted(d["rejected_by_reason"].items()))
+    d["goals_rejected_by_reason"] = tuple(sorted(d["goals_rejected_by_reason"].items()))
+    d["names_proposed"] = tuple(d["names_proposed"])
+    d["accepted"] = tuple(d["accepted"])
+    return IterationSummary(**d)
+
+
+def state_to_json(st: LearnerState) -> dict:
+    return {
+        "iteration": st.iteration,
+        "library": [o.to_pddl(indent="") for o in st.library],
+        "candidates": [candidate_to_json(c) for c in st.candidates],
+        "policy": st.policy.to_dict(),
+        "solved": [
+            {"task_id": s.task_id, "iteration": s.iteration, "language": s.language, "goal": s.goal.to_pddl(),
+             "plan": [[p.action, *p.args] for p in s.plan]}
+            for s in st.solved
+        ],
+        "history": [summary_to_json(h) for h in st.history],
+    }
+
+
+def state_from_json(d: dict) -> LearnerState:
+    return LearnerState(
+        iteration=d["iteration"],
+        library=Library(tuple(parse_operator(t) for t in d["library"])),
+        candidates=tuple(candidate_from_json(c) for c in d["candidates"]),
+        policy=Policy.from_dict(d["policy"]),
+        solved=tuple(
+            SolvedTask(s["task_id"], s["iteration"], s["language"], parse_formula(s["goal"]),
+                       tuple(PlanStep(p[0], tuple(p[1:])) for p in s["plan"]))
+            for s in d["solved"]
+        ),
+        history=tuple(summary_from_json(h) for h in d["history"]),
+    )
+
+
+def task_record_to_json(r) -> dict:
+    return {
+        "task_id": r.task_id, "iteration": r.iteration, "solved": r.solved, "goals": list(r.goals),
+        "goal_rejections": list(r.goal_rejections), "sketches": [list(s) for s in r.sketches],
+        "attempts": [
+            {"goal": a.goal, "success": a.success, "failure": a.failure, "message": a.message,
+             "plan": list(a.plan), "failed_step": a.failed_step, "nodes_expanded": a.nodes_expanded,
+             "excluded": list(a.excluded)}
+            for a in r.attempts
+        ],
+    }
+
+
+# ----------------------------------------------------------------------------- the directory
+
+
+class RunDirectory:
+    """One learning run on disk (see the module docstring)."""
+
+    def __init__(self, path: str | os.PathLike):
+        self.path = Path(path)
+
+    @property
+    def cache_path(self) -> Path:
+        return self.path / CACHE
+
+    def exists(self) -> bool:
+        return (self.path / CONFIG).exists()
+
+    def create(self, config: dict, *, overwrite: bool = False) -> "RunDirectory":
+        if self.exists() and not overwrite:
+            raise ConfigError(f"{self.path} already holds a run; use --resume {self.path} or another --out")
+        self.path.mkdir(parents=True, exist_ok=True)
+        _dump(self.path / CONFIG, {**config, "ada_version": __version__})
+        return self
+
+    def config(self) -> dict:
+        f = self.path / CONFIG
+        if not f.exists():
+            raise DataNotFound(f"no run at {self.path} (missing {CONFIG})")
+        return json.loads(f.read_text())
+
+    def ada_config(self) -> AdaConfig:
+        return AdaConfig.from_dict(self.config()["ada"])
+
+    def iteration_dir(self, i: int) -> Path:
+        return self.path / "iterations" / str(i)
+
+    def write_iteration(self, state: LearnerState, report: IterationReport, vocabulary: Vocabulary, labels: dict) -> None:
+        i = report.summary.iteration
+        d = self.iteration_dir(i)
+        library_text = Domain(vocabulary, state.library).to_pddl()
+        _write_text(d / "library.pddl", library_text)
+        _dump(d / "candidates.json", [candidate_to_json(c) for c in report.candidates])
+        _dump(d / "tasks.json", [task_record_to_json(r) for r in report.tasks])
+        _dump(d / "summary.json", summary_to_json(report.summary))
+        _dump(d / "state.json", state_to_json(state))  # last: marks the iteration complete
+        _write_text(self.path / "library.pddl", library_text)
+        _dump(self.path / "summary.json", {
+            "llm": labels, "iterations": [summary_to_json(h) for h in state.history],
+            "solved": len(state.solved), "library": list(state.library.names()),
+        })
+
+    def last_state(self) -> LearnerState | None:
+        """The state after the last complete iteration, or None if no iteration completed."""
+        root = self.path / "iterations"
+        if not root.exists():
+            return None
+        done = sorted((int(p.name) for p in root.iterdir() if p.name.isdigit() and (p / "state.json").exists()))
+        if not done:
+            return None
+        return state_from_json(json.loads((root / str(done[-1]) / "state.json").read_text()))
