@@ -1,7 +1,7 @@
 """ALFRED bi-level planning benchmark: success per task type, planning time, peak memory.
 
     .venv/bin/python benchmarks/alfred_planning.py [--benchmark alfred-223] [--library gt]
-        [--planner fd|lifted] [--no-prune] [--macros] [--limit N] [--budget 50] [--timeout 60]
+        [--planner fd|lifted] [--no-prune] [--macros] [--limit N] [--every K] [--budget 50] [--timeout 60]
         [--json out.json]
 
 For every task: bi-level planning + execution (``ada.envs.alfred.solve``) with the chosen library
@@ -101,6 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-prune", action="store_true")
     ap.add_argument("--macros", action="store_true", help="simulator with heat/cool/clean macro actions")
     ap.add_argument("--limit", type=int, default=None)
+    ap.add_argument("--every", type=int, default=1, help="run every k-th task only")
     ap.add_argument("--budget", type=int, default=ALFRED_BUDGET)
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--data", default=None)
@@ -118,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     peak_self = proc.memory_info().rss
     rows = []
     mem = ChildMemory()
-    for task in bench:
+    for task in bench.tasks[:: max(1, args.every)]:
         t1 = time.perf_counter()
         res, _ = solve(task, library, planner, budget=args.budget, timeout=args.timeout, data_root=args.data,
                        macros=args.macros)
