@@ -133,3 +133,36 @@ def test_runs_go_on_after_failures(spec):
     bad = run_program(spec, "", "while True:\n    pass", limits=LIMITS)
     good = run_program(spec, "", "print(agent_location())", limits=LIMITS)
     assert bad.status == "cpu-timeout" and good.ok and good.output.strip()
+
+
+def test_alfred_world_through_the_sandbox(shared_data):
+    if not (shared_data / "alfred").exists():
+        pytest.skip("ALFRED scenes not in the shared data")
+    from ada.envs.alfred import load_benchmark, simulator_for
+
+    task = load_benchmark("alfred-223", limit=1).tasks[0]
+    sim = simulator_for(task)
+    spec = world_spec_for(sim)
+    obj = next(n for n, ok in zip(sim.obj_names, sim.pickupable) if ok)
+    src = f"o = {obj!r}\ngoto(o)\npickup(o)\nprint(holding() == o, type_of(o))\n"
+    r = run_program(spec, "", src, limits=LIMITS)
+    assert r.ok, r.describe()
+    assert [a.action for a in r.actions] == ["goto", "pickup"] and r.output.startswith("True")
+    state = sim.initial_state()
+    for a in r.actions:
+        step = sim.step(state, a)
+        assert step.ok
+        state = step.state
+    assert sim.holding(state) == obj
+
+
+def test_runner_is_restarted_if_it_dies(spec):
+    from ada.baselines import sandbox
+
+    assert run_program(spec, "", "x = 1", limits=LIMITS).ok
+    proc = sandbox._RUNNER._proc
+    assert proc is not None
+    proc.kill()
+    proc.wait(timeout=5)
+    assert run_program(spec, "", "print(2)", limits=LIMITS).output == "2\n"
+    assert sandbox._RUNNER._proc is not proc

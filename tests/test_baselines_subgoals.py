@@ -83,3 +83,15 @@ def test_examples_are_built_from_the_initial_library_only():
     for e in exs:
         for g in e.subgoals:
             assert {a.predicate for a in g.atoms()} <= effects
+
+
+def test_published_backend_has_no_subgoal_answers_and_the_run_records_it(shared_data):
+    from ada.environments import load_tasks
+    from ada.llm import make_llm
+
+    tasks = load_tasks("mining")[3:5]
+    llm = make_llm("published:mining?iterations=nearest&on_miss=empty")
+    r = run_baseline("subgoals", tasks, environment_for("mining"), llm, BaselineConfig(iterations=1))
+    assert r.solved_count == 0
+    assert dict(r.iterations[0].summary.goals_rejected_by_reason) == {"no-proposal": 4 * len(tasks)}
+    assert r.iterations[0].failures_by_reason == (("no-candidate", len(tasks)),)

@@ -25,27 +25,34 @@ from ada.baselines.run import PAPER_RESULTS, baseline_name, run_baseline
 PAPER_KEY = {"mining": "mining", "crafting-exists": "crafting", "crafting": "crafting", "compositional": "compositional"}
 
 
-def measure_published(bench: str, *, use_policy: bool = True, iterations: int = 2, limit: int | None = None) -> dict:
+def measure_published(bench: str, *, use_policy: bool = True, iterations: int = 2, limit: int | None = None,
+                      budget: int | None = None, check_station: bool | None = None) -> dict:
     from ada.environments import environment_for, load_tasks
     from ada.llm import make_llm
     from ada.replay import replay_setting
 
     tasks = load_tasks(bench)
-    rs = replay_setting(bench, tasks)
+    rs = replay_setting(bench, tasks, check_station=check_station)
     env = environment_for(bench, check_station=rs.check_station)
     llm = make_llm(rs.llm_spec)
-    config = BaselineConfig.from_ada(rs.config, iterations=iterations, use_policy=use_policy)
+    config = BaselineConfig.from_ada(rs.config, iterations=iterations, use_policy=use_policy, budget=budget)
     run_tasks = tasks[:limit] if limit else tasks
     t0 = time.perf_counter()
     result = run_baseline("lowlevel-only", run_tasks, env, llm, config)
-    return _row("lowlevel-only", bench, result, time.perf_counter() - t0, rs.llm_spec,
-                supervised=set(config.supervised_ids or ()), check_station=rs.check_station)
+    row = _row("lowlevel-only", bench, result, time.perf_counter() - t0, rs.llm_spec,
+               supervised=set(config.supervised_ids or ()), check_station=rs.check_station)
+    first = result.iterations[0].tasks if result.iterations else ()
+    row["no_goal_candidate"] = sum(1 for r in first if not r.goals)
+    row["budget"] = budget if budget is not None else env.low_level_budget
+    row["policy"] = use_policy
+    return row
 
 
 def measure_simulated(name: str, bench: str, *, seed: int = 0, limit: int | None = None,
                       iterations: int = 2) -> dict:
     from ada.baselines.simulated import simulated_llm
     from ada.environments import environment_for, load_tasks
+    from ada.loop import supervised_tasks
     from ada.replay import PUBLISHED_CHECK_STATION, PUBLISHED_FOR_BENCHMARK
 
     tasks = load_tasks(bench)
@@ -53,10 +60,12 @@ def measure_simulated(name: str, bench: str, *, seed: int = 0, limit: int | None
     station = PUBLISHED_CHECK_STATION.get(PUBLISHED_FOR_BENCHMARK.get(bench, ""), True)
     env = environment_for(bench, check_station=station)
     llm = simulated_llm(run_tasks, seed=seed, check_station=station)
+    config = BaselineConfig(iterations=iterations, seed=seed)
+    supervised = {t.id for t in supervised_tasks(run_tasks, config)} if name == "lowlevel-only" else set()
     t0 = time.perf_counter()
-    result = run_baseline(name, run_tasks, env, llm, BaselineConfig(iterations=iterations, seed=seed))
+    result = run_baseline(name, run_tasks, env, llm, config)
     return _row(name, bench, result, time.perf_counter() - t0, f"simulated:{seed} (TEST DOUBLE)",
-                check_station=station)
+                supervised=supervised, check_station=station)
 
 
 def _row(name, bench, result, seconds, llm, *, supervised=frozenset(), check_station=True) -> dict:
@@ -83,7 +92,10 @@ def main(argv=None) -> int:
     ap.add_argument("--simulated", action="store_true", help="run all three baselines with the test double")
     ap.add_argument("--baseline", action="append", help="with --simulated: which baselines")
     ap.add_argument("--no-policy", action="store_true", help="plain BFS (no learned low-level policy)")
+    ap.add_argument("--check-station", choices=("yes", "no"), default=None,
+                    help="override the replay setting's station check (crafting: no)")
     ap.add_argument("--iterations", type=int, default=2)
+    ap.add_argument("--budget", type=int, action="append", help="node budget(s) of the low-level search")
     ap.add_argument("--limit", type=int, default=None)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
@@ -97,9 +109,12 @@ def main(argv=None) -> int:
                 _print(rows[-1], args.json)
     else:
         for bench in args.bench or ["mining", "crafting-exists"]:
-            rows.append(measure_published(bench, use_policy=not args.no_policy, iterations=args.iterations,
-                                          limit=args.limit))
-            _print(rows[-1], args.json)
+            for budget in args.budget or [None]:
+                rows.append(measure_published(bench, use_policy=not args.no_policy, iterations=args.iterations,
+                                              limit=args.limit, budget=budget,
+                                              check_station=None if args.check_station is None
+                                              else args.check_station == "yes"))
+                _print(rows[-1], args.json)
     return 0
 
 
@@ -110,7 +125,10 @@ def _print(row: dict, as_json: bool) -> None:
     pct = 100.0 * row["solved"] / row["tasks"] if row["tasks"] else 0.0
     print(f"{row['baseline']:14s} {row['benchmark']:16s} {row['solved']:3d}/{row['tasks']} ({pct:.0f}%) "
           f"by round {row['solved_by_round']}  w/o supervised {row['solved_excluding_supervised']}  "
-          f"paper {row['paper_percent']}%  [{row['llm']}; check_station={row['check_station']}]  "
+          f"paper {row['paper_percent']}%  [{row['llm']}; check_station={row['check_station']}"
+          f"{'; budget ' + str(row['budget']) if 'budget' in row else ''}"
+          f"{'; policy ' + ('on' if row['policy'] else 'off') if 'policy' in row else ''}"
+          f"{'; no goal proposed for ' + str(row['no_goal_candidate']) if 'no_goal_candidate' in row else ''}]  "
           f"{row['seconds']} s  failures {row['failures_last_round']}", flush=True)
 
 

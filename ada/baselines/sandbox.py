@@ -53,6 +53,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
@@ -138,6 +139,7 @@ class _Runner:
 
     def __init__(self) -> None:
         self._proc: subprocess.Popen | None = None
+        self._pid = os.getpid()
         self._lock = threading.Lock()
 
     def _start(self) -> subprocess.Popen:
@@ -147,11 +149,12 @@ class _Runner:
         env["PYTHONDONTWRITEBYTECODE"] = "1"
         proc = subprocess.Popen(
             [sys.executable, "-m", "ada.baselines.sandbox_child"],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, bufsize=0,
             env=env, cwd=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
             close_fds=True,
         )
         self._proc = proc
+        self._pid = os.getpid()
         return proc
 
     def stop(self) -> None:
@@ -183,26 +186,50 @@ class _Runner:
     def ask(self, request: dict[str, Any], wait_s: float) -> dict[str, Any]:
         payload = pickle.dumps(request, protocol=pickle.HIGHEST_PROTOCOL)
         with self._lock:
+            if self._pid != os.getpid():  # a forked copy of the parent: never share the runner's pipes
+                self._proc = None
             for attempt in range(2):
                 proc = self._proc if self._proc is not None and self._proc.poll() is None else self._start()
                 try:
-                    proc.stdin.write(len(payload).to_bytes(4, "big") + payload)  # type: ignore[union-attr]
-                    proc.stdin.flush()  # type: ignore[union-attr]
-                    out = proc.stdout  # type: ignore[union-attr]
-                    ready, _, _ = select.select([out], [], [], wait_s)
-                    if not ready:
+                    _write_all(proc.stdin.fileno(), len(payload).to_bytes(4, "big") + payload)  # type: ignore[union-attr]
+                    fd = proc.stdout.fileno()  # type: ignore[union-attr]
+                    deadline = time.monotonic() + wait_s
+                    head = _read_exact(fd, 4, deadline)
+                    if head is None:
                         self._kill()
                         return {"report": None, "exit": None, "note": "runner did not answer", "wall": wait_s}
-                    head = out.read(4)
-                    if len(head) < 4:
-                        raise BrokenPipeError("runner closed its output")
-                    body = out.read(int.from_bytes(head, "big"))
+                    body = _read_exact(fd, int.from_bytes(head, "big"), deadline + 5.0)
+                    if body is None:
+                        raise BrokenPipeError("runner answer cut short")
                     return json.loads(body.decode("utf-8"))
                 except (BrokenPipeError, OSError, ValueError):
                     self._kill()
                     if attempt:
                         raise
         raise RuntimeError("unreachable")  # pragma: no cover
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
+def _read_exact(fd: int, n: int, deadline: float) -> bytes | None:
+    """``n`` bytes from ``fd``; None on timeout; ``BrokenPipeError`` if the runner closed it."""
+    buf = bytearray()
+    while len(buf) < n:
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            return None
+        ready, _, _ = select.select([fd], [], [], remaining)
+        if not ready:
+            return None
+        chunk = os.read(fd, n - len(buf))
+        if not chunk:
+            raise BrokenPipeError("the sandbox runner closed its output")
+        buf += chunk
+    return bytes(buf)
 
 
 _RUNNER = _Runner()
