@@ -87,3 +87,26 @@ def test_published_crafting_goals_with_existential_goals(shared_data):
     goals = [g for rec in r.iterations[0].tasks for g in rec.goals]
     assert goals and all(g.startswith("(exists") for g in goals)
     assert r.solved_count == 2  # paper: two moves, a pick-up and a craft from the sugar cane on the map
+
+
+@pytest.mark.slow
+def test_all_published_mining_tasks_with_a_right_two_action_goal_are_solved(mining_published):
+    """Plain BFS, budget 1000: every task whose published candidates include the hidden goal and
+    whose resource needs no tool (move, mine: two actions) must be solved."""
+    from ada.envs.minecraft.rules import MINING_RULES
+    from ada.replay import replay_setting
+
+    tasks, llm = mining_published
+    rs = replay_setting("mining", tasks)
+    cfg = BaselineConfig.from_ada(rs.config, iterations=1, use_policy=False)
+    r = run_baseline("lowlevel-only", tasks, environment_for("mining"), llm, cfg)
+    no_tool = {rule.product for rule in MINING_RULES if rule.tool is None}
+    must = set()
+    for rec in r.iterations[0].tasks:
+        task = next(t for t in tasks if t.id == rec.task_id)
+        product = next(a.args[1] for a in task.problem.goal.atoms() if a.predicate == "object-of-type")
+        if product in no_tool and task.problem.goal.to_pddl() in rec.goals:
+            must.add(task.id)
+    assert len(must) >= 25
+    assert must <= r.solved_ids
+    assert r.solved_count >= len(must)

@@ -166,3 +166,21 @@ def test_runner_is_restarted_if_it_dies(spec):
     proc.wait(timeout=5)
     assert run_program(spec, "", "print(2)", limits=LIMITS).output == "2\n"
     assert sandbox._RUNNER._proc is not proc
+
+
+def test_an_escaped_program_still_cannot_touch_files(spec, tmp_path):
+    """Without the static check, attribute traversal reaches a module that imported ``os``; the OS
+    layer still stops file access (no new descriptors; and as root, the child is ``nobody``)."""
+    import os
+
+    victim = tmp_path / "victim.txt"
+    victim.write_text("keep me")
+    escape = "osm = move_to.__self__.__class__.__init__.__globals__['inspect'].os\n"
+    opened = run_program(spec, "", escape + f"osm.open({str(victim)!r}, osm.O_RDONLY)", limits=LIMITS, check=False)
+    assert opened.status == "exception" and "OSError" in opened.message, opened.describe()
+    if os.geteuid() == 0:
+        removed = run_program(spec, "", escape + f"osm.remove({str(victim)!r})", limits=LIMITS, check=False)
+        assert removed.status == "exception" and "PermissionError" in removed.message, removed.describe()
+    assert victim.read_text() == "keep me"
+    # and the static check rejects the traversal in the first place
+    assert run_program(spec, "", escape, limits=LIMITS).status == "forbidden-attribute"

@@ -78,6 +78,8 @@ class SandboxLimits:
     max_report_bytes: int = 2_000_000
     max_open_files: int = 0
     """``RLIMIT_NOFILE`` in the child. 0: no new descriptor at all (the result pipe is already open)."""
+    drop_privileges: bool = True
+    """When the runner runs as root, the child switches to user/group ``nobody`` before the program."""
 
     def as_dict(self) -> dict[str, Any]:
         return {f: getattr(self, f) for f in self.__dataclass_fields__}

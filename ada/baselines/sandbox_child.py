@@ -10,6 +10,7 @@ module and the simulators already imported. In the child, in order:
    ``RLIMIT_NOFILE=0`` (no new file descriptor: no ``open``, no socket, no pipe — the result pipe
    is already open), ``RLIMIT_NPROC=0``, ``RLIMIT_AS`` (address space), ``RLIMIT_CPU`` (soft limit:
    SIGXCPU -> :class:`CpuTimeExceeded` raised in the program; hard limit one second later: killed);
+   when running as root, the child then becomes user and group ``nobody`` (65534);
 3. run the code with restricted builtins: an allow-list of pure functions and exceptions, ``print``
    captured, ``__import__`` limited to ``ada.baselines.code_check.ALLOWED_MODULES`` (pre-imported),
    no ``open``, ``eval``, ``exec``, ``compile``, ``getattr``, ``globals``, ``type``, ``__build_class__``...;
@@ -43,6 +44,7 @@ from ada.baselines.code_api import ActionError, ActionLimitExceeded, WorldSpec, 
 from ada.baselines.code_check import ALLOWED_MODULES
 
 PROGRAM_FILES = ("<library:", "<program>", "<main>")
+NOBODY = 65534
 
 
 class CpuTimeExceeded(BaseException):
@@ -140,6 +142,12 @@ def _apply_limits(limits: dict[str, Any]) -> None:
             pass
     resource.setrlimit(resource.RLIMIT_AS, (mem, mem))
     resource.setrlimit(resource.RLIMIT_CPU, (soft, soft + 1))
+    if limits.get("drop_privileges", True) and os.geteuid() == 0:
+        # started as root: become "nobody", so even an escaped program cannot touch root's files
+        # or raise its hard limits again
+        os.setgroups([])
+        os.setgid(NOBODY)
+        os.setuid(NOBODY)
 
 
 def _on_xcpu(signum: int, frame: Any) -> None:
