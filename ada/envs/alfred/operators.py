@@ -10,7 +10,8 @@
   budget. It is the pick-and-place library made aware of closed
   receptacles (separate pick/put operators for openable receptacles, which must be opened),
   ``OpenObject``/``CloseObject``, and the five skills the learner is meant to acquire:
-  ``ToggleObject`` (a lamp), ``SliceObject`` (with a knife or a butter knife), ``HeatObject``
+  ``ToggleObject`` (a lamp), ``SliceObject...`` (with a knife or a butter knife; one operator per
+  kind of place the object is in, so that it is in view), ``HeatObject``
   (switch on the closed microwave the object is in), ``CoolObject`` (close the fridge the object is
   in) and ``CleanObject`` (turn on the faucet of the sink basin the object is in).
 * ``reference_skill_library()`` — the reference domain's own Clean/Heat/Cool/Toggle/Slice
@@ -21,7 +22,7 @@
 from __future__ import annotations
 
 from ada.core.domain import Domain, Library, Operator
-from ada.core.formula import And, Atom, Forall, Formula, Literal, Not, Or, Param
+from ada.core.formula import And, Atom, Forall, Formula, Literal, Not, Param
 from ada.envs.alfred.vocabulary import alfred_vocabulary
 
 
@@ -130,21 +131,35 @@ def _at_receptacle(rtype: str | None = None) -> tuple[Formula, ...]:
     return ((_A("receptacleType", "?r", rtype),) if rtype else ()) + out
 
 
-def _slice(name: str, knife_type: str) -> Operator:
-    # the pieces are new objects: whatever was hot, cool or clean is gone (so: slice first);
-    # the object must be in view: in no closed receptacle
-    re = "?re"
-    visible = Forall((Param(re, "receptacle"),), Or((
-        Not(_A("inReceptacle", "?o", re)), Not(_A("openable", re)), _A("opened", re),
-    )))
+def _slice(name: str, knife_type: str, where: str) -> Operator:
+    """Slicing needs the object in view: in a non-openable receptacle, an opened one, or none
+    (three operators, so that no planner has to expand a quantified disjunction). The pieces are
+    new objects: whatever was hot, cool or clean is gone (so: slice first)."""
+    params: tuple[Param, ...] = (A, L, O, K)
+    cond: tuple[Formula, ...]
+    if where == "NotInReceptacle":
+        cond = (Forall((Param("?re", "receptacle"),), Not(_A("inReceptacle", "?o", "?re"))),)
+    else:
+        params += (R,)
+        state = Not(_A("openable", "?r")) if where == "InReceptacle" else _A("opened", "?r")
+        cond = (_A("inReceptacle", "?o", "?r"), state)
     return Operator(
-        name, (A, L, O, K),
+        name, params,
         _pre(
             _A("atLocation", "?a", "?l"), _A("objectAtLocation", "?o", "?l"), _A("sliceable", "?o"),
-            Not(_A("isSliced", "?o")), _A("holds", "?a", "?k"), _A("objectType", "?k", knife_type), visible,
+            Not(_A("isSliced", "?o")), _A("holds", "?a", "?k"), _A("objectType", "?k", knife_type), *cond,
         ),
         _eff(_A("isSliced", "?o"), Not(_A("isHot", "?o")), Not(_A("isCool", "?o")), Not(_A("isClean", "?o"))),
     )
+
+
+def _slices() -> tuple[Operator, ...]:
+    out = []
+    for knife, suffix in (("KnifeType", ""), ("ButterKnifeType", "WithButterKnife")):
+        for where, infix in (("InReceptacle", ""), ("InOpenedReceptacle", "InOpenedReceptacle"),
+                             ("NotInReceptacle", "NotInReceptacle")):
+            out.append(_slice(f"SliceObject{infix}{suffix}", knife, where))
+    return tuple(out)
 
 
 def ground_truth_library() -> Library:
@@ -192,8 +207,7 @@ def ground_truth_library() -> Library:
         _put("PutObjectInReceptacle", (Not(_A("openable", "?r")),)),
         _put("PutObjectInOpenedReceptacle", (_A("opened", "?r"),)),
         toggle,
-        _slice("SliceObject", "KnifeType"),
-        _slice("SliceObjectWithButterKnife", "ButterKnifeType"),
+        *_slices(),
         heat,
         cool,
         clean,

@@ -75,7 +75,7 @@ STATIC_PREDICATES = frozenset({
     "cleanable", "heatable", "coolable", "toggleable", "sliceable",
 })
 
-REQUIREMENTS = (":strips", ":typing", ":negative-preconditions", ":disjunctive-preconditions", ":universal-preconditions")
+REQUIREMENTS = (":strips", ":typing", ":negative-preconditions", ":universal-preconditions")
 
 
 def otype(cls: str) -> str:
