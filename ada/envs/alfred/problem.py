@@ -1,10 +1,10 @@
-"""PDDL problems for ALFRED scenes: objects, Φ(initial state) and a goal; relevance pruning."""
+"""PDDL problems for ALFRED scenes: every object Φ can mention, Φ(initial state) and a goal."""
 
 from __future__ import annotations
 
 import re
 
-from ada.core.formula import Atom, Formula, Param
+from ada.core.formula import Formula, Param
 from ada.core.problem import Problem
 from ada.envs.alfred.simulator import AlfredSimulator
 from ada.envs.alfred.vocabulary import AGENT, DOMAIN_NAME, alfred_vocabulary
@@ -30,6 +30,3 @@ def scene_problem(sim: AlfredSimulator, goal: Formula, name: str = "") -> Proble
     init = sim.abstract(sim.initial_state())
     return Problem(problem_name(name or sim.scene.trial), DOMAIN_NAME, scene_objects(sim), init, goal)
 
-
-def goal_constants(goal: Formula) -> frozenset[str]:
-    return frozenset(a for atom in goal.atoms() for a in atom.args if not a.startswith("?"))

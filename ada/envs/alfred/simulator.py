@@ -38,6 +38,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from types import MappingProxyType
 from typing import Mapping, Sequence
 
 from ada.core.env import StepOutcome
@@ -134,7 +135,7 @@ class AlfredSimulator:
         self._atoms: dict[tuple, Atom] = {}
         self._view = lru_cache(maxsize=cache_size)(self._compute_view)
         self._abstract = lru_cache(maxsize=cache_size)(self._compute_abstract)
-        self._objects_cache: dict[frozenset[int], dict[str, str]] = {}
+        self._objects_cache: dict[frozenset[int], Mapping[str, str]] = {}
         self._initial = self._make_initial()
 
     # ------------------------------------------------------------------ protocol
@@ -201,7 +202,7 @@ class AlfredSimulator:
             got.update((r, "receptacle") for r in self.rec_names)
             got.update((self.obj_names[i], "object") for i in range(self.N) if not self.is_piece[i] or i in active)
             got.update(self.scene.type_constants())
-            self._objects_cache[active] = got
+            got = self._objects_cache[active] = MappingProxyType(got)
         return got
 
     def _macro(self, s: AlfredState, name: str, o: int, r: int) -> AlfredState | str:
