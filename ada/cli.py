@@ -188,9 +188,11 @@ def evaluate_cmd(
     limit: Optional[int] = typer.Option(None, "--limit"),
     data: Optional[Path] = typer.Option(None, "--data"),
     as_json: bool = typer.Option(False, "--json"),
+    retries: int = typer.Option(6, "--retries", help="Per task, plan again without a learned operator whose step failed, this many times."),
 ) -> None:
     """Solve BENCHMARK with a fixed library and the tasks' true goals (no learning)."""
     from ada.learning import evaluate_library, load_libraries, load_runs
+    from ada.loop import AdaConfig
 
     if not library and not run:
         raise typer.BadParameter("give --library FILE or --run RUN_DIR (several are merged)")
@@ -200,7 +202,8 @@ def evaluate_cmd(
             extra = load_libraries(library)
             lib = extra if lib is None else lib.with_operators(o for o in extra if o.name not in lib)
         res = evaluate_library(lib, benchmark, source=source, splits=split, check_station=check_station,
-                               planner=planner, data_root=str(data) if data else None, limit=limit, policy=policy)
+                               planner=planner, data_root=str(data) if data else None, limit=limit, policy=policy,
+                               config=AdaConfig(operator_retries=retries))
     except (AdaError, OSError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None
@@ -215,6 +218,24 @@ def evaluate_cmd(
             typer.echo(f"  unsolved {tid}: {why[:160]}")
 
 
+cassettes_app = typer.Typer(help="The project's cassettes (simulated-model answers, a test double).", no_args_is_help=True)
+app.add_typer(cassettes_app, name="cassettes")
+
+
+@cassettes_app.command("record")
+def cassettes_record(
+    benchmark: str = typer.Argument("mining"),
+    source: str = typer.Option("generated", "--source"),
+    seed: int = typer.Option(0, "--seed"),
+    iterations: int = typer.Option(2, "--iterations"),
+) -> None:
+    """Re-record the default cassette of BENCHMARK through the simulated model's local HTTP endpoint."""
+    from ada.cassettes import record_cassette
+
+    path = record_cassette(benchmark, source, seed=seed, iterations=iterations)
+    typer.echo(f"recorded {path} ({path.stat().st_size // 1024} KiB; simulated model, a test double)")
+
+
 def _register_subcommands() -> None:
     """Sub-apps of other packages, registered when present."""
     try:
@@ -223,6 +244,12 @@ def _register_subcommands() -> None:
         pass
     else:
         app.add_typer(llm_app, name="llm", help="Check and use LLM backends.")
+    try:
+        from ada.baselines.cli import baseline_app
+    except ImportError:
+        pass
+    else:
+        app.add_typer(baseline_app, name="baseline", help="The paper's comparison systems.")
 
 
 _register_subcommands()

@@ -184,7 +184,8 @@ def load_runs(paths: Sequence[str | os.PathLike]) -> tuple[Library, Policy | Non
 def evaluate_library(
     library: Library, benchmark: str, *, source: str = "reference", splits: Sequence[str] | None = None,
     check_station: bool = True, planner: str = "lifted", data_root=None, limit: int | None = None,
-    config: AdaConfig = AdaConfig(), on_task: Callable = lambda *a, **k: None, policy: Policy | None = None,
+    config: AdaConfig = AdaConfig(operator_retries=6), on_task: Callable = lambda *a, **k: None,
+    policy: Policy | None = None,
 ) -> EvaluationResult:
     """Solve every task with a fixed library (and, if given, a learned low-level policy) and the
     tasks' true goals: no LLM, no learning of operators. The low-level policy keeps being updated

@@ -1,0 +1,120 @@
+"""The learning loop on small generated Mini Minecraft tasks with the simulated model (a test double)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from ada.environments import environment_for, load_tasks, minecraft_oracle
+from ada.learning import learn_benchmark
+from ada.llm import LLM, SimulatedBackend
+from ada.llm.simulated.rates import ErrorRates
+from ada.loop import AdaConfig, base_name, initial_state, learn, run_iteration
+
+
+@pytest.fixture(scope="module")
+def small():
+    tasks = load_tasks("mining", source="generated")[:8]
+    return tasks, environment_for("mining")
+
+
+def test_base_name():
+    assert base_name("mine-wood_2") == "mine-wood"
+    assert base_name("mine-wood") == "mine-wood"
+    assert base_name("craft_x_10") == "craft_x"
+
+
+def test_iteration_learns_operators_and_records_reasons(small):
+    tasks, env = small
+    llm = LLM(SimulatedBackend(minecraft_oracle(tasks), seed=3))
+    state, report = run_iteration(initial_state(env), tasks, env, llm, AdaConfig(iterations=1))
+    assert state.iteration == 1
+    assert report.summary.solved_after == len(state.solved) > 0
+    assert set(state.library.names()) >= set(env.initial_library.names())
+    accepted = [c for c in report.candidates if c.status == "accepted"]
+    assert accepted and all(c.b > 0 and c.s / c.b > 0.5 for c in accepted)
+    for c in report.candidates:
+        assert c.status in ("accepted", "rejected") and c.reason
+    # every solved task really reaches its hidden goal: the records say which attempt did
+    for r in report.tasks:
+        assert r.solved == any(a.success for a in r.attempts)
+
+
+def test_corrupted_proposals_are_rejected_with_reasons(small):
+    tasks, env = small
+    rates = ErrorRates(invented_predicate=0.6, truncated=0.4, wrong_arg_types=0.5)
+    llm = LLM(SimulatedBackend(minecraft_oracle(tasks), seed=5, rates=rates))
+    _, report = run_iteration(initial_state(env), tasks, env, llm, AdaConfig(iterations=1))
+    reasons = {c.reason.split(":")[0] for c in report.candidates if c.status == "rejected"}
+    repaired = [c for c in report.candidates if c.repairs]
+    assert reasons & {"parse-error", "repair", "unused", "failing"}
+    assert repaired, "invented predicates should be dropped by repair and recorded"
+
+
+def test_learn_stops_when_everything_is_solved(small):
+    tasks, env = small
+    llm = LLM(SimulatedBackend(minecraft_oracle(tasks), seed=0, rates=ErrorRates.none()))
+    state = learn(tasks, env, llm, AdaConfig(iterations=3))
+    assert len(state.solved) == len(tasks)
+    assert state.iteration <= 3
+
+
+def _tree(root: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+def test_same_seed_gives_identical_run_directories(tmp_path):
+    kw = dict(llm="simulated:1", source="generated", seed=1, iterations=2, limit=6)
+    learn_benchmark("mining", tmp_path / "a", **kw)
+    learn_benchmark("mining", tmp_path / "b", **kw)
+    a, b = _tree(tmp_path / "a"), _tree(tmp_path / "b")
+    assert a.keys() == b.keys()
+    differing = [k for k in a if a[k] != b[k]]
+    assert differing == []
+
+
+def test_resume_after_a_crash_asks_nothing_again(tmp_path):
+    kw = dict(llm="simulated:2", source="generated", seed=2, iterations=2, limit=6)
+    full, _ = learn_benchmark("mining", tmp_path / "full", **kw)
+
+    class Crash(Exception):
+        pass
+
+    seen = {"n": 0}
+
+    def crash_while_planning(kind, iteration, done, total, **_):
+        if iteration == 0 and kind == "plan":
+            seen["n"] += 1
+            if seen["n"] == 3:
+                raise Crash()
+
+    with pytest.raises(Crash):
+        learn_benchmark("mining", tmp_path / "cut", on_event=crash_while_planning, **kw)
+    assert not (tmp_path / "cut/iterations/0/state.json").exists()
+
+    from ada.llm import SqliteCache
+
+    n_before = len(SqliteCache(tmp_path / "cut/llm-cache.sqlite"))
+    resumed, _ = learn_benchmark("mining", tmp_path / "cut", resume=True)
+    assert [h.solved_after for h in resumed.history] == [h.solved_after for h in full.history]
+    assert resumed.library == full.library
+    # resuming re-asked nothing: everything cached before the crash was served from the cache,
+    # so the cache grew by exactly the calls the crashed run never made
+    n_after = len(SqliteCache(tmp_path / "cut/llm-cache.sqlite"))
+    n_full = len(SqliteCache(tmp_path / "full/llm-cache.sqlite"))
+    assert n_after == n_full and n_before < n_full
+    for name in ("library.pddl", "iterations/0/tasks.json", "iterations/0/candidates.json"):
+        assert (tmp_path / "cut" / name).read_bytes() == (tmp_path / "full" / name).read_bytes()
+
+
+def test_run_directory_contents(tmp_path):
+    state, setup = learn_benchmark("mining", tmp_path / "r", llm="simulated", source="generated", iterations=1, limit=4)
+    cfg = json.loads((tmp_path / "r/config.json").read_text())
+    assert cfg["simulated"] is True and "test double" in cfg["llm"]
+    summary = json.loads((tmp_path / "r/summary.json").read_text())
+    assert summary["llm"]["simulated"] is True
+    cands = json.loads((tmp_path / "r/iterations/0/candidates.json").read_text())
+    assert all({"name", "status", "reason", "b", "s", "source", "pddl"} <= set(c) for c in cands)
+    assert (tmp_path / "r/library.pddl").read_text().startswith("(define (domain")
