@@ -64,3 +64,45 @@ def replay_setting(
     cfg = replace(base, **PUBLISHED_REPLAY, supervised_ids=published_supervised_ids(run, tasks, data_root))
     station = PUBLISHED_CHECK_STATION[run] if check_station is None else check_station
     return ReplaySetting(run, benchmark, spec, station, cfg)
+
+
+# ----------------------------------------------------------------------------- operator audit
+
+
+def type_signature(op) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(sorted type constants an operator requires, sorted type constants it produces), ignoring
+    ``Hypothetical``: e.g. craft-iron-ingot -> ((Coal, Furnace, IronOre), (IronIngot,))."""
+    from ada.core.formula import Atom, Not, conjuncts
+
+    needs = sorted(a.args[1] for a in conjuncts(op.precondition)
+                   if isinstance(a, Atom) and a.predicate == "object-of-type" and len(a.args) == 2
+                   and not a.args[1].startswith("?") and a.args[1] != "Hypothetical")
+    makes = sorted(e.atom.args[1] for e in op.effects
+                   if e.positive and e.atom.predicate == "object-of-type" and len(e.atom.args) == 2
+                   and e.atom.args[1] != "Hypothetical" and not e.atom.args[1].startswith("?"))
+    return tuple(needs), tuple(makes)
+
+
+def audit_published_operators(run: str, data_root=None) -> list[tuple[str, bool, int]]:
+    """For each ground-truth Mini Minecraft operator whose product some published definition
+    proposes: (operator, does any published definition require exactly its types?, definitions seen).
+    A definition that names the wrong station or tool, or misses an ingredient, does not count."""
+    from ada.envs.minecraft import ground_truth_library
+    from ada.llm.published import PublishedRun
+    from ada.prompts import parse_operator_completions
+
+    r = PublishedRun(run, data_root)
+    defs = []
+    for it in r.iterations():
+        for name in r.keys("operator", it):
+            defs.extend(parse_operator_completions(list(r.outputs("operator", it, name)), name).definitions)
+    sigs = [type_signature(d) for d in defs]
+    out = []
+    for gt in ground_truth_library():
+        needs, makes = type_signature(gt)
+        if not makes:
+            continue
+        same_product = [s for s in sigs if s[1] == makes]
+        if same_product:
+            out.append((gt.name, (needs, makes) in same_product, len(same_product)))
+    return out
