@@ -71,9 +71,10 @@ class AdaConfig:
     """Completions asked per goal request — the paper's 4 goal samples; each may hold up to
     ``n_goals`` goals, and the first ``n_goals`` distinct ones are kept."""
     n_definitions: int = 3
-    operator_completions: int = 1
-    """Completions per operator request (each may hold up to ``n_definitions`` definitions). The
-    published runs hold one definition per completion and 3 completions: replay sets this to 3."""
+    operator_completions: int = 3
+    """Completions per operator request — the paper's 3 definitions per name; each completion may
+    hold up to ``n_definitions`` definitions, and the first ``n_definitions`` distinct ones (after
+    repair) become candidates."""
     goal_supervision: float = 0.1
     n_solved_examples: int = 5
     n_goal_examples: int = 10

@@ -14,7 +14,7 @@ SMOKES = [
     ("minecraft_planning.py", ["--limit", "2"], True),
     ("learn_minecraft.py", ["--limit", "5"], True),
     ("alfred_planning.py", ["--benchmark", "alfred-223", "--limit", "3"], True),
-    ("bench_lowlevel.py", ["--tasks", "3"], True),
+    ("bench_lowlevel.py", ["--tasks", "3", "--bilevel", "2"], True),
     ("bench_minecraft_simulator.py", [], False),
 ]
 

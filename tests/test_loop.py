@@ -84,14 +84,14 @@ def test_resume_after_a_crash_asks_nothing_again(tmp_path):
 
     seen = {"n": 0}
 
-    def crash_while_planning(kind, iteration, done, total, **_):
-        if iteration == 0 and kind == "plan":
+    def crash_while_proposing_goals(kind, iteration, done, total, **_):
+        if iteration == 0 and kind == "goals":
             seen["n"] += 1
             if seen["n"] == 3:
                 raise Crash()
 
     with pytest.raises(Crash):
-        learn_benchmark("mining", tmp_path / "cut", on_event=crash_while_planning, **kw)
+        learn_benchmark("mining", tmp_path / "cut", on_event=crash_while_proposing_goals, **kw)
     assert not (tmp_path / "cut/iterations/0/state.json").exists()
 
     from ada.llm import SqliteCache
