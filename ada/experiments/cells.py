@@ -1,0 +1,213 @@
+"""Cells: one system on one benchmark with one seed and one LLM source — the unit of work.
+
+``expand_cells(config)`` turns an :class:`~ada.experiments.config.ExperimentConfig` into cells
+(systems × benchmarks × LLM sources × seeds, after the ``[[cell]]`` overrides), checks that every
+cell can be run offline as asked, and links Ada's Compositional cells to the Mining and Crafting
+cells (same LLM source, same seed) whose learned libraries they evaluate. ``cell_key`` is the
+content address of a cell's result: sha256 of its normalised settings, its dependencies' keys and
+the code version.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+from ada.experiments.config import DATASETS, ExperimentConfig, ExperimentConfigError
+
+PUBLISHED_CELLS = {
+    ("ada", "mining"), ("ada", "crafting"), ("ada", "compositional"),
+    ("lowlevel", "mining"), ("lowlevel", "crafting"),
+}
+"""Cells the authors' published GPT-3.5 outputs can fill: Ada's Mining and Crafting runs (and
+Compositional from their union), and Low-level Planning Only from the same runs' goal proposals.
+The published runs hold no subgoal sequences, programs or compositional goals."""
+
+COMPOSITIONAL_SOURCES = ("mining", "crafting")
+
+
+@dataclass(frozen=True, slots=True)
+class CellSpec:
+    system: str
+    benchmark: str
+    dataset: str
+    seed: int
+    llm: str
+    """As configured: ``published``, ``simulated[?...]``, ``cassette``, or another ``make_llm`` spec."""
+    iterations: int
+    limit: int | None = None
+    source: str = "reference"
+    check_station: bool | None = None
+    """None: the benchmark's default (the published replay's setting for published cells, else True)."""
+    depends: tuple[str, ...] = field(default=())
+    """Ids of the cells whose results this one uses (Ada Compositional: the Mining and Crafting cells)."""
+
+    @property
+    def id(self) -> str:
+        return f"{self.system}-{self.benchmark}-{llm_slug(self.llm)}-s{self.seed}"
+
+    @property
+    def llm_kind(self) -> str:
+        return llm_kind(self.llm)
+
+    @property
+    def llm_spec(self) -> str | None:
+        """The spec handed to the backend factory, with the replication seed filled in for the
+        simulated model; None = the project's own cassette."""
+        if self.llm == "cassette":
+            return None
+        if self.llm_kind == "simulated":
+            head, sep, opts = self.llm.partition("?")
+            if ":" not in head:
+                head = f"{head}:{self.seed}"
+            return head + sep + opts
+        return self.llm
+
+    @property
+    def is_derived(self) -> bool:
+        """True for cells that evaluate other cells' learned libraries instead of learning."""
+        return self.system == "ada" and self.benchmark == "compositional"
+
+    def to_dict(self) -> dict:
+        return {
+            "id": self.id, "system": self.system, "benchmark": self.benchmark, "dataset": self.dataset,
+            "seed": self.seed, "llm": self.llm, "llm_spec": self.llm_spec, "iterations": self.iterations,
+            "limit": self.limit, "source": self.source, "check_station": self.check_station,
+            "depends": list(self.depends),
+        }
+
+    @staticmethod
+    def from_dict(d: Mapping) -> "CellSpec":
+        return CellSpec(d["system"], d["benchmark"], d["dataset"], d["seed"], d["llm"], d["iterations"], d["limit"],
+                        d["source"], d["check_station"], tuple(d["depends"]))
+
+
+def llm_kind(llm: str) -> str:
+    """``published`` | ``simulated`` | ``cassette`` (the project's cassette of simulated answers) |
+    ``live`` (an OpenAI-compatible endpoint) | ``other``."""
+    if llm.startswith("published"):
+        return "published"
+    if llm.startswith("simulated"):
+        return "simulated"
+    if llm == "cassette":
+        return "cassette"
+    if llm.startswith("openai"):
+        return "live"
+    return "other"
+
+
+def llm_slug(llm: str) -> str:
+    if llm in ("published", "cassette") or re.fullmatch(r"simulated(:\d+)?", llm):
+        return llm.split(":")[0]
+    tail = hashlib.sha256(llm.encode()).hexdigest()[:8]
+    return re.sub(r"[^A-Za-z0-9]+", "-", llm).strip("-")[:24] + "-" + tail
+
+
+# ----------------------------------------------------------------------------- expansion
+
+
+def expand_cells(config: ExperimentConfig) -> tuple[CellSpec, ...]:
+    """All cells of the experiment, in Table 1 order (system, benchmark, LLM, seed); dependencies
+    before the cells that need them."""
+    cells: list[CellSpec] = []
+    for system in config.systems:
+        for bench in config.benchmarks:
+            s = _settings(config, system, bench)
+            if s["skip"]:
+                continue
+            for llm in s["llm"]:
+                for seed in s["seeds"]:
+                    cells.append(CellSpec(system, bench, s["dataset"], seed, llm, s["iterations"], s["limit"],
+                                          config.source, s["check_station"]))
+    for c in cells:
+        _check_supported(c, config)
+    by_id = {c.id: c for c in cells}
+    out = []
+    for c in cells:
+        if c.is_derived:
+            deps = []
+            for bench in COMPOSITIONAL_SOURCES:
+                dep = CellSpec("ada", bench, "", c.seed, c.llm, 1).id
+                if dep not in by_id:
+                    raise ExperimentConfigError(
+                        "experiment.benchmarks",
+                        f"cell {c.id} (Ada Compositional = the union of the Mining and Crafting libraries, no further "
+                        f"learning) needs the cell {dep}: add {bench!r} to the benchmarks with llm {c.llm!r} and seed {c.seed}",
+                        source="")
+                deps.append(dep)
+            c = CellSpec(c.system, c.benchmark, c.dataset, c.seed, c.llm, c.iterations, c.limit, c.source,
+                         c.check_station, tuple(deps))
+        out.append(c)
+    # dependencies first (a stable order otherwise)
+    return tuple(sorted(out, key=lambda c: (c.is_derived, _order(config, c))))
+
+
+def _order(config: ExperimentConfig, c: CellSpec) -> tuple:
+    return (config.systems.index(c.system), config.benchmarks.index(c.benchmark), c.llm, c.seed)
+
+
+def _settings(config: ExperimentConfig, system: str, bench: str) -> dict:
+    s = {"llm": config.llm, "seeds": config.seeds, "iterations": config.iterations, "limit": config.limit,
+         "dataset": DATASETS[bench][0], "check_station": None, "skip": False}
+    for o in config.cells:
+        if not o.matches(system, bench):
+            continue
+        for k in s:
+            v = getattr(o, k)
+            if v is not None:
+                s[k] = v
+    return s
+
+
+def _check_supported(c: CellSpec, config: ExperimentConfig) -> None:
+    key = "cell" if config.cells else "experiment.llm"
+    if c.llm_kind == "published":
+        if (c.system, c.benchmark) not in PUBLISHED_CELLS:
+            raise ExperimentConfigError(
+                key, f"{c.id}: no published LLM outputs exist for {c.system} on {c.benchmark} (published outputs "
+                     f"fill only: {', '.join(f'{s} {b}' for s, b in sorted(PUBLISHED_CELLS))}); give this cell "
+                     f"another llm with a [[cell]] override")
+        if c.benchmark == "crafting" and c.dataset != "crafting-exists":
+            raise ExperimentConfigError(
+                key, f"{c.id}: the published Crafting run used the crafting-exists dataset, not {c.dataset!r}")
+    if c.llm_kind == "cassette" and c.system != "ada":
+        raise ExperimentConfigError(key, f"{c.id}: the project cassettes hold Ada's prompts only; give {c.system} "
+                                         f"another llm")
+
+
+# ----------------------------------------------------------------------------- keys
+
+
+def canonical_json(data) -> str:
+    return json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+
+
+def cell_key(cell: CellSpec, dependency_keys: Sequence[str] = (), code: str = "") -> str:
+    """Content address of the cell's result: its settings, its dependencies' results, the code."""
+    d = cell.to_dict()
+    d.pop("id")
+    d["depends"] = list(dependency_keys)
+    return hashlib.sha256(canonical_json({"cell": d, "code": code}).encode()).hexdigest()
+
+
+def cell_keys(cells: Sequence[CellSpec], code: str) -> dict[str, str]:
+    """Keys of all cells (dependencies' keys feed their dependants')."""
+    keys: dict[str, str] = {}
+    pending = list(cells)
+    while pending:
+        progressed = False
+        for c in list(pending):
+            if all(d in keys for d in c.depends):
+                keys[c.id] = cell_key(c, [keys[d] for d in c.depends], code)
+                pending.remove(c)
+                progressed = True
+        if not progressed:
+            raise ExperimentConfigError("cell", f"unresolvable dependencies: {', '.join(c.id for c in pending)}")
+    return keys
+
+
+__all__ = ["COMPOSITIONAL_SOURCES", "CellSpec", "PUBLISHED_CELLS", "canonical_json", "cell_key", "cell_keys",
+           "expand_cells", "llm_kind", "llm_slug"]

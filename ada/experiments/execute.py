@@ -1,0 +1,229 @@
+"""Running one cell: ``run_cell(cell, key, cell_dir, dependencies) -> CellResult``.
+
+The only side effects are the cell's own folder (Ada's run directory, the baseline's full result)
+and the LLM backend the cell names. A cell that cannot run here (no learning environment for its
+benchmark yet) is a ``not-run`` result with the reason, never a made-up number.
+
+- **Ada** on Mining / Crafting: ``ada.learning.learn_benchmark`` writing ``cell_dir/run`` (an
+  interrupted cell resumes that run directory);
+- **Ada** on Compositional: the union of the libraries (and learned low-level policies) of the
+  cell's Mining and Crafting cells, evaluated with the tasks' true goals and no further learning
+  (``ada.learning.load_runs`` + ``evaluate_library``); the station type is checked only if both
+  source runs checked it;
+- **baselines**: ``ada.baselines.run_baseline`` with ``make_baseline_llm``; published cells take
+  the published run's replay settings (``ada.replay.replay_setting``), as ``ada baseline run
+  --llm published`` does.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Mapping
+
+from ada.errors import AdaError, ConfigError
+from ada.experiments.cells import CellSpec
+from ada.experiments.results import CellResult, IterationPoint, point_from_summary
+from ada.experiments.store import RESULT, ExperimentDir, dump_json
+
+BASELINE_NAMES = {"lowlevel": "lowlevel-only", "subgoals": "subgoals", "codepolicy": "code-policy"}
+
+NO_ENVIRONMENT = "not run (no {bench} learning environment yet: ada.environments has none for {dataset!r})"
+
+
+def environment_available(dataset: str) -> str | None:
+    """None if ``ada.environments`` can build ``dataset``; else the reason it cannot."""
+    from ada.environments import MINECRAFT_BENCHMARKS, environment_for
+
+    if dataset in MINECRAFT_BENCHMARKS:  # known without building it (building one takes ~1 s)
+        return None
+    try:
+        environment_for(dataset)
+    except ConfigError as e:
+        return str(e)
+    return None
+
+
+def _base(cell: CellSpec, key: str, **kw) -> CellResult:
+    return CellResult(cell_id=cell.id, key=key, cell=cell.to_dict(), system=cell.system, benchmark=cell.benchmark,
+                      dataset=cell.dataset, seed=cell.seed, **kw)
+
+
+def run_cell(cell: CellSpec, key: str, cell_dir: str | os.PathLike,
+             dependencies: Mapping[str, str | os.PathLike] | None = None) -> CellResult:
+    """Compute one cell's result (writes only inside ``cell_dir``). ``dependencies``: id -> folder
+    of each cell in ``cell.depends`` (with its ``result.json``)."""
+    cell_dir = Path(cell_dir)
+    cell_dir.mkdir(parents=True, exist_ok=True)
+    why = environment_available(cell.dataset)
+    if why is not None:
+        bench = "ALFRED" if cell.benchmark == "alfred" else cell.benchmark
+        return _base(cell, key, status="not-run", llm_kind=cell.llm_kind, llm_label=cell.llm, simulated=False,
+                     reason=NO_ENVIRONMENT.format(bench=bench, dataset=cell.dataset), notes=(why,))
+    if cell.is_derived:
+        return _run_union(cell, key, cell_dir, dict(dependencies or {}))
+    if cell.system == "ada":
+        return _run_ada(cell, key, cell_dir)
+    return _run_baseline(cell, key, cell_dir)
+
+
+def _estimated(kind: str) -> bool:
+    # the published replay and the in-process simulated model report no token counts (len/4)
+    return kind in ("published", "simulated")
+
+
+def _run_ada(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
+    from ada.learning import learn_benchmark
+    from ada.runs import RunDirectory
+
+    run_path = cell_dir / "run"
+    resume = RunDirectory(run_path).exists()
+    kwargs = {} if resume else dict(
+        llm=cell.llm_spec, source=cell.source, seed=cell.seed, iterations=cell.iterations, limit=cell.limit,
+        check_station=cell.check_station)
+    if resume:
+        kwargs["iterations"] = cell.iterations
+    state, setup = learn_benchmark(cell.dataset, run_path, resume=resume, **kwargs)
+    curve = tuple(point_from_summary(s) for s in state.history)
+    return _base(
+        cell, key, status="ok", llm_kind=cell.llm_kind, llm_label=setup.llm_label, simulated=setup.simulated,
+        n_tasks=len(setup.tasks), solved=len(state.solved), solved_ids=tuple(sorted(state.solved_ids)), curve=curve,
+        library=tuple(state.library.names()), library_file=_rel(cell_dir, run_path / "library.pddl"),
+        check_station=setup.check_station, tokens_estimated=_estimated(cell.llm_kind),
+        failures_by_reason=_ada_failures(run_path, state.solved_ids), notes=tuple(setup.env.notes),
+    )
+
+
+def _rel(cell_dir: Path, path: Path) -> str:
+    """``cells/<dir>/...``: relative to the experiment directory."""
+    return (Path("cells") / cell_dir.name / path.relative_to(cell_dir)).as_posix()
+
+
+def _ada_failures(run_path: Path, solved: frozenset[str]) -> tuple[tuple[str, int], ...]:
+    root = run_path / "iterations"
+    its = sorted((int(p.name) for p in root.iterdir() if p.name.isdigit() and (p / "tasks.json").exists())) if root.exists() else []
+    if not its:
+        return ()
+    counts: dict[str, int] = {}
+    for r in json.loads((root / str(its[-1]) / "tasks.json").read_text()):
+        if r["task_id"] in solved:
+            continue
+        why = r["attempts"][-1]["failure"] if r["attempts"] else "no-candidate"
+        counts[why or "unknown"] = counts.get(why or "unknown", 0) + 1
+    return tuple(sorted(counts.items()))
+
+
+def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | os.PathLike]) -> CellResult:
+    from ada.learning import evaluate_library, load_runs
+
+    sources = []
+    for dep_id in cell.depends:
+        if dep_id not in deps:
+            raise ConfigError(f"{cell.id}: the folder of dependency {dep_id} was not given")
+        d = Path(deps[dep_id])
+        f = d / RESULT
+        if not f.exists():
+            raise ConfigError(f"{cell.id}: dependency {dep_id} has no result at {f}")
+        sources.append((dep_id, d, CellResult.from_dict(json.loads(f.read_text()))))
+    bad = [i for i, _, r in sources if not r.ok]
+    if bad:
+        raise ConfigError(f"{cell.id}: dependencies without a result: {', '.join(bad)}")
+    library, policy = load_runs([d / "run" for _, d, _ in sources])
+    station = cell.check_station
+    if station is None:
+        station = all(r.check_station is not False for _, _, r in sources)
+    res = evaluate_library(library, cell.dataset, source=cell.source, splits=("train",), check_station=station,
+                           limit=cell.limit, policy=policy)
+    lib_file = cell_dir / "library.pddl"
+    lib_file.write_text("\n\n".join(o.to_pddl() for o in library) + "\n")
+    counts: dict[str, int] = {}
+    for _, why in res.failures:
+        k = why.split(":")[0] or "unknown"
+        counts[k] = counts.get(k, 0) + 1
+    kinds = sorted({r.llm_kind for _, _, r in sources})
+    label = ("no LLM calls: the union of the libraries learned in " +
+             " and ".join(f"{i} [{r.llm_label}]" for i, _, r in sources) + ", evaluated with the true goals")
+    return _base(
+        cell, key, status="ok", llm_kind="union", llm_label=label, simulated=any(r.simulated for _, _, r in sources),
+        n_tasks=res.n_tasks, solved=len(res.solved), solved_ids=tuple(sorted(res.solved)),
+        curve=(IterationPoint(0, len(res.solved), len(library)),), library=tuple(library.names()),
+        library_file=_rel(cell_dir, lib_file), check_station=station, failures_by_reason=tuple(sorted(counts.items())),
+        derived_from=tuple(i for i, _, _ in sources),
+        notes=(f"learned-library sources: {', '.join(kinds)}", "tasks: the training split"),
+    )
+
+
+def _run_baseline(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
+    from ada.baselines import BaselineConfig, make_baseline_llm, run_baseline
+    from ada.environments import environment_for, load_tasks
+
+    tasks = load_tasks(cell.dataset, source=cell.source, seed=cell.seed)
+    spec = cell.llm_spec
+    station = cell.check_station
+    config = BaselineConfig(iterations=cell.iterations, seed=cell.seed)
+    if cell.llm_kind == "published":
+        from ada.replay import replay_setting
+
+        rs = replay_setting(cell.dataset, tasks, check_station=station)
+        spec, station = rs.llm_spec, rs.check_station
+        config = BaselineConfig.from_ada(rs.config, iterations=cell.iterations, seed=cell.seed)
+    if spec is None:
+        raise ConfigError(f"{cell.id}: the baselines have no project cassette; give an llm")
+    station = True if station is None else station
+    run_tasks = tasks[: cell.limit] if cell.limit else tasks
+    env = environment_for(cell.dataset, check_station=station)
+    llm = make_baseline_llm(spec, run_tasks, check_station=station)
+    try:
+        result = run_baseline(BASELINE_NAMES[cell.system], run_tasks, env, llm, config)
+    finally:
+        llm.close()
+    dump_json(cell_dir / "baseline.json", result.to_dict())
+    lib_file = None
+    if result.skills:
+        f = cell_dir / "skills.py"
+        f.write_text("\n\n".join(f"# {s.name}: verified in round {s.iteration} on {s.task_id}\n{s.source.rstrip()}"
+                                 for s in sorted(result.skills, key=lambda s: s.name)) + "\n")
+        lib_file = _rel(cell_dir, f)
+    curve = tuple(point_from_summary(it.summary) for it in result.iterations)
+    label = result.llm or llm.describe()
+    if cell.llm_kind == "published":
+        label = f"published GPT-3.5 goal proposals ({spec})"
+    return _base(
+        cell, key, status="ok", llm_kind=cell.llm_kind, llm_label=label, simulated=llm.simulated,
+        n_tasks=result.n_tasks, solved=result.solved_count, solved_ids=tuple(sorted(result.solved_ids)), curve=curve,
+        library=tuple(sorted(s.name for s in result.skills)), library_file=lib_file, check_station=station,
+        tokens_estimated=_estimated(cell.llm_kind),
+        failures_by_reason=tuple(sorted(result.iterations[-1].failures_by_reason)) if result.iterations else (),
+        notes=tuple(env.notes),
+    )
+
+
+# ----------------------------------------------------------------------------- the engines' entry point
+
+
+def execute_cell(cell: dict, key: str, exp_dir: str, dependencies: dict[str, str]) -> dict:
+    """Run a cell in a worker (local process, Dask worker or in-process) and store its result in the
+    experiment directory; returns ``CellResult.to_dict()``. Failures become ``error`` results (not
+    cached: the next run tries again); the run goes on."""
+    spec = CellSpec.from_dict(cell)
+    store = ExperimentDir(exp_dir)
+    d = store.cell_dir(spec.id, key)
+    t0 = time.perf_counter()
+    try:
+        result = run_cell(spec, key, d, {k: store.path / v for k, v in dependencies.items()})
+    except (AdaError, OSError, ValueError, KeyError, RuntimeError) as e:
+        result = _base(spec, key, status="error", llm_kind=spec.llm_kind, llm_label=spec.llm, simulated=False,
+                       reason=f"{type(e).__name__}: {e}")
+    seconds = time.perf_counter() - t0
+    store.write_result(result)
+    store.log_execution({"cell_id": spec.id, "key": key, "status": result.status, "seconds": round(seconds, 2),
+                         "pid": os.getpid(), "host": socket.gethostname(), "solved": result.solved,
+                         "n_tasks": result.n_tasks, "at": time.strftime("%Y-%m-%dT%H:%M:%S")})
+    return result.to_dict()
+
+
+__all__ = ["BASELINE_NAMES", "environment_available", "execute_cell", "run_cell"]

@@ -1,0 +1,392 @@
+"""``write_report(EXP_DIR, out)``: the Table 1 report of an experiment, as Markdown and HTML, with
+learning-curve PNGs in a folder next to it (``docs/table1.md`` -> ``docs/table1/*.png``).
+
+Contents: Table 1 (best-of accuracy, mean ± standard deviation over the replications, each entry
+labelled with its LLM source, the paper's number next to ours), per-cell details (solved per seed,
+per-iteration curves, library sizes, operators accepted/rejected by reason, LLM calls, tokens and
+cost, wall time), failure reasons, the learned libraries (inlined, or linked when they are derived
+from the third-party published data, which is never copied into the repository), the
+experiment's config, and the runs' wall times.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable, Sequence
+
+from ada.experiments.cells import llm_kind
+from ada.experiments.config import BENCHMARKS, SYSTEMS
+from ada.experiments.paper import BENCHMARK_TITLES, PAPER_TABLE1, SHORT_TITLES, SYSTEM_TITLES
+from ada.experiments.render import Bullets, Details, Document, Heading, Image, Para, Table, to_html, to_markdown
+from ada.experiments.results import REFERENCE_MODEL, CellResult
+from ada.experiments.store import ExperimentDir
+
+SOURCES = {
+    # kind: (marker, short label, what it is)
+    "published": ("P", "published GPT-3.5",
+                  "real LLM outputs: the Ada authors' published gpt-3.5-turbo-16k completions (temperature 1.0), "
+                  "replayed offline through this project's code by (iteration, task or operator name, sample)"),
+    "simulated": ("S", "simulated test double",
+                  "the simulated model: a seeded TEST DOUBLE that answers from the environment's ground truth with "
+                  "injected errors — NOT an LLM; its numbers show that the pipeline runs, not how an LLM would do"),
+    "cassette": ("C", "project cassette (test double)",
+                 "the project's recorded cassette of the simulated model's answers (a TEST DOUBLE, not an LLM)"),
+    "live": ("L", "live LLM", "a live OpenAI-compatible endpoint"),
+    "other": ("O", "other backend", "another make_llm backend (see the cell's label)"),
+}
+
+INLINE_LINES = 400
+
+
+@dataclass(frozen=True)
+class Group:
+    """All replications of one (system, benchmark, LLM source)."""
+
+    system: str
+    benchmark: str
+    llm: str
+    results: tuple[CellResult, ...]
+    expected: int
+    """Cells of this group in the experiment (with or without a result)."""
+
+    @property
+    def kind(self) -> str:
+        return llm_kind(self.llm)
+
+    @property
+    def derived(self) -> bool:
+        return any(r.llm_kind == "union" for r in self.results)
+
+    @property
+    def ok_results(self) -> tuple[CellResult, ...]:
+        return tuple(r for r in self.results if r.ok)
+
+    @property
+    def ok(self) -> bool:
+        return bool(self.ok_results)
+
+    @property
+    def marker(self) -> str:
+        m = SOURCES[self.kind][0]
+        return f"U·{m}" if self.derived else m
+
+    @property
+    def llm_short(self) -> str:
+        s = SOURCES[self.kind][1]
+        return f"union of {s} libraries" if self.derived else s
+
+    @property
+    def percents(self) -> list[float]:
+        return [r.percent for r in self.ok_results]
+
+    @property
+    def mean(self) -> float:
+        return statistics.fmean(self.percents)
+
+    @property
+    def sd(self) -> float | None:
+        p = self.percents
+        return statistics.stdev(p) if len(p) > 1 else None
+
+    @property
+    def not_run_reason(self) -> str | None:
+        rs = [r for r in self.results if r.status == "not-run"]
+        return rs[0].reason if rs and not self.ok else None
+
+    @property
+    def errors(self) -> tuple[CellResult, ...]:
+        return tuple(r for r in self.results if r.status == "error")
+
+    @property
+    def paper(self) -> int | None:
+        return PAPER_TABLE1.get(self.system, {}).get(self.benchmark)
+
+
+def aggregate(outcomes: Iterable[tuple[dict, CellResult | None]]) -> list[Group]:
+    """Groups in Table 1 order (system, benchmark, LLM source), replications sorted by seed."""
+    buckets: dict[tuple[str, str, str], list] = {}
+    counts: dict[tuple[str, str, str], int] = {}
+    for cell, result in outcomes:
+        k = (cell["system"], cell["benchmark"], cell["llm"])
+        counts[k] = counts.get(k, 0) + 1
+        buckets.setdefault(k, [])
+        if result is not None:
+            buckets[k].append(result)
+
+    def order(k):
+        s, b, llm = k
+        return (SYSTEMS.index(s) if s in SYSTEMS else 99, BENCHMARKS.index(b) if b in BENCHMARKS else 99, llm)
+
+    return [Group(s, b, llm, tuple(sorted(buckets[(s, b, llm)], key=lambda r: r.seed)), counts[(s, b, llm)])
+            for s, b, llm in sorted(buckets, key=order)]
+
+
+# ----------------------------------------------------------------------------- formatting
+
+
+def fmt_entry(g: Group) -> str:
+    if g.ok:
+        sd = "" if g.sd is None else f" ± {g.sd:.1f}"
+        err = f", {len(g.errors)} failed" if g.errors else ""
+        missing = g.expected - len(g.results)
+        miss = f", {missing} missing" if missing > 0 else ""
+        return f"{g.mean:.1f}{sd} (n={len(g.ok_results)}, {g.marker}{err}{miss})"
+    if g.not_run_reason:
+        return "not run¹"
+    if g.errors:
+        return f"error ({len(g.errors)} of {g.expected})"
+    return "not computed yet"
+
+
+def _pct(x: float) -> str:
+    return f"{x:.1f}"
+
+
+def _counts(d: dict | Sequence) -> str:
+    items = d.items() if isinstance(d, dict) else d
+    return ", ".join(f"{k} {n:g}" for k, n in items) or "—"
+
+
+def _mean(vals: Sequence[float]) -> float:
+    return statistics.fmean(vals) if vals else 0.0
+
+
+def _wall(store: ExperimentDir) -> dict[str, float]:
+    """Per cell key: wall seconds of its last successful execution."""
+    out = {}
+    for e in store.executions():
+        if e.get("status") != "error":
+            out[e["key"]] = e.get("seconds", 0.0)
+    return out
+
+
+def _status_counts(g: Group) -> dict[str, int]:
+    c: dict[str, int] = {}
+    for r in g.results:
+        c[r.status] = c.get(r.status, 0) + 1
+    if g.expected > len(g.results):
+        c["missing"] = g.expected - len(g.results)
+    return c
+
+
+def _curve_text(g: Group) -> str:
+    length = max(len(r.curve) for r in g.ok_results)
+    vals = []
+    for i in range(length):
+        v = [r.curve[min(i, len(r.curve) - 1)].solved for r in g.ok_results]
+        vals.append(f"{_mean(v):g}")
+    return " → ".join(vals)
+
+
+# ----------------------------------------------------------------------------- the report
+
+
+def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: bool = True,
+                 inline_libraries: str = "auto") -> tuple[Document, list[Path]]:
+    """The report's document for the experiment in ``exp_dir`` (to be written at ``out``), and the
+    PNG files it wrote. ``inline_libraries``: ``auto`` (inline unless derived from the published
+    data), ``all`` or ``none``."""
+    if inline_libraries not in ("auto", "all", "none"):
+        raise ValueError(f"inline_libraries must be auto, all or none, got {inline_libraries!r}")
+    store = ExperimentDir(exp_dir)
+    manifest = store.manifest()
+    groups = aggregate(store.outcomes())
+    out = Path(out)
+    fig_dir = out.with_suffix("")
+    rel_exp = Path(os.path.relpath(store.path.resolve(), out.parent.resolve())).as_posix()
+    walls = _wall(store)
+    cfg = manifest["config"]
+    doc = Document(f"Table 1 — experiment `{cfg['name']}`")
+    if cfg.get("description"):
+        doc.add(Para(cfg["description"]))
+    doc.add(Para(f"Generated by `ada report {rel_exp}` from the experiment directory `{rel_exp}` "
+                 f"(code version `{manifest['code_version']}`). Accuracy is **best-of**: a task counts as solved if "
+                 f"any of the system's candidates (goals, subgoal sequences, programs) reaches the task's hidden goal "
+                 f"in the simulator; % of the benchmark's tasks, mean ± standard deviation over the replications "
+                 f"(seeds; n = replications with a result)."))
+
+    # ---- Table 1
+    doc.add(Heading(2, "Table 1"))
+    header = ["System"]
+    for b in BENCHMARKS:
+        header += [f"{SHORT_TITLES[b]}: ours", "paper"]
+    rows = []
+    systems = [s for s in SYSTEMS if any(g.system == s for g in groups)] or list(SYSTEMS)
+    for s in SYSTEMS:
+        row = [SYSTEM_TITLES[s]]
+        for b in BENCHMARKS:
+            gs = [g for g in groups if g.system == s and g.benchmark == b]
+            row.append("<br>".join(fmt_entry(g) for g in gs) if gs else "—")
+            row.append(str(PAPER_TABLE1[s][b]))
+        rows.append(tuple(row))
+    doc.add(Table(tuple(header), tuple(rows), ("l",) + ("r", "r") * len(BENCHMARKS)))
+    used = sorted({g.kind for g in groups}, key=list(SOURCES).index)
+    legend = [f"**{SOURCES[k][0]}** = {SOURCES[k][1]}: {SOURCES[k][2]}." for k in used]
+    if any(g.derived for g in groups):
+        legend.append("**U·X** = no LLM calls: Ada's Compositional entry evaluates the union of the libraries (and "
+                      "learned low-level policies) that Ada learned on Mining and Crafting from source X, with the "
+                      "tasks' true goals and no further learning, as in the paper.")
+    legend.append("— = not in this experiment; paper = the paper's Table 1 (Wong et al., ICLR 2024).")
+    nr = sorted({g.not_run_reason for g in groups if g.not_run_reason})
+    if nr:
+        legend.append("¹ " + "; ".join(nr) + ". Not faked: these cells are left empty.")
+    if not any(g.benchmark == "alfred" for g in groups):
+        legend.append("ALFRED: not in this experiment.")
+    doc.add(Bullets(tuple(legend)))
+    unused = [s for s in SYSTEMS if s not in systems]
+    if unused:
+        doc.add(Para("Systems not in this experiment: " + ", ".join(SYSTEM_TITLES[s] for s in unused) + "."))
+
+    # ---- details
+    doc.add(Heading(2, "Cells"))
+    drows = []
+    for g in groups:
+        rs = g.ok_results
+        if not rs:
+            drows.append((SYSTEM_TITLES[g.system], SHORT_TITLES[g.benchmark], g.llm_short, "—", fmt_entry(g), "", "",
+                          "", "", "", "", "", "", str(g.paper)))
+            continue
+        seeds = ", ".join(str(r.seed) for r in rs)
+        solved = ", ".join(f"{r.solved}/{r.n_tasks}" for r in rs)
+        acc = _mean([r.accepted for r in rs])
+        rej: dict[str, float] = {}
+        for r in rs:
+            for k, n in r.rejected_by_reason().items():
+                rej[k] = rej.get(k, 0) + n / len(rs)
+        tokens = _mean([r.prompt_tokens + r.completion_tokens for r in rs])
+        est = "~" if any(r.tokens_estimated for r in rs) else ""
+        dollars = _mean([r.dollars() for r in rs])
+        wall = sum(walls.get(r.key, 0.0) for r in rs)
+        lib = _mean([len(r.library) if r.library else (r.curve[-1].library_size if r.curve else 0) for r in rs])
+        drows.append((
+            SYSTEM_TITLES[g.system], f"{SHORT_TITLES[g.benchmark]} ({rs[0].dataset})", g.llm_short, seeds, solved,
+            fmt_entry(g), _curve_text(g), f"{lib:g}", f"{acc:g}" if not g.derived else "—",
+            _counts({k: round(v, 2) for k, v in rej.items()}) if not g.derived else "—",
+            f"{_mean([r.llm_calls for r in rs]):g}", f"{est}{tokens:,.0f}", f"{est}${dollars:.2f}",
+            f"{wall:.0f}", str(g.paper)))
+    doc.add(Table(
+        ("system", "benchmark (task set)", "LLM source", "seeds", "solved per seed", "% (mean ± sd)",
+         "solved after each iteration (mean)", "library size", "operators / skills accepted",
+         "rejected, by reason (mean)", "LLM calls", "tokens (mean)", f"$ at {REFERENCE_MODEL}", "wall s (sum)",
+         "paper %"),
+        tuple(drows), ("l", "l", "l", "l", "r", "r", "l", "r", "r", "l", "r", "r", "r", "r", "r")))
+    doc.add(Bullets((
+        "Per-iteration values carry a replication that stopped early (every task solved) at its last value.",
+        "Tokens marked ~ are estimates (len/4 per text, +4 per message): the published replay and the in-process "
+        f"simulated model report no counts. $ = those tokens at the {REFERENCE_MODEL} 2023 list price "
+        "($0.003 / $0.004 per 1k prompt / completion tokens) — what the calls would cost, not what this run paid "
+        "(a replay or a test double costs nothing).",
+        "Library size: Ada — operators in the library (the initial ones included); Code Policy Prediction — "
+        "verified skills; the other baselines keep none.",
+        "wall s: the cells' own run times (sum over replications) on the machine that ran them.",
+    )))
+
+    # ---- labels
+    doc.add(Heading(3, "LLM sources, as each cell's backend describes itself"))
+    label_rows = []
+    for g in groups:
+        if not g.results:
+            continue
+        r = g.results[0]
+        status = ", ".join(f"{s} {n}" for s, n in sorted(_status_counts(g).items()))
+        label_rows.append((f"{SYSTEM_TITLES[g.system]} — {SHORT_TITLES[g.benchmark]}", status,
+                           f"{r.llm_label}" + (f" (seed {r.seed}; the other seeds alike)" if len(g.results) > 1 else ""),
+                           "yes" if r.simulated else "no",
+                           "—" if r.check_station is None else ("yes" if r.check_station else "no"),
+                           "; ".join(r.notes) or ""))
+    doc.add(Table(("cells", "status", "LLM source (the backend's own label)", "test double?", "station type checked",
+                   "notes"), tuple(label_rows)))
+
+    # ---- plots
+    images: list[Path] = []
+    if plots:
+        from ada.experiments import plots as P
+
+        if P.available():
+            for name, fn, caption in (
+                ("solved", lambda p: P.plot_solved(groups, p), "tasks solved after each iteration"),
+                ("library", lambda p: P.plot_library(groups, p), "library size"),
+                ("operators", lambda p: P.plot_operators(groups, p), "operators accepted and rejected, by reason"),
+                ("llm", lambda p: P.plot_llm(groups, p, REFERENCE_MODEL), "LLM tokens and cost"),
+            ):
+                path = fn(fig_dir / f"{name}.png")
+                if path is not None:
+                    images.append(path)
+                    rel = Path(os.path.relpath(path.resolve(), out.parent.resolve())).as_posix()
+                    doc.add(Heading(3, f"Learning curves: {caption}"), Image(rel, caption))
+            if images:
+                doc.blocks.insert(len(doc.blocks) - 2 * len(images), Heading(2, "Learning curves"))
+        else:
+            doc.add(Para("(matplotlib is not installed — `pip install 'ada-operators[plots]'` — so no plots.)"))
+
+    # ---- failures
+    doc.add(Heading(2, "Why tasks stayed unsolved"))
+    frows = []
+    for g in groups:
+        if not g.ok:
+            continue
+        fails: dict[str, int] = {}
+        for r in g.ok_results:
+            for k, n in r.failures_by_reason:
+                fails[k] = fails.get(k, 0) + n
+        frows.append((SYSTEM_TITLES[g.system], SHORT_TITLES[g.benchmark], g.llm_short,
+                      _counts(fails) if fails else "none unsolved"))
+    doc.add(Para("Summed over replications: the failure of each unsolved task's last attempt."))
+    doc.add(Table(("system", "benchmark", "LLM source", "unsolved tasks, by failure"), tuple(frows)))
+
+    # ---- libraries
+    doc.add(Heading(2, "Learned libraries"))
+    for g in groups:
+        for r in g.ok_results[:1]:
+            if not r.library_file:
+                continue
+            path = store.path / r.library_file
+            link = Path(os.path.relpath(path.resolve(), out.parent.resolve())).as_posix()
+            title = f"{SYSTEM_TITLES[g.system]} — {SHORT_TITLES[g.benchmark]} [{g.llm_short}], seed {r.seed}"
+            what = "operators" if g.system == "ada" else "skills"
+            names = ", ".join(f"`{n}`" for n in r.library) if r.library else ""
+            inline = inline_libraries == "all" or (inline_libraries == "auto" and g.kind != "published")
+            if inline and path.exists():
+                doc.add(Para(f"**{title}**: {len(r.library)} {what}: {names}. File: [{r.library_file}]({link})."))
+                lines = path.read_text().splitlines()
+                text = "\n".join(lines[:INLINE_LINES])
+                if len(lines) > INLINE_LINES:
+                    text += f"\n... ({len(lines) - INLINE_LINES} more lines in {r.library_file})"
+                doc.add(Details(f"{title}: {what}", text, "pddl" if g.system == "ada" else "python"))
+            else:
+                why = (" Not inlined: it is derived from the third-party published run, which is never copied into "
+                       "the repository; the file is in the experiment directory.") if g.kind == "published" else ""
+                doc.add(Para(f"**{title}**: {len(r.library)} {what}. File: [{r.library_file}]({link}).{why}"))
+
+    # ---- provenance
+    doc.add(Heading(2, "Runs"))
+    runs = store.runs()
+    if runs:
+        doc.add(Table(("started", "engine", "workers", "cells", "computed", "from cache", "errors", "wall s", "cpus"),
+                      tuple((r.get("started", ""), r.get("engine", ""), str(r.get("workers", "")), str(r.get("cells", "")),
+                             str(r.get("computed", "")), str(r.get("cached", "")), str(r.get("errors", "")),
+                             f"{r.get('seconds', 0):.0f}", str(r.get("cpus", ""))) for r in runs),
+                      ("l", "l", "r", "r", "r", "r", "r", "r", "r")))
+    toml = store.path / "experiment.toml"
+    if toml.exists():
+        doc.add(Details("the experiment's config (experiment.toml)", toml.read_text(), "toml"))
+    return doc, images
+
+
+def write_report(exp_dir: str | os.PathLike, out: str | os.PathLike | None = None, *, plots: bool = True,
+                 inline_libraries: str = "auto") -> tuple[Path, Path, list[Path]]:
+    """Write ``out`` (Markdown; default ``EXP_DIR/report.md``), the HTML next to it (``.html``) and
+    the PNGs in ``out``'s stem folder. Returns (markdown, html, pngs)."""
+    out = Path(out) if out is not None else Path(exp_dir) / "report.md"
+    doc, images = build_report(exp_dir, out, plots=plots, inline_libraries=inline_libraries)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(to_markdown(doc))
+    html_path = out.with_suffix(".html")
+    html_path.write_text(to_html(doc))
+    return out, html_path, images
+
+
+__all__ = ["Group", "SOURCES", "aggregate", "build_report", "fmt_entry", "write_report"]

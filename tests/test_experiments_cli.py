@@ -1,0 +1,64 @@
+"""``ada experiment run`` / ``ada experiment cells`` / ``ada report`` (the sub-app, as the main CLI mounts it)."""
+
+from __future__ import annotations
+
+import typer
+from typer.testing import CliRunner
+
+from ada.experiments.cli import experiment_app, report_command
+
+ONE = """
+[experiment]
+name = "one"
+systems = ["subgoals"]
+benchmarks = ["mining"]
+seeds = [0]
+iterations = 1
+limit = 3
+source = "generated"
+"""
+
+
+def _app() -> typer.Typer:
+    app = typer.Typer()
+    app.add_typer(experiment_app, name="experiment")
+    app.command("report")(report_command)
+    return app
+
+
+def test_run_then_cells_then_report(tmp_path):
+    cfg = tmp_path / "one.toml"
+    cfg.write_text(ONE)
+    out = tmp_path / "exp"
+    runner = CliRunner()
+    r = runner.invoke(_app(), ["experiment", "run", str(cfg), "--out", str(out), "--engine", "sequential"])
+    assert r.exit_code == 0, r.output
+    assert "1 cells, 1 computed, 0 from the cache, 0 errors" in r.output
+    r = runner.invoke(_app(), ["experiment", "run", str(cfg), "--out", str(out), "--engine", "sequential"])
+    assert r.exit_code == 0 and "0 computed, 1 from the cache" in r.output and "cached  subgoals-mining-simulated-s0" in r.output
+    r = runner.invoke(_app(), ["experiment", "cells", str(cfg), "--out", str(out)])
+    assert r.exit_code == 0 and "subgoals-mining-simulated-s0" in r.output and "cached" in r.output
+    md = tmp_path / "docs" / "t1.md"
+    r = runner.invoke(_app(), ["report", str(out), "--out", str(md), "--no-plots"])
+    assert r.exit_code == 0, r.output
+    text = md.read_text()
+    assert "| Subgoal Prediction |" in text and "(n=1, S)" in text and md.with_suffix(".html").exists()
+
+
+def test_bad_config_exits_with_the_key(tmp_path):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(ONE.replace('systems = ["subgoals"]', 'systems = ["sayken"]'))
+    r = CliRunner().invoke(_app(), ["experiment", "run", str(cfg), "--out", str(tmp_path / "x")])
+    assert r.exit_code == 2
+    assert "experiment.systems[0]" in r.output and "unknown system 'sayken'" in r.output
+
+
+def test_main_cli_mounts_the_commands_when_registered():
+    from ada.cli import app
+
+    names = {c.name for c in app.registered_commands} | {g.name for g in app.registered_groups}
+    if "experiment" not in names:  # the main CLI registers the sub-app in _register_subcommands
+        import pytest
+
+        pytest.skip("ada.cli does not mount the experiment sub-app yet")
+    assert "report" in names
