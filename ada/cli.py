@@ -239,6 +239,13 @@ def cassettes_record(
 def _register_subcommands() -> None:
     """Sub-apps of other packages, registered when present."""
     try:
+        from ada.experiments.cli import experiment_app, report_command
+    except ImportError:
+        pass
+    else:
+        app.add_typer(experiment_app, name="experiment", help="Declarative experiments (Table 1): cached, parallel runner.")
+        app.command("report")(report_command)
+    try:
         from ada.llm.cli import llm_app
     except ImportError:
         pass
