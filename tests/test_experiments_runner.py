@@ -104,7 +104,18 @@ def test_a_changed_setting_recomputes_only_that_cell(sequential_run, tmp_path):
 
 def test_local_processes_equal_sequential(sequential_run, tmp_path):
     _, seq = sequential_run
-    par = run_experiment(parse_config_text(TINY), tmp_path / "par", engine="local", workers=2)
+    in_flight, most = set(), [0]
+
+    def on_event(kind, cell, result=None):
+        if kind == "start":
+            in_flight.add(cell.id)
+            most[0] = max(most[0], len(in_flight))
+            assert all(d not in in_flight for d in cell.depends)  # dependencies finished first
+        elif kind == "done":
+            in_flight.discard(cell.id)
+
+    par = run_experiment(parse_config_text(TINY), tmp_path / "par", engine="local", workers=2, on_event=on_event)
+    assert most[0] == 2  # never more cells in flight than workers
     assert sorted(par.computed) == sorted(seq.computed)
     assert comparable(par.results) == comparable(seq.results)
     pids = {e["pid"] for e in ExperimentDir(tmp_path / "par").executions()}

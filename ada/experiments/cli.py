@@ -45,7 +45,7 @@ def run_command(
         if kind == "cached":
             typer.echo(f"[{t:7.1f}s] cached  {cell.id}: {_describe(result)}")
         elif kind == "start":
-            typer.echo(f"[{t:7.1f}s] queued  {cell.id}")
+            typer.echo(f"[{t:7.1f}s] start   {cell.id}")
         elif kind == "done":
             typer.echo(f"[{t:7.1f}s] done    {cell.id}: {_describe(result)}")
 

@@ -72,9 +72,17 @@ def run_experiment(
     waiting = [c for c in cells if c.id not in results]
     computed: list[str] = []
     if waiting:
+        needed = {d for c in cells for d in c.depends}
+        capacity = workers if engine != "sequential" else 1
+
+        def priority(c: CellSpec) -> tuple:
+            # cells others wait for, and the cells that waited, go first: they are the critical path
+            return (0 if c.id in needed or c.depends else 1, cells.index(c))
+
         with make_engine(engine, workers, scheduler) as eng:
             pending: dict[object, CellSpec] = {}
             while waiting or pending:
+                ready = []
                 for c in list(waiting):
                     failed = [d for d in c.depends if d in results and not results[d].ok]
                     if failed:
@@ -86,10 +94,13 @@ def run_experiment(
                         results[c.id] = r
                         on_event("done", cell=c, result=r)
                     elif all(d in results for d in c.depends):
-                        waiting.remove(c)
-                        deps = {d: f"cells/{cell_dirname(d, keys[d])}" for d in c.depends}
-                        pending[eng.submit(execute_cell, c.to_dict(), keys[c.id], str(store.path), deps)] = c
-                        on_event("start", cell=c)
+                        ready.append(c)
+                # at most `workers` cells in flight: a cell that becomes ready is not queued behind all others
+                for c in sorted(ready, key=priority)[: max(0, capacity - len(pending))]:
+                    waiting.remove(c)
+                    deps = {d: f"cells/{cell_dirname(d, keys[d])}" for d in c.depends}
+                    on_event("start", cell=c)
+                    pending[eng.submit(execute_cell, c.to_dict(), keys[c.id], str(store.path), deps)] = c
                 if not pending:
                     if waiting:  # cannot happen for expand_cells' output (dependencies are cells too)
                         raise RuntimeError(f"cells with unknown dependencies: {', '.join(c.id for c in waiting)}")
