@@ -129,3 +129,8 @@ def test_code_prompt_shows_api_library_and_task():
     assert "def move_to(tile):" in system and "def objects_of_type(type_name):" in system
     assert "def go(o):" in system and msgs[-1].content.startswith("# Goal: Mine wood.")
     assert api_doc("alfred").count("def ") >= 15
+
+
+def test_regression_starred_expression_that_parses_but_does_not_compile():
+    p = parse_code_completion("*0")
+    assert p.empty or compile(p.source, "<t>", "exec")

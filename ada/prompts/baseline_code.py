@@ -188,8 +188,9 @@ def _top_level_blocks(source: str) -> list[tuple[int, str]]:
 
 
 def _parses(text: str) -> SyntaxError | None:
+    """None if ``text`` compiles (``ast.parse`` alone accepts e.g. ``*0``, which compile rejects)."""
     try:
-        ast.parse(text)
+        compile(text, "<completion>", "exec", dont_inherit=True)
     except SyntaxError as e:
         return e
     except (ValueError, RecursionError, MemoryError) as e:  # null bytes, absurd nesting
