@@ -189,6 +189,7 @@ def evaluate_cmd(
     data: Optional[Path] = typer.Option(None, "--data"),
     as_json: bool = typer.Option(False, "--json"),
     retries: int = typer.Option(6, "--retries", help="Per task, plan again without a learned operator whose step failed, this many times."),
+    distinct: bool = typer.Option(True, "--distinct-parameters/--plain-parameters", help="Plan with pairwise different objects for an operator's parameters (default) or plain PDDL semantics."),
 ) -> None:
     """Solve BENCHMARK with a fixed library and the tasks' true goals (no learning)."""
     from ada.learning import evaluate_library, load_libraries, load_runs
@@ -203,7 +204,7 @@ def evaluate_cmd(
             lib = extra if lib is None else lib.with_operators(o for o in extra if o.name not in lib)
         res = evaluate_library(lib, benchmark, source=source, splits=split, check_station=check_station,
                                planner=planner, data_root=str(data) if data else None, limit=limit, policy=policy,
-                               config=AdaConfig(operator_retries=retries))
+                               config=AdaConfig(operator_retries=retries), distinct_parameters=distinct)
     except (AdaError, OSError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None

@@ -185,13 +185,16 @@ def evaluate_library(
     library: Library, benchmark: str, *, source: str = "reference", splits: Sequence[str] | None = None,
     check_station: bool = True, planner: str = "lifted", data_root=None, limit: int | None = None,
     config: AdaConfig = AdaConfig(operator_retries=6), on_task: Callable = lambda *a, **k: None,
-    policy: Policy | None = None,
+    policy: Policy | None = None, distinct_parameters: bool = True,
 ) -> EvaluationResult:
     """Solve every task with a fixed library (and, if given, a learned low-level policy) and the
     tasks' true goals: no LLM, no learning of operators. The low-level policy keeps being updated
-    from task to task, as during learning."""
+    from task to task, as during learning. ``distinct_parameters`` (default on) plans with
+    injective parameter semantics (``ada.planning.distinct``): a learned recipe naming one object
+    for two ingredients is then not applicable."""
     tasks = load_tasks(benchmark, source=source, data_root=data_root, splits=splits)[:limit]
-    env = environment_for(benchmark, check_station=check_station, planner=planner)
+    env = environment_for(benchmark, check_station=check_station, planner=planner,
+                          distinct_parameters=distinct_parameters)
     env = replace(env, initial_library=Library(tuple(o for o in library if o.name in env.initial_library)))
     planner_ = env.make_planner()
     policy = policy if policy is not None else initial_state(env).policy
