@@ -67,7 +67,7 @@ def minecraft_environment(
     planner: str = "lifted",
     budget: int = 1000,
     max_arity: int | None = None,
-    distinct_parameters: bool = False,
+    distinct_parameters: bool = True,
 ) -> LearningEnvironment:
     """Mini Minecraft. ``check_station=False`` reproduces the authors' crafting simulator, which
     did not check the station type."""
