@@ -103,6 +103,7 @@ def test_table1_layout_with_means_sd_sources_and_paper(fake_experiment, tmp_path
     assert sub[7:9] == ["not run¹", "2"]
     code = _table1_row(md, "Code Policy Prediction")
     assert code[3] == "40.0 (n=1, S, 1 failed)"
+    assert "&lt;br&gt;" not in html_path.read_text()
     assert "¹ not run (no ALFRED learning environment yet" in md
     assert "TEST DOUBLE" in md and "published gpt-3.5-turbo-16k completions" in md
     # per-iteration curve and the rejection reasons reach the details table
@@ -163,6 +164,7 @@ def test_markdown_and_html_rendering():
     assert "````\n```\ncode\n```\n````" in md
     html = to_html(doc)
     assert "<title>T &lt;1&gt;</title>" in html
+    assert "<h1>A <code>b</code></h1>" in to_html(Document("A `b`")) and "<title>A b</title>" in to_html(Document("A `b`"))
     assert inline_html("a **b** `c<d>` [e](f.png) <x>") == \
         'a <strong>b</strong> <code>c&lt;d&gt;</code> <a href="f.png">e</a> &lt;x&gt;'
     assert re.search(r'<td class="r">c<br>d</td>', html)

@@ -31,10 +31,7 @@ def _plt():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from cycler import cycler
-
-    plt.rcParams.update({"figure.dpi": 100, "font.size": 9, "svg.hashsalt": "ada", "path.simplify": False,
-                         "axes.prop_cycle": cycler(color=plt.get_cmap("tab20").colors[::2] + plt.get_cmap("tab20").colors[1::2])})
+    plt.rcParams.update({"figure.dpi": 100, "font.size": 9, "path.simplify": False})
     return plt
 
 
@@ -66,6 +63,28 @@ def _integer_x(ax, xs: Sequence[int]) -> None:
     ax.set_xlim(min(xs) - 0.3, max(xs) + 0.3)
 
 
+SYSTEM_COLORS = {"ada": "#1f77b4", "lowlevel": "#ff7f0e", "subgoals": "#2ca02c", "codepolicy": "#d62728"}
+KIND_LINES = {"published": "-", "simulated": "--", "cassette": ":", "live": "-.", "other": ":"}
+BENCH_MARKERS = {"mining": "o", "crafting": "s", "compositional": "^", "alfred": "D"}
+
+
+def _style(g, *, marker_by_benchmark: bool = False) -> dict:
+    """One colour per system, one line style per LLM source (solid: published, dashed: simulated)."""
+    return dict(color=SYSTEM_COLORS.get(g.system, "#7f7f7f"), linestyle=KIND_LINES.get(g.kind, "-"),
+                marker=BENCH_MARKERS.get(g.benchmark, "o") if marker_by_benchmark else "o", markersize=4)
+
+
+def _legend_below(fig, axes) -> None:
+    handles, labels = {}, []
+    for ax in axes:
+        for h, l in zip(*ax.get_legend_handles_labels()):
+            if l not in handles:
+                handles[l] = h
+                labels.append(l)
+    fig.legend([handles[l] for l in labels], labels, loc="lower center", ncol=min(3, len(labels)), fontsize=7,
+               frameon=False)
+
+
 def group_label(system: str, llm_short: str) -> str:
     return f"{SYSTEM_TITLES.get(system, system)} [{llm_short}]"
 
@@ -76,7 +95,7 @@ def plot_solved(groups, path: Path) -> Path | None:
     if not benches:
         return None
     plt = _plt()
-    fig, axes = plt.subplots(1, len(benches), figsize=(4.2 * len(benches), 3.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(benches), figsize=(4.2 * len(benches), 4.0), squeeze=False)
     for ax, bench in zip(axes[0], benches):
         bench_groups = [g for g in groups if g.benchmark == bench and g.ok]
         learned = [g for g in bench_groups if not g.derived]
@@ -85,22 +104,22 @@ def plot_solved(groups, path: Path) -> Path | None:
             xs, m, lo, hi = _series(g.ok_results, lambda p, r: 100.0 * p.solved / r.n_tasks if r.n_tasks else 0.0,
                                     start=lambda r: 0.0)
             all_x += xs
-            line, = ax.plot(xs, m, marker="o", markersize=4, label=group_label(g.system, g.llm_short))
+            line, = ax.plot(xs, m, label=group_label(g.system, g.llm_short), **_style(g))
             if len(g.ok_results) > 1:
                 ax.fill_between(xs, lo, hi, alpha=0.15, color=line.get_color())
         for g in bench_groups:
             if g.derived:  # an evaluation, no learning: a level, not a curve
                 m = sum(r.percent for r in g.ok_results) / len(g.ok_results)
-                ax.axhline(m, linestyle="--", color="black", linewidth=1.2,
-                           label=f"{group_label(g.system, g.llm_short)} (evaluation, no learning)")
+                ax.axhline(m, linestyle=":", color=SYSTEM_COLORS.get(g.system, "black"), linewidth=1.6,
+                           label=f"{group_label(g.system, g.llm_short)} (an evaluation, no learning)")
         ax.set_title(SHORT_TITLES[bench])
         ax.set_xlabel("iteration (0 = before learning)")
         ax.set_ylabel("% of tasks solved")
         ax.set_ylim(-3, 103)
         _integer_x(ax, sorted(set(all_x)))
-        ax.legend(fontsize=7, loc="best")
         ax.grid(alpha=0.3)
-    fig.tight_layout()
+    _legend_below(fig, axes[0])
+    fig.tight_layout(rect=(0, 0.16, 1, 1))
     return _save(fig, plt, path)
 
 
@@ -110,20 +129,21 @@ def plot_library(groups, path: Path) -> Path | None:
     if not gs:
         return None
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(5.5, 3.4))
+    fig, ax = plt.subplots(figsize=(7.5, 3.6))
     all_x = [0, 1]
     for g in gs:
         first = g.system == "ada"
         xs, m, lo, hi = _series(g.ok_results, lambda p, r: p.library_size,
                                 start=lambda r: (r.curve[0].library_size - r.curve[0].accepted) if first else 0)
         all_x += xs
-        line, = ax.plot(xs, m, marker="o", markersize=4, label=f"{group_label(g.system, g.llm_short)} {SHORT_TITLES[g.benchmark]}")
+        line, = ax.plot(xs, m, label=f"{group_label(g.system, g.llm_short)} {SHORT_TITLES[g.benchmark]}",
+                        **_style(g, marker_by_benchmark=True))
         if len(g.ok_results) > 1:
             ax.fill_between(xs, lo, hi, alpha=0.15, color=line.get_color())
     ax.set_xlabel("iteration (0 = before learning)")
     ax.set_ylabel("library size (operators / skills)")
     _integer_x(ax, sorted(set(all_x)))
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return _save(fig, plt, path)
@@ -171,7 +191,7 @@ def plot_llm(groups, path: Path, model: str) -> Path | None:
     if not gs:
         return None
     plt = _plt()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 3.8))
     all_x: list[int] = [1]
     for g in gs:
         label = f"{group_label(g.system, g.llm_short)} {SHORT_TITLES[g.benchmark]}"
@@ -185,8 +205,8 @@ def plot_llm(groups, path: Path, model: str) -> Path | None:
             total += sum(dol) / len(dol)
             cost.append(total)
         all_x = sorted(set(all_x) | set(xs))
-        a1.plot(xs, tok, marker="o", markersize=4, label=label)
-        a2.plot([0] + xs, cost, marker="o", markersize=4, label=label)
+        a1.plot(xs, tok, label=label, **_style(g, marker_by_benchmark=True))
+        a2.plot([0] + xs, cost, label=label, **_style(g, marker_by_benchmark=True))
     a1.set_xlabel("iteration")
     a1.set_ylabel("tokens per iteration (prompt + completion)")
     a1.set_yscale("log")
@@ -196,7 +216,7 @@ def plot_llm(groups, path: Path, model: str) -> Path | None:
     _integer_x(a2, [0] + all_x)
     for a in (a1, a2):
         a.grid(alpha=0.3)
-    a1.legend(fontsize=6)
+    a2.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
     fig.tight_layout()
     return _save(fig, plt, path)
 

@@ -122,8 +122,8 @@ pre{background:#f7f7f7;padding:.8em;overflow:auto;font-size:85%}img{max-width:10
 
 
 def to_html(doc: Document) -> str:
-    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">', f"<title>{html.escape(doc.title)}</title>",
-           f"<style>{CSS}</style></head><body>", f"<h1>{html.escape(doc.title)}</h1>"]
+    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">', f"<title>{html.escape(doc.title.replace('`', ''))}</title>",
+           f"<style>{CSS}</style></head><body>", f"<h1>{inline_html(doc.title)}</h1>"]
     for b in doc.blocks:
         if isinstance(b, Heading):
             out.append(f"<h{b.level}>{inline_html(b.text)}</h{b.level}>")

@@ -23,6 +23,7 @@ from ada.experiments.paper import BENCHMARK_TITLES, PAPER_TABLE1, SHORT_TITLES, 
 from ada.experiments.render import Bullets, Details, Document, Heading, Image, Para, Table, to_html, to_markdown
 from ada.experiments.results import REFERENCE_MODEL, CellResult
 from ada.experiments.store import ExperimentDir
+from ada.paths import PROJECT_ROOT
 
 SOURCES = {
     # kind: (marker, short label, what it is)
@@ -187,8 +188,6 @@ def _curve_text(g: Group) -> str:
 
 def _shown(path: Path) -> str:
     """A path as the user would type it: relative to the project root when inside it."""
-    from ada.paths import PROJECT_ROOT
-
     p = Path(path).resolve()
     try:
         return p.relative_to(PROJECT_ROOT).as_posix()
@@ -249,7 +248,7 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
         row = [SYSTEM_TITLES[s]]
         for b in BENCHMARKS:
             gs = [g for g in groups if g.system == s and g.benchmark == b]
-            row.append("<br>".join(fmt_entry(g) for g in gs) if gs else "—")
+            row.append("\n".join(fmt_entry(g) for g in gs) if gs else "—")
             row.append(str(PAPER_TABLE1[s][b]))
         rows.append(tuple(row))
     doc.add(Table(tuple(header), tuple(rows), ("l",) + ("r", "r") * len(BENCHMARKS)))
@@ -326,8 +325,9 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
             continue
         r = g.results[0]
         status = ", ".join(f"{s} {n}" for s, n in sorted(_status_counts(g).items()))
+        label = "— (not run)" if not g.ok and g.not_run_reason else r.llm_label
         label_rows.append((f"{SYSTEM_TITLES[g.system]} — {SHORT_TITLES[g.benchmark]}", status,
-                           f"{r.llm_label}" + (f" (seed {r.seed}; the other seeds alike)" if len(g.results) > 1 else ""),
+                           label + (f" (seed {r.seed}; the other seeds alike)" if len(g.results) > 1 else ""),
                            "yes" if r.simulated else "no",
                            "—" if r.check_station is None else ("yes" if r.check_station else "no"),
                            "; ".join(r.notes) or ""))
@@ -404,6 +404,14 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
                              str(r.get("computed", "")), str(r.get("cached", "")), str(r.get("errors", "")),
                              f"{r.get('seconds', 0):.0f}", str(r.get("cpus", ""))) for r in runs),
                       ("l", "l", "r", "r", "r", "r", "r", "r", "r")))
+    docs = PROJECT_ROOT / "docs"
+    see = [f"[docs/{n}]({Path(os.path.relpath(docs / n, out.parent.resolve())).as_posix()}) — {what}"
+           for n, what in (("experiments.md", "how experiments run, cache and report"),
+                           ("baselines.md", "the baselines, and why their numbers differ from the paper's"),
+                           ("llm.md", "the LLM sources: published replay, simulated test double, cassettes"))
+           if (docs / n).exists()]
+    if see:
+        doc.add(Heading(2, "See also"), Bullets(tuple(see)))
     toml = store.path / "experiment.toml"
     if toml.exists():
         doc.add(Details("the experiment's config (experiment.toml)", toml.read_text(), "toml"))
