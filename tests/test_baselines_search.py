@@ -68,6 +68,28 @@ def test_formula_search_matches_bfs_on_ground_goals():
     assert outcomes == {True, False}
 
 
+def test_disjunctive_goal_search_stops_at_the_first_disjunct_the_shared_bfs_reaches():
+    """search_formula runs the same BFS as bfs_subgoal: for (or A B) it stops where the first of the
+    two ground searches stops, with that search's plan and expansion count."""
+    task = generate_benchmark("mining", seed=5)[0]
+    sim = MinecraftSimulator(task.problem)
+    s0 = sim.initial_state()
+    placed = sorted((a for a in task.problem.init if a.predicate == "object-at"), key=lambda a: a.to_pddl())
+    ground = [task.problem.goal, Atom("agent-at", ("t5",))] + [Not(a) for a in placed[:4]]
+    checked = 0
+    for i, x in enumerate(ground):
+        for y in ground[i + 1:]:
+            rx, ry = bfs_subgoal(sim, s0, x, 300), bfs_subgoal(sim, s0, y, 300)
+            r = search_formula(sim, s0, Or((x, y)), 300, VOCAB)
+            if not (rx.success and ry.success) or rx.nodes_expanded == ry.nodes_expanded:
+                continue
+            first = rx if rx.nodes_expanded < ry.nodes_expanded else ry
+            assert (r.success, r.actions, r.nodes_expanded, r.final_state) == (
+                True, first.actions, first.nodes_expanded, first.final_state)
+            checked += 1
+    assert checked >= 3
+
+
 def test_existential_goal_is_one_search_with_one_budget():
     task = generate_benchmark("crafting", seed=2)[0]
     sim = MinecraftSimulator(task.problem, check_station=False)

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from ada.core.env import StepOutcome
 from ada.core.formula import And, Atom, Literal, Not, Or
 from ada.core.problem import PlanStep
-from ada.lowlevel import FailureReason, SearchMethod, bfs, bfs_subgoal
+from ada.lowlevel import FailureReason, SearchMethod, bfs, bfs_subgoal, bfs_until
 from ada.lowlevel.search import Observation
 from ada.lowlevel.toyworld import corridor
 
@@ -192,3 +192,44 @@ def test_observation_cap_keeps_the_solution():
 def test_negative_budget_rejected():
     with pytest.raises(ValueError):
         bfs_subgoal(Grid(2, 2), (0, 0), [at(1, 1)], budget=-1)
+
+
+# --------------------------------------------------------------------------- bfs_until: the one BFS
+
+
+@settings(max_examples=40, deadline=None)
+@given(w=st.integers(1, 5), h=st.integers(1, 5), budget=st.integers(0, 30), observe=st.booleans(), data=st.data())
+def test_bfs_until_with_a_state_test_is_bfs_on_the_same_goal(w, h, budget, observe, data):
+    """Two goal tests that accept the same nodes give the same search: result and observations."""
+    gx, gy = data.draw(st.integers(0, w - 1)), data.draw(st.integers(0, h - 1))
+    walls = data.draw(st.frozensets(st.tuples(st.integers(0, w - 1), st.integers(0, h - 1)), max_size=w * h // 3))
+    grid = Grid(w, h, walls - {(0, 0), (gx, gy)})
+    by_state = bfs_until(grid, (0, 0), lambda s, atoms: s == (gx, gy), budget, observe=observe, max_observations=5)
+    by_subgoal = bfs(grid, (0, 0), [at(gx, gy)], budget, observe=observe, max_observations=5)
+    assert by_state == by_subgoal
+
+
+def test_bfs_until_tests_the_root_and_each_generated_node_once_with_its_abstract_state():
+    grid = Grid(4, 3, frozenset({(1, 1)}))
+    calls = []
+
+    def reached(state, atoms):
+        calls.append((state, atoms))
+        return state == (3, 2)
+
+    r = bfs_until(grid, (0, 0), reached, 1000).result
+    assert r.success and r.final_state == (3, 2) and len(r.actions) == 5
+    assert len(calls) == r.nodes_generated + 1
+    assert calls[0][0] == (0, 0)
+    assert len({s for s, _ in calls}) == len(calls)  # duplicates are never tested again
+    assert all(atoms == grid.abstract(s) for s, atoms in calls)
+
+
+def test_bfs_until_a_test_no_state_passes_exhausts_the_space_or_the_budget():
+    grid = Grid(3, 3)
+    r = bfs_until(grid, (0, 0), lambda s, atoms: False, 1000).result
+    assert not r.success and r.reason is FailureReason.SPACE_EXHAUSTED and r.nodes_expanded == 9
+    r = bfs_until(grid, (0, 0), lambda s, atoms: False, 4).result
+    assert not r.success and r.reason is FailureReason.BUDGET_EXHAUSTED and r.nodes_expanded == 4
+    with pytest.raises(ValueError):
+        bfs_until(grid, (0, 0), lambda s, atoms: True, -1)

@@ -7,8 +7,9 @@ Prediction baselines.
   ``ada.lowlevel.search_subgoal`` (learned policy first, then BFS within ``budget`` expansions,
   hindsight recording) — exactly the search Ada's bi-level planner runs for one step;
 - any other goal (``exists``, ``or``, ``forall``, nested ``not``) is searched by :func:`search_formula`:
-  the same breadth-first search (same successor order, duplicate detection, budget on node
-  expansions, goal test when a node is generated) whose goal test is ``holds(goal, Φ(state))``.
+  the same breadth-first search, ``ada.lowlevel.bfs_until`` (same successor order, duplicate
+  detection, budget on node expansions, goal test when a node is generated), whose goal test is
+  ``holds(goal, Φ(state))``.
 
 Existential goals are handled by extending the goal test rather than by enumerating bindings of
 the quantified variables: one search with one budget, which any binding can satisfy (enumerating
@@ -19,13 +20,12 @@ consulted for such goals (its keys are ground literal sets); it is still threade
 
 from __future__ import annotations
 
-from collections import deque
 from typing import Any, Callable, Hashable, Mapping, TypeVar
 
-from ada.core import Atom, Exists, Formula, Not, Param, PlanStep, Vocabulary, as_literals, conjuncts
+from ada.core import Atom, Exists, Formula, Not, Param, Vocabulary, as_literals, conjuncts
 from ada.core.env import Simulator
 from ada.core.evaluate import holds
-from ada.lowlevel import DEFAULT_CONFIG, FailureReason, Policy, PolicyConfig, SearchMethod, SearchResult, search_subgoal
+from ada.lowlevel import DEFAULT_CONFIG, Policy, PolicyConfig, SearchResult, bfs_until, search_subgoal
 
 S = TypeVar("S", bound=Hashable)
 
@@ -137,53 +137,10 @@ def goal_test(goal: Formula, vocabulary: Vocabulary | None = None) -> Callable[[
 def search_formula(
     sim: Simulator[S], state: S, goal: Formula, budget: int, vocabulary: Vocabulary | None = None,
 ) -> SearchResult[S]:
-    """Breadth-first search from ``state`` until ``goal`` holds on Φ (with typed quantifiers)."""
-    if budget < 0:
-        raise ValueError(f"budget must be >= 0, got {budget}")
+    """Breadth-first search from ``state`` until ``goal`` holds on Φ (with typed quantifiers):
+    ``ada.lowlevel.bfs_until`` with :func:`goal_test` as its goal test."""
     check = goal_test(goal, vocabulary)
-
-    def test(s: S) -> bool:
-        return check(sim.abstract(s), sim.objects(s))
-
-    if test(state):
-        return SearchResult(True, (), 0, state, method=SearchMethod.SATISFIED)
-    states: list[S] = [state]
-    parents: list[int] = [-1]
-    via: list[PlanStep | None] = [None]
-    seen: set[S] = {state}
-    frontier: deque[int] = deque([0])
-    expanded = generated = 0
-
-    def path(nid: int) -> tuple[PlanStep, ...]:
-        out: list[PlanStep] = []
-        while nid > 0:
-            out.append(via[nid])  # type: ignore[arg-type]
-            nid = parents[nid]
-        return tuple(reversed(out))
-
-    reason = FailureReason.SPACE_EXHAUSTED
-    while frontier:
-        if expanded >= budget:
-            reason = FailureReason.BUDGET_EXHAUSTED
-            break
-        nid = frontier.popleft()
-        current = states[nid]
-        expanded += 1
-        for action in sim.actions(current):
-            outcome = sim.step(current, action)
-            if not outcome.ok or outcome.state in seen:
-                continue
-            child = outcome.state
-            seen.add(child)
-            generated += 1
-            states.append(child)
-            parents.append(nid)
-            via.append(action)
-            if test(child):
-                return SearchResult(True, path(len(states) - 1), expanded, child, None, SearchMethod.BFS,
-                                    expanded, generated)
-            frontier.append(len(states) - 1)
-    return SearchResult(False, (), expanded, state, reason, SearchMethod.BFS, expanded, generated)
+    return bfs_until(sim, state, lambda s, atoms: check(atoms, sim.objects(s)), budget).result
 
 
 def achieve(

@@ -1,5 +1,9 @@
 """Breadth-first search over a simulator's primitive actions for a subgoal, within a node budget.
 
+:func:`bfs_until` is the one search, parametrised by a goal test ``(state, Φ(state)) -> bool``;
+:func:`bfs` and :func:`bfs_subgoal` test a conjunction of ground literals, and the baselines'
+``ada.baselines.search.search_formula`` tests an arbitrary formula with the same search.
+
 The search is deterministic: successors are generated in the order of ``Simulator.actions(state)``
 and duplicates are detected on the (hashable) simulator state. The goal test runs when a node is
 *generated*, so the first solution found has the fewest primitive actions. The budget bounds the
@@ -17,7 +21,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 from enum import Enum
-from typing import Generic, Hashable, Iterable, TypeVar
+from typing import Callable, Generic, Hashable, Iterable, TypeVar
 
 from ada.core.env import Simulator
 from ada.core.formula import Atom, Formula, Literal
@@ -76,25 +80,35 @@ class BFSRun(Generic[S]):
     observations: tuple[Observation, ...] = ()
 
 
-def bfs(
+GoalTest = Callable[[S, frozenset[Atom]], bool]
+"""A goal test ``(state, Φ(state)) -> bool``: the one thing a breadth-first search is parametrised by."""
+
+
+def _check_budget(budget: int) -> None:
+    if budget < 0:
+        raise ValueError(f"budget must be >= 0, got {budget}")
+
+
+def bfs_until(
     sim: Simulator[S],
     state: S,
-    subgoal: Formula | Iterable[Literal],
+    reached: GoalTest[S],
     budget: int = DEFAULT_BUDGET,
     *,
     observe: bool = False,
     max_observations: int | None = None,
 ) -> BFSRun[S]:
-    """Breadth-first search from ``state`` until ``subgoal`` holds on ``sim.abstract``.
+    """Breadth-first search from ``state`` until ``reached(state, sim.abstract(state))`` is true.
 
-    ``max_observations`` caps the recorded observations (the shallowest ones are kept; the
-    solution's own observation is always included).
+    The one BFS of the project: successors in ``sim.actions`` order, duplicates detected on the
+    simulator state, the goal tested when a node is generated, ``budget`` bounding expansions (see
+    the module docstring). ``sim.abstract`` is computed once per generated node and handed to
+    ``reached``. ``max_observations`` caps the recorded observations (the shallowest ones are kept;
+    the solution's own observation is always included).
     """
-    if budget < 0:
-        raise ValueError(f"budget must be >= 0, got {budget}")
-    goal = as_subgoal(subgoal)
+    _check_budget(budget)
     root_atoms = sim.abstract(state)
-    if subgoal_holds(goal, root_atoms):
+    if reached(state, root_atoms):
         return BFSRun(SearchResult(True, (), 0, state, method=SearchMethod.SATISFIED))
 
     states: list[S] = [state]
@@ -139,18 +153,35 @@ def bfs(
             parents.append(nid)
             via.append(action)
             atoms = sim.abstract(child)
-            reached = subgoal_holds(goal, atoms)
-            if observe and (cap < 0 or len(observed) < cap or reached):
+            hit = reached(child, atoms)
+            if observe and (cap < 0 or len(observed) < cap or hit):
                 added = atoms - root_atoms
                 deleted = root_atoms - atoms
                 if added or deleted:
                     observed.append((cid, added, deleted))
-            if reached:
+            if hit:
                 result = SearchResult(True, path(cid), expanded, child, None, SearchMethod.BFS, expanded, generated)
                 return BFSRun(result, observations())
             frontier.append(cid)
     result = SearchResult(False, (), expanded, state, reason, SearchMethod.BFS, expanded, generated)
     return BFSRun(result, observations())
+
+
+def bfs(
+    sim: Simulator[S],
+    state: S,
+    subgoal: Formula | Iterable[Literal],
+    budget: int = DEFAULT_BUDGET,
+    *,
+    observe: bool = False,
+    max_observations: int | None = None,
+) -> BFSRun[S]:
+    """Breadth-first search from ``state`` until the ground-literal ``subgoal`` holds on
+    ``sim.abstract`` (:func:`bfs_until` with the test :func:`~ada.lowlevel.subgoal.subgoal_holds`)."""
+    _check_budget(budget)
+    goal = as_subgoal(subgoal)
+    return bfs_until(sim, state, lambda _state, atoms: subgoal_holds(goal, atoms), budget,
+                     observe=observe, max_observations=max_observations)
 
 
 def bfs_subgoal(
