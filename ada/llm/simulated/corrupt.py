@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import copy
 import random
-from typing import Sequence
+from typing import Callable, Iterable, Mapping, Sequence, TypeVar
 
 from ada.llm.simulated.formats import OperatorAST
 from ada.llm.simulated.oracle import GroundTruthOracle, siblings, vocabulary_types
@@ -28,6 +28,7 @@ INVENTED_PREDICATES: tuple[str, ...] = (
 """Predicate names the model "invents" (rng-chosen among those the vocabulary does not declare)."""
 
 Steps = list[tuple[str, tuple[str, ...]]]
+T = TypeVar("T")
 
 
 def invented_name(rng: random.Random, oracle: GroundTruthOracle | None) -> str:
@@ -248,3 +249,27 @@ def truncate(text: str, rng: random.Random) -> tuple[str, bool]:
         return text, False
     cut = max(1, int(len(text) * rng.uniform(0.3, 0.9)))
     return text[:cut], True
+
+
+def apply_modes(
+    fns: Mapping[str, Callable[..., tuple[T, bool]]], value: T, wanted: Iterable[str], rng: random.Random, *args,
+) -> tuple[T, list[str]]:
+    """Apply, in ``wanted``'s order, each wanted mode that has a function in ``fns``:
+    ``value, ok = fns[mode](value, rng, *args)``. Returns the value and the modes that changed it."""
+    applied: list[str] = []
+    for mode in wanted:
+        if mode in fns:
+            value, ok = fns[mode](value, rng, *args)
+            if ok:
+                applied.append(mode)
+    return value, applied
+
+
+def truncate_if_wanted(text: str, wanted: Iterable[str], rng: random.Random) -> tuple[str, str, tuple[str, ...]]:
+    """The ``truncated`` mode, applied last: (text, finish reason, ``("truncated",)`` if it cut the
+    text else ``()``). Draws from ``rng`` only when the mode is wanted."""
+    if "truncated" in wanted:
+        text, ok = truncate(text, rng)
+        if ok:
+            return text, "length", ("truncated",)
+    return text, "stop", ()

@@ -30,8 +30,29 @@ from ada.llm.simulated.formats import (
     parse_operator,
 )
 from ada.llm.simulated.oracle import GroundTruthOracle
-from ada.llm.simulated.rates import APPLIES, MODES, ErrorRates
+from ada.llm.simulated.rates import APPLIES, MODES, ErrorRates, draw_modes
 from ada.llm.types import ChatRequest, Completion, Provenance, RequestTag, SampleReply, canonical_json
+
+GOAL_CORRUPTIONS = {
+    "invented_predicate": corrupt.goal_invented_predicate,
+    "wrong_arg_types": corrupt.goal_wrong_arg_types,
+    "redundant_variant": corrupt.goal_redundant_variant,
+    "ambiguous_goal_object": corrupt.goal_ambiguous_object,
+}
+PLAN_CORRUPTIONS = {
+    "wrong_arg_types": corrupt.plan_wrong_arg_types,
+    "missing_precondition": corrupt.plan_missing_step,
+    "redundant_variant": corrupt.plan_redundant_step,
+}
+OPERATOR_CORRUPTIONS = {
+    "invented_predicate": corrupt.op_invented_predicate,
+    "wrong_arg_types": corrupt.op_wrong_arg_types,
+    "missing_precondition": corrupt.op_missing_precondition,
+    "wrong_tool_or_station": corrupt.op_wrong_tool_or_station,
+    "redundant_variant": corrupt.op_redundant_variant,
+}
+"""Per request kind, the corruption function of each error mode that applies to it (``truncated``
+applies to every kind and is handled last, on the text)."""
 
 OTHER_TEXT = ";; simulated model (test double): requests of kind 'other' get this fixed answer.\nOK\n" + END
 
@@ -83,40 +104,22 @@ class SimulatedBackend(BaseBackend):
             )
         rng = stable_rng(self.seed, tag.kind, tag.key, tag.iteration, k)
         rates = self.rates.as_dict()
-        drawn = {m: rng.random() < rates[m] for m in MODES}
-        wanted = [m for m in MODES if drawn[m] and tag.kind in APPLIES[m]]
+        wanted = [m for m in draw_modes(rng, {m: rates[m] for m in MODES}) if tag.kind in APPLIES[m]]
         if tag.kind == "goal":
             text, applied, note = self._goal(tag, rng, wanted)
         elif tag.kind == "decompose":
             text, applied, note = self._plan(tag, rng, wanted)
         else:
             text, applied, note = self._operator(tag, rng, wanted)
-        finish = "stop"
-        if "truncated" in wanted:
-            text, ok = corrupt.truncate(text, rng)
-            if ok:
-                applied.append("truncated")
-                finish = "length"
-        return SimAnswer(text, finish, tuple(applied), note)
+        text, finish, cut = corrupt.truncate_if_wanted(text, wanted, rng)
+        return SimAnswer(text, finish, tuple(applied) + cut, note)
 
     def _goal(self, tag: RequestTag, rng: random.Random, wanted: list[str]) -> tuple[str, list[str], str]:
         assert self.oracle is not None
         truth = self.oracle.goal_pddl(tag.key)
         if truth is None:
             raise LLMError(f"simulated model: the oracle has no goal for task {tag.key!r}")
-        formula = goal_formula(truth)
-        fns = {
-            "invented_predicate": corrupt.goal_invented_predicate,
-            "wrong_arg_types": corrupt.goal_wrong_arg_types,
-            "redundant_variant": corrupt.goal_redundant_variant,
-            "ambiguous_goal_object": corrupt.goal_ambiguous_object,
-        }
-        applied = []
-        for mode in wanted:
-            if mode in fns:
-                formula, ok = fns[mode](formula, rng, self.oracle)
-                if ok:
-                    applied.append(mode)
+        formula, applied = corrupt.apply_modes(GOAL_CORRUPTIONS, goal_formula(truth), wanted, rng, self.oracle)
         prefix = rng.choice(GOAL_PREFIXES)
         return format_goal(formula, prefix), applied, ""
 
@@ -126,17 +129,7 @@ class SimulatedBackend(BaseBackend):
         if truth is None:
             raise LLMError(f"simulated model: the oracle has no plan sketch for task {tag.key!r}")
         steps: corrupt.Steps = [(str(op), tuple(str(a) for a in args)) for op, args in truth]
-        fns = {
-            "wrong_arg_types": corrupt.plan_wrong_arg_types,
-            "missing_precondition": corrupt.plan_missing_step,
-            "redundant_variant": corrupt.plan_redundant_step,
-        }
-        applied = []
-        for mode in wanted:
-            if mode in fns:
-                steps, ok = fns[mode](steps, rng)
-                if ok:
-                    applied.append(mode)
+        steps, applied = corrupt.apply_modes(PLAN_CORRUPTIONS, steps, wanted, rng)
         return format_plan(steps), applied, ""
 
     def _operator(self, tag: RequestTag, rng: random.Random, wanted: list[str]) -> tuple[str, list[str], str]:
@@ -154,19 +147,7 @@ class SimulatedBackend(BaseBackend):
                 text = f"{PARAMETER_REASONING}\n{truth.strip()}\n\n{END}"
                 return text, [], "ground truth passed through unparsed"
             op.name = tag.key
-        fns = {
-            "invented_predicate": corrupt.op_invented_predicate,
-            "wrong_arg_types": corrupt.op_wrong_arg_types,
-            "missing_precondition": corrupt.op_missing_precondition,
-            "wrong_tool_or_station": corrupt.op_wrong_tool_or_station,
-            "redundant_variant": corrupt.op_redundant_variant,
-        }
-        applied = []
-        for mode in wanted:
-            if mode in fns:
-                op, ok = fns[mode](op, rng, self.oracle)
-                if ok:
-                    applied.append(mode)
+        op, applied = corrupt.apply_modes(OPERATOR_CORRUPTIONS, op, wanted, rng, self.oracle)
         return format_operator(op), applied, note
 
     # -- the Backend protocol --------------------------------------------------------------------

@@ -27,9 +27,13 @@ measured from any LLM. The simulated model is a test double: its outputs are nev
 
 from __future__ import annotations
 
+import random
 from dataclasses import asdict, dataclass, fields
+from typing import Mapping, TypeVar
 
 from ada.errors import ConfigError
+
+R = TypeVar("R", bound="RateTable")
 
 MODES: tuple[str, ...] = (
     "missing_precondition",
@@ -54,8 +58,38 @@ APPLIES: dict[str, frozenset[str]] = {
 }
 
 
+class RateTable:
+    """Mixin for a frozen dataclass of error-mode rates, one float field per mode, each the
+    probability per completion (in [0, 1], checked on construction). Shared by the simulated model's
+    :class:`ErrorRates` and the baselines' test double (``ada.baselines.simulated``)."""
+
+    __slots__ = ()
+
+    def __post_init__(self) -> None:
+        for f in fields(self):  # type: ignore[arg-type]
+            v = getattr(self, f.name)
+            if not isinstance(v, (int, float)) or not 0.0 <= float(v) <= 1.0:
+                raise ConfigError(f"{type(self).__name__}.{f.name} must be in [0, 1], got {v!r}")
+
+    @classmethod
+    def none(cls: type[R]) -> R:
+        """All rates 0: every completion is the ground truth."""
+        return cls(**{f.name: 0.0 for f in fields(cls)})  # type: ignore[arg-type]
+
+    def as_dict(self) -> dict[str, float]:
+        """Mode -> rate, in field order."""
+        return {k: float(v) for k, v in asdict(self).items()}  # type: ignore[call-overload]
+
+
+def draw_modes(rng: random.Random, rates: Mapping[str, float]) -> list[str]:
+    """The modes drawn for one completion: one ``rng.random() < rate`` per mode, in ``rates``' order
+    (every mode consumes one draw, drawn or not)."""
+    drawn = {m: rng.random() < r for m, r in rates.items()}
+    return [m for m in rates if drawn[m]]
+
+
 @dataclass(frozen=True, slots=True)
-class ErrorRates:
+class ErrorRates(RateTable):
     """Per-completion probability of each error mode (see the module table). All in [0, 1]."""
 
     invented_predicate: float = 0.15
@@ -65,17 +99,3 @@ class ErrorRates:
     redundant_variant: float = 0.20
     ambiguous_goal_object: float = 0.25
     truncated: float = 0.10
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if not isinstance(v, (int, float)) or not 0.0 <= float(v) <= 1.0:
-                raise ConfigError(f"ErrorRates.{f.name} must be in [0, 1], got {v!r}")
-
-    @classmethod
-    def none(cls) -> "ErrorRates":
-        """All rates 0: every completion is the ground truth, formatted like GPT-3.5's."""
-        return cls(**{m: 0.0 for m in MODES})
-
-    def as_dict(self) -> dict[str, float]:
-        return {k: float(v) for k, v in asdict(self).items()}
