@@ -56,7 +56,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import random
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 from ada.baselines.minecraft_code import Call, Program, program_from_plan
@@ -66,7 +66,8 @@ from ada.errors import ConfigError, LLMError
 from ada.llm import LLM
 from ada.llm.accounting import approx_usage
 from ada.llm.backend import BaseBackend
-from ada.llm.simulated import SimulatedBackend, corrupt, stable_rng
+from ada.llm.simulated import SimAnswer, SimulatedBackend, corrupt, stable_rng
+from ada.llm.simulated.rates import RateTable, draw_modes
 from ada.llm.simulated.sexpr import dumps, parse
 from ada.llm.types import ChatRequest, Completion, Provenance, RequestTag, SampleReply, canonical_json
 from ada.prompts.baseline_subgoals import subgoals_from_plan
@@ -76,15 +77,8 @@ SUBGOAL_PREFIX = "subgoals:"
 CODE_PREFIX = "code:"
 
 
-def _check(rates) -> None:
-    for f in fields(rates):
-        v = getattr(rates, f.name)
-        if not isinstance(v, (int, float)) or not 0.0 <= float(v) <= 1.0:
-            raise ConfigError(f"{type(rates).__name__}.{f.name} must be in [0, 1], got {v!r}")
-
-
 @dataclass(frozen=True, slots=True)
-class SubgoalErrorRates:
+class SubgoalErrorRates(RateTable):
     coarse: float = 0.30
     missing_step: float = 0.15
     wrong_arg_types: float = 0.10
@@ -93,19 +87,9 @@ class SubgoalErrorRates:
     redundant_variant: float = 0.15
     truncated: float = 0.10
 
-    def __post_init__(self) -> None:
-        _check(self)
-
-    @classmethod
-    def none(cls) -> "SubgoalErrorRates":
-        return cls(**{f.name: 0.0 for f in fields(cls)})
-
-    def as_dict(self) -> dict[str, float]:
-        return {k: float(v) for k, v in asdict(self).items()}
-
 
 @dataclass(frozen=True, slots=True)
-class CodeErrorRates:
+class CodeErrorRates(RateTable):
     missing_precondition: float = 0.15
     wrong_arg_types: float = 0.10
     wrong_tool_or_station: float = 0.10
@@ -115,16 +99,6 @@ class CodeErrorRates:
     redundant_variant: float = 0.10
     syntax_error: float = 0.05
     truncated: float = 0.10
-
-    def __post_init__(self) -> None:
-        _check(self)
-
-    @classmethod
-    def none(cls) -> "CodeErrorRates":
-        return cls(**{f.name: 0.0 for f in fields(cls)})
-
-    def as_dict(self) -> dict[str, float]:
-        return {k: float(v) for k, v in asdict(self).items()}
 
 
 # ----------------------------------------------------------------------------- ground truth
@@ -183,20 +157,12 @@ def minecraft_baseline_oracle(tasks: Sequence[Task], check_station: bool = True)
 # ----------------------------------------------------------------------------- answers
 
 
-@dataclass(frozen=True, slots=True)
-class BaselineAnswer:
-    text: str
-    finish_reason: str
-    errors: tuple[str, ...]
-    note: str = ""
+BaselineAnswer = SimAnswer
+"""One baseline test-double completion and the error modes applied to it (the simulated model's
+:class:`~ada.llm.simulated.SimAnswer`)."""
 
 
 _INVENTED_API = ("goto_object", "collect", "craft_item", "use_tool", "harvest", "get_item")
-
-
-def _draw(rng: random.Random, rates: Mapping[str, float]) -> list[str]:
-    drawn = {m: rng.random() < r for m, r in rates.items()}
-    return [m for m in rates if drawn[m]]
 
 
 def subgoal_answer(oracle: BaselineOracle, task_id: str, rates: SubgoalErrorRates, rng: random.Random) -> BaselineAnswer:
@@ -204,7 +170,7 @@ def subgoal_answer(oracle: BaselineOracle, task_id: str, rates: SubgoalErrorRate
     plan = oracle.plan(task_id)
     if plan is None:
         raise LLMError(f"baseline test double: no ground-truth plan for task {task_id!r}")
-    wanted = _draw(rng, rates.as_dict())
+    wanted = draw_modes(rng, rates.as_dict())
     applied: list[str] = []
     steps = list(plan)
     if "coarse" in wanted:
@@ -238,13 +204,8 @@ def subgoal_answer(oracle: BaselineOracle, task_id: str, rates: SubgoalErrorRate
             text = f"(and {text})"
         lines.append(f"{i}. {text}" if numbered else text)
     text = "\n".join(lines + [END_MARKER])
-    finish = "stop"
-    if "truncated" in wanted:
-        text, ok = corrupt.truncate(text, rng)
-        if ok:
-            applied.append("truncated")
-            finish = "length"
-    return BaselineAnswer(text, finish, tuple(applied))
+    text, finish, cut = corrupt.truncate_if_wanted(text, wanted, rng)
+    return BaselineAnswer(text, finish, tuple(applied) + cut)
 
 
 def _objects_of_other_type(problem: Problem, exclude: str) -> list[str]:
@@ -258,7 +219,7 @@ def code_answer(oracle: BaselineOracle, task_id: str, rates: CodeErrorRates, rng
     plan = oracle.plan(task_id)
     if plan is None:
         raise LLMError(f"baseline test double: no ground-truth plan for task {task_id!r}")
-    wanted = _draw(rng, rates.as_dict())
+    wanted = draw_modes(rng, rates.as_dict())
     applied: list[str] = []
     program: Program = program_from_plan(plan, oracle.library)
     calls = program.calls
@@ -314,13 +275,8 @@ def code_answer(oracle: BaselineOracle, task_id: str, rates: CodeErrorRates, rng
         program.skills[name] = head.rstrip(":") + "\n" + body
         applied.append("syntax_error")
     text = f"```python\n{program.render().rstrip()}\n```\n{END_MARKER}"
-    finish = "stop"
-    if "truncated" in wanted:
-        text, ok = corrupt.truncate(text, rng)
-        if ok:
-            applied.append("truncated")
-            finish = "length"
-    return BaselineAnswer(text, finish, tuple(applied))
+    text, finish, cut = corrupt.truncate_if_wanted(text, wanted, rng)
+    return BaselineAnswer(text, finish, tuple(applied) + cut)
 
 
 # ----------------------------------------------------------------------------- the backend
