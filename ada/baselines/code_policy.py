@@ -10,7 +10,7 @@ Per round, for every task not yet solved:
    ``pickup``, ``put``, ...), the rules, the skill library (verified skills, at most
    ``max_prompt_skills``, most recently verified first, shown sorted by name), few-shot examples
    (the constructed decomposition examples Ada gets — plans over the initial library only —
-   written as programs, Mini Minecraft only), the goal in language and the initial state. Request
+   written as programs; ALFRED's on the toy kitchen), the goal in language and the initial state. Request
    kind ``other`` keyed ``code:<task id>``, ``n_code_samples`` completions (one program each);
 2. **parse** — the tolerant parser (``parse_code_completion``); no code -> a recorded rejection;
 3. **run** — in the sandbox (``ada.baselines.sandbox``: static check, separate process with CPU,
@@ -37,7 +37,9 @@ from typing import Callable, Sequence
 
 from ada.baselines.code_api import WORLDS, api_doc, world_spec_for
 from ada.baselines.config import BaselineConfig
-from ada.baselines.results import BaselineIteration, BaselineResult, Skill, SolvedRecord, failure_counts, summary
+from ada.baselines.results import (
+    BaselineIteration, BaselineResult, Skill, SolvedRecord, baseline_result, iteration_record, pending_tasks, summary,
+)
 from ada.baselines.sandbox import SandboxResult, run_program
 from ada.baselines.search import goal_holds
 from ada.core.env import Task
@@ -59,10 +61,13 @@ def state_text(task: Task, env: LearningEnvironment) -> str:
 
 def constructed_code_examples(env: LearningEnvironment, config: BaselineConfig, api: str) -> tuple[CodeExample, ...]:
     """Ada's constructed decomposition examples (initial library only) written as programs
-    (Mini Minecraft; no examples for other APIs)."""
-    if api != "minecraft":
+    (Mini Minecraft and ALFRED; no examples for other APIs)."""
+    if api == "minecraft":
+        from ada.baselines.minecraft_code import program_from_plan
+    elif api == "alfred":
+        from ada.baselines.alfred_code import program_from_plan
+    else:
         return ()
-    from ada.baselines.minecraft_code import program_from_plan
 
     return tuple(
         CodeExample(e.goal, program_from_plan(e.plan, env.initial_library).render(),
@@ -91,7 +96,7 @@ def run_code_policy(
     on_event: Callable[..., None] | None = None,
 ) -> BaselineResult:
     if not tasks:
-        return BaselineResult(NAME, 0, (), (), (), tuple(sorted(config.to_dict().items())), llm.describe())
+        return baseline_result(NAME, tasks, (), (), config, llm)
     api = world_spec_for(env.simulator(tasks[0])).api
     doc = api_doc(api)
     api_names = WORLDS[api].api_names()
@@ -100,8 +105,7 @@ def run_code_policy(
     solved: list[SolvedRecord] = []
     iterations: list[BaselineIteration] = []
     for it in range(config.iterations):
-        done = {s.task_id for s in solved}
-        unsolved = [t for t in tasks if t.id not in done]
+        done, unsolved = pending_tasks(tasks, solved)
         if not unsolved:
             break
         usage0 = llm.usage()
@@ -164,10 +168,8 @@ def run_code_policy(
         s = summary(it, len(tasks), len(done), len(solved), usage0, llm.usage(), n_candidates=len(proposed),
                     output_rejections=rejections_all, names_proposed=tuple(dict.fromkeys(proposed)),
                     accepted=tuple(dict.fromkeys(accepted)), rejected=skill_rejections, library_size=len(library))
-        iterations.append(BaselineIteration(s, tuple(records), failure_counts(records)))
-    skills = tuple(library.values())
-    return BaselineResult(NAME, len(tasks), tuple(iterations), tuple(solved), skills,
-                          tuple(sorted(config.to_dict().items())), llm.describe())
+        iterations.append(iteration_record(s, records))
+    return baseline_result(NAME, tasks, iterations, solved, config, llm, tuple(library.values()))
 
 
 def _attempt(parsed: CodeParse, result: SandboxResult, replayed: bool, why: str, success: bool) -> Attempt:

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import asdict, dataclass
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
+from ada.core.env import Task
 from ada.core.problem import PlanStep
 from ada.loop import IterationSummary, TaskRecord
 
@@ -99,6 +100,25 @@ def failure_counts(records: Iterable[TaskRecord]) -> tuple[tuple[str, int], ...]
     return tuple(sorted(c.items()))
 
 
+def pending_tasks(tasks: Sequence[Task], solved: Iterable[SolvedRecord]) -> tuple[set[str], list[Task]]:
+    """At the start of a round: the ids solved so far and the tasks still to do (in ``tasks``' order)."""
+    done = {s.task_id for s in solved}
+    return done, [t for t in tasks if t.id not in done]
+
+
+def iteration_record(summary: IterationSummary, records: Sequence[TaskRecord]) -> BaselineIteration:
+    """One finished round: its summary, its task records and their failure counts."""
+    return BaselineIteration(summary, tuple(records), failure_counts(records))
+
+
+def baseline_result(name: str, tasks: Sequence[Task], iterations: Sequence[BaselineIteration],
+                    solved: Sequence[SolvedRecord], config: Any, llm: Any,
+                    skills: Sequence[Skill] = ()) -> BaselineResult:
+    """The result of a baseline run over ``tasks`` (``config.to_dict()`` sorted, ``llm.describe()``)."""
+    return BaselineResult(name, len(tasks), tuple(iterations), tuple(solved), tuple(skills),
+                          tuple(sorted(config.to_dict().items())), llm.describe())
+
+
 def reason_counts(reasons: Iterable[str]) -> tuple[tuple[str, int], ...]:
     return tuple(sorted(Counter(r.split(":")[0] for r in reasons).items()))
 
@@ -125,4 +145,7 @@ def summary(
     )
 
 
-__all__ = ["BaselineIteration", "BaselineResult", "Skill", "SolvedRecord", "failure_counts", "reason_counts", "summary"]
+__all__ = [
+    "BaselineIteration", "BaselineResult", "Skill", "SolvedRecord", "baseline_result", "failure_counts",
+    "iteration_record", "pending_tasks", "reason_counts", "summary",
+]

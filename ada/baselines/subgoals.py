@@ -27,7 +27,9 @@ from functools import lru_cache
 from typing import Callable, Sequence
 
 from ada.baselines.config import BaselineConfig
-from ada.baselines.results import BaselineIteration, BaselineResult, SolvedRecord, failure_counts, summary
+from ada.baselines.results import (
+    BaselineIteration, BaselineResult, SolvedRecord, baseline_result, iteration_record, pending_tasks, summary,
+)
 from ada.baselines.search import achieve, goal_holds
 from ada.core import Formula, conjuncts
 from ada.core.env import Task
@@ -130,8 +132,7 @@ def run_subgoal_prediction(
     solved_examples: list[SubgoalExample] = []
     iterations: list[BaselineIteration] = []
     for it in range(config.iterations):
-        done = {s.task_id for s in solved}
-        unsolved = [t for t in tasks if t.id not in done]
+        done, unsolved = pending_tasks(tasks, solved)
         if not unsolved:
             break
         usage0 = llm.usage()
@@ -165,9 +166,8 @@ def run_subgoal_prediction(
                 on_event("task", baseline=NAME, iteration=it, done=i + 1, total=len(unsolved), solved=len(solved))
         s = summary(it, len(tasks), len(done), len(solved), usage0, llm.usage(), n_candidates=n_candidates,
                     output_rejections=rejections_all)
-        iterations.append(BaselineIteration(s, tuple(records), failure_counts(records)))
-    return BaselineResult(NAME, len(tasks), tuple(iterations), tuple(solved), (),
-                          tuple(sorted(config.to_dict().items())), llm.describe())
+        iterations.append(iteration_record(s, records))
+    return baseline_result(NAME, tasks, iterations, solved, config, llm)
 
 
 def _run_sequence(task: Task, seq: Sequence[Formula], env: LearningEnvironment, budget: int, policy: Policy,
