@@ -243,3 +243,16 @@ def test_any_rates_never_crash_and_untruncated_outputs_parse(seed, k, rates, cas
             assert isinstance(parse(line), list)
     else:
         parse_operator(ans.text[ans.text.index("(:action"): ans.text.rindex("<END>")])
+
+
+def test_simulated_reply_is_labelled_a_test_double_with_its_errors_and_note():
+    from ada.llm.simulated import SimAnswer
+    from ada.llm.simulated.model import simulated_reply
+
+    req = _req("goal", "x")
+    r = simulated_reply(req, 2, SimAnswer("(:goal", "length", ("invented_predicate", "truncated"), "a note"), "L s=1")
+    assert r.provenance.backend == "simulated" and r.provenance.simulated
+    assert r.provenance.source == f"L s=1 {req.tag.describe()}#2 errors=[invented_predicate,truncated] (a note)"
+    assert (r.completion.text, r.completion.sample_index, r.completion.finish_reason) == ("(:goal", 2, "length")
+    plain = simulated_reply(req, 0, SimAnswer("ok", "stop", ()), "L")
+    assert plain.provenance.source == f"L {req.tag.describe()}#0 errors=[]"

@@ -9,11 +9,14 @@ from the environment's ground truth and passes every other request to the wrappe
 and ``describe()`` says TEST DOUBLE.
 
 Ground truth (:class:`BaselineOracle`): per task its problem and a true high-level plan over the
-ground-truth library (Mini Minecraft: ``ada.envs.minecraft.ground_truth().plan(task)``).
+ground-truth library (Mini Minecraft: ``ada.envs.minecraft.ground_truth().plan(task)``; ALFRED:
+``alfred_baseline_oracle``, plans over ``ada.envs.alfred.ground_truth_library()``).
 
 - ``subgoals:<id>`` — the true answer is one subgoal per plan step: the step's positive effects,
   grounded (``ada.prompts.baseline_subgoals.subgoals_from_plan``);
-- ``code:<id>`` — the true answer is the plan as a skill program (``ada.baselines.minecraft_code``).
+- ``code:<id>`` — the true answer is the plan as a skill program (``ada.baselines.minecraft_code``;
+  ALFRED: ``ada.baselines.alfred_code``). On ALFRED ``wrong_tool_or_station`` finds nothing to change
+  (it rewrites mine/craft calls only), so it never applies there.
 
 Error modes, each drawn once per completion (``rng.random() < rate``, in the table's order) and
 applied if it finds something to change; the provenance lists those applied. Rates are guesses,
@@ -64,12 +67,12 @@ from ada.core import Library, PlanStep, Problem
 from ada.core.env import Task
 from ada.errors import ConfigError, LLMError
 from ada.llm import LLM
-from ada.llm.accounting import approx_usage
 from ada.llm.backend import BaseBackend
 from ada.llm.simulated import SimAnswer, SimulatedBackend, corrupt, stable_rng
+from ada.llm.simulated.model import simulated_reply
 from ada.llm.simulated.rates import RateTable, draw_modes
 from ada.llm.simulated.sexpr import dumps, parse
-from ada.llm.types import ChatRequest, Completion, Provenance, RequestTag, SampleReply, canonical_json
+from ada.llm.types import ChatRequest, RequestTag, SampleReply, canonical_json
 from ada.prompts.baseline_subgoals import subgoals_from_plan
 from ada.prompts.text import END_MARKER
 
@@ -115,6 +118,8 @@ class BaselineOracle:
     predicates: Mapping[str, Sequence[str]]
     movement: tuple[str, ...] = ("move-to", "pick-up", "place-down")
     name: str = "baseline-oracle"
+    code_api: str = "minecraft"
+    """Which code API the true programs are written for (``minecraft`` or ``alfred``)."""
 
     def plan(self, task_id: str) -> tuple[PlanStep, ...] | None:
         return self.plans.get(task_id)
@@ -152,6 +157,54 @@ def minecraft_baseline_oracle(tasks: Sequence[Task], check_station: bool = True)
         predicates={p.name: p.types for p in gt.vocabulary.predicates},
         name=f"minecraft-baseline(check_station={check_station})",
     )
+
+
+def alfred_baseline_oracle(tasks: Sequence[Task]) -> BaselineOracle:
+    """The ALFRED ground truth for ``tasks``: plans over ``ground_truth_library()`` for the hidden
+    goals (``ada.envs.alfred.learning.ground_truth_plans``); tasks without a plan are left out.
+    "Movement" (what a ``coarse`` subgoal answer leaves to the low-level search): going, opening,
+    closing, picking up and putting down."""
+    from ada.envs.alfred.learning import ground_truth_plans
+    from ada.envs.alfred.operators import ground_truth_library
+    from ada.envs.alfred.vocabulary import alfred_vocabulary
+
+    gt = ground_truth_library()
+    vocab = alfred_vocabulary()
+    movement = tuple(n for n in gt.names() if n.startswith(("GotoLocation", "OpenObject", "CloseObject", "Pickup", "Put")))
+    return BaselineOracle(
+        problems={t.id: t.problem for t in tasks},
+        plans=ground_truth_plans(tasks, gt),
+        library=gt,
+        constants={c.name: c.type for c in vocab.constants},
+        predicates={p.name: p.types for p in vocab.predicates},
+        movement=movement,
+        name="alfred-baseline",
+        code_api="alfred",
+    )
+
+
+def is_alfred_tasks(tasks: Sequence[Task]) -> bool:
+    """True if ``tasks`` are ALFRED tasks (their metadata names the ALFRED trial)."""
+    return bool(tasks) and all("file_name" in dict(t.metadata) for t in tasks)
+
+
+def _oracles(tasks: Sequence[Task], check_station: bool):
+    """(the simulated model's TaskOracle, the BaselineOracle) for ``tasks``' environment."""
+    if is_alfred_tasks(tasks):
+        from ada.environments import alfred_oracle
+
+        return alfred_oracle(tasks), alfred_baseline_oracle(tasks)
+    from ada.environments import minecraft_oracle
+
+    return minecraft_oracle(tasks, check_station), minecraft_baseline_oracle(tasks, check_station)
+
+
+def _program(oracle: BaselineOracle, plan) -> Program:
+    if oracle.code_api == "alfred":
+        from ada.baselines.alfred_code import program_from_plan as alfred_program
+
+        return alfred_program(plan, oracle.library)
+    return program_from_plan(plan, oracle.library)
 
 
 # ----------------------------------------------------------------------------- answers
@@ -221,7 +274,7 @@ def code_answer(oracle: BaselineOracle, task_id: str, rates: CodeErrorRates, rng
         raise LLMError(f"baseline test double: no ground-truth plan for task {task_id!r}")
     wanted = draw_modes(rng, rates.as_dict())
     applied: list[str] = []
-    program: Program = program_from_plan(plan, oracle.library)
+    program: Program = _program(oracle, plan)
     calls = program.calls
     if "missing_precondition" in wanted and len(calls) >= 2:
         fetches = [i for i, c in enumerate(calls[:-1]) if c.function == "fetch"]
@@ -315,10 +368,7 @@ class BaselineSimulatedBackend(BaseBackend):
     def sample(self, request: ChatRequest, k: int) -> SampleReply:
         tag = request.tag
         if tag is not None and tag.kind == "other" and tag.key.startswith((SUBGOAL_PREFIX, CODE_PREFIX)):
-            ans = self.answer(tag, k)
-            src = f"baseline test double seed={self.seed} {tag.describe()}#{k} errors=[{','.join(ans.errors)}]"
-            return SampleReply(Completion(ans.text, k, ans.finish_reason), approx_usage(request, ans.text),
-                               Provenance(backend="simulated", source=src, simulated=True), 0.0)
+            return simulated_reply(request, k, self.answer(tag, k), f"baseline test double seed={self.seed}")
         if self.inner is None:
             raise ConfigError(f"the baseline test double answers only subgoals:/code: requests, not "
                               f"{tag.describe() if tag else 'an untagged request'} (pass inner=...)")
@@ -335,12 +385,11 @@ def simulated_llm(
     code_rates: CodeErrorRates | None = None,
     cache=None,
 ) -> LLM:
-    """An :class:`LLM` over the baseline test double for Mini Minecraft ``tasks``: goals from the
-    simulated model (``ada.llm.simulated``, error ``rates``), subgoals and code from the ground truth."""
-    from ada.environments import minecraft_oracle
-
-    inner = SimulatedBackend(minecraft_oracle(tasks, check_station), seed=seed, rates=rates)
-    backend = BaselineSimulatedBackend(minecraft_baseline_oracle(tasks, check_station), inner, seed=seed,
+    """An :class:`LLM` over the baseline test double for Mini Minecraft or ALFRED ``tasks``: goals from
+    the simulated model (``ada.llm.simulated``, error ``rates``), subgoals and code from the ground truth."""
+    task_oracle, baseline_oracle = _oracles(tasks, check_station)
+    inner = SimulatedBackend(task_oracle, seed=seed, rates=rates)
+    backend = BaselineSimulatedBackend(baseline_oracle, inner, seed=seed,
                                        subgoal_rates=subgoal_rates, code_rates=code_rates)
     return LLM(backend, cache=cache)
 
@@ -349,8 +398,8 @@ def make_baseline_llm(spec: str, tasks: Sequence[Task], *, check_station: bool =
                       subgoal_rates: SubgoalErrorRates | None = None, code_rates: CodeErrorRates | None = None,
                       **kwargs) -> LLM:
     """``make_llm`` for the baselines: a ``simulated[:SEED][?...]`` spec gets the baseline test double
-    around the simulated model (Mini Minecraft ground truth); any other spec is ``ada.llm.make_llm``."""
-    from ada.environments import minecraft_oracle
+    around the simulated model (the Mini Minecraft or ALFRED ground truth, by the tasks); any other
+    spec is ``ada.llm.make_llm``."""
     from ada.llm import make_backend, make_llm, parse_spec
     from ada.llm.cache import SqliteCache
 
@@ -359,8 +408,9 @@ def make_baseline_llm(spec: str, tasks: Sequence[Task], *, check_station: bool =
         return make_llm(spec, **kwargs)
     cache = kwargs.pop("cache", None)
     run_dir = kwargs.pop("run_dir", None)
-    inner = make_backend(s, oracle=minecraft_oracle(tasks, check_station), rates=kwargs.pop("rates", None))
-    backend = BaselineSimulatedBackend(minecraft_baseline_oracle(tasks, check_station), inner, seed=int(s.target or 0),
+    task_oracle, baseline_oracle = _oracles(tasks, check_station)
+    inner = make_backend(s, oracle=task_oracle, rates=kwargs.pop("rates", None))
+    backend = BaselineSimulatedBackend(baseline_oracle, inner, seed=int(s.target or 0),
                                        subgoal_rates=subgoal_rates, code_rates=code_rates)
     if cache is None and run_dir is not None:
         cache = SqliteCache.for_run_dir(run_dir)
@@ -371,5 +421,5 @@ def make_baseline_llm(spec: str, tasks: Sequence[Task], *, check_station: bool =
 
 __all__ = [
     "BaselineAnswer", "BaselineOracle", "BaselineSimulatedBackend", "CodeErrorRates", "SubgoalErrorRates",
-    "code_answer", "make_baseline_llm", "minecraft_baseline_oracle", "simulated_llm", "subgoal_answer",
+    "alfred_baseline_oracle", "code_answer", "is_alfred_tasks", "make_baseline_llm", "minecraft_baseline_oracle", "simulated_llm", "subgoal_answer",
 ]

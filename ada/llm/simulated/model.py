@@ -67,6 +67,21 @@ class SimAnswer:
     note: str = ""
 
 
+def simulated_reply(request: ChatRequest, k: int, ans: SimAnswer, label: str) -> SampleReply:
+    """Sample ``k`` of ``request`` answered by a test double: provenance ``simulated`` with source
+    ``"<label> <tag>#k errors=[...]"`` (plus ``" (<note>)"`` when the answer has a note)."""
+    tag = request.tag.describe() if request.tag else "untagged"
+    src = f"{label} {tag}#{k} errors=[{','.join(ans.errors)}]"
+    if ans.note:
+        src += f" ({ans.note})"
+    return SampleReply(
+        completion=Completion(ans.text, k, ans.finish_reason),
+        usage=approx_usage(request, ans.text),
+        provenance=Provenance(backend="simulated", source=src, simulated=True),
+        latency_s=0.0,
+    )
+
+
 def stable_rng(seed: int, kind: str, key: str, iteration: int, k: int) -> random.Random:
     """The sample's private RNG, derived with sha256 (identical in every process)."""
     digest = hashlib.sha256(canonical_json([seed, kind, key, iteration, k]).encode("utf-8")).hexdigest()
@@ -153,14 +168,4 @@ class SimulatedBackend(BaseBackend):
     # -- the Backend protocol --------------------------------------------------------------------
 
     def sample(self, request: ChatRequest, k: int) -> SampleReply:
-        ans = self.answer(request.tag, k)
-        tag = request.tag.describe() if request.tag else "untagged"
-        src = f"seed={self.seed} {tag}#{k} errors=[{','.join(ans.errors)}]"
-        if ans.note:
-            src += f" ({ans.note})"
-        return SampleReply(
-            completion=Completion(ans.text, k, ans.finish_reason),
-            usage=approx_usage(request, ans.text),
-            provenance=Provenance(backend="simulated", source=src, simulated=True),
-            latency_s=0.0,
-        )
+        return simulated_reply(request, k, self.answer(request.tag, k), f"seed={self.seed}")
