@@ -116,7 +116,7 @@ def plan_cmd(
 
 @app.command("learn")
 def learn_cmd(
-    benchmark: str = typer.Argument("mining", help="mining | crafting | crafting-exists | compositional"),
+    benchmark: str = typer.Argument("mining", help="mining | crafting | crafting-exists | compositional | alfred (= alfred-223) | alfred-clean | alfred-cot-250"),
     llm: Optional[str] = typer.Option(None, "--llm", help="LLM source: published | simulated[:SEED] | openai:MODEL[@URL] | cassette:PATH. Default: the project's cassette (simulated model)."),
     iterations: int = typer.Option(2, "--iterations", "-m", help="Learning iterations."),
     seed: int = typer.Option(0, "--seed", "-s"),
@@ -124,7 +124,7 @@ def learn_cmd(
     resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
     source: str = typer.Option("generated", "--source", help="Tasks: generated (ours, no data needed) | reference (the authors' datasets)."),
     check_station: Optional[bool] = typer.Option(None, "--check-station/--no-check-station", help="Whether crafting checks the station type (default: yes; the published crafting replay: no)."),
-    planner: str = typer.Option("lifted", "--planner", help="High-level planner: lifted | fd | up[:ENGINE]."),
+    planner: Optional[str] = typer.Option(None, "--planner", help="High-level planner: lifted | fd | up[:ENGINE] (default: lifted for Mini Minecraft, fd for ALFRED)."),
     limit: Optional[int] = typer.Option(None, "--limit", help="Use only the first N tasks."),
     strict_replay: bool = typer.Option(False, "--strict-replay", help="Published replay: answer only from the asked iteration's files."),
     data: Optional[Path] = typer.Option(None, "--data", help="Benchmark data root (default ../shared/data or $ADA_DATA)."),
@@ -178,13 +178,13 @@ def learn_cmd(
 
 @app.command("evaluate")
 def evaluate_cmd(
-    benchmark: str = typer.Argument(..., help="mining | crafting | crafting-exists | compositional | compositional-23"),
+    benchmark: str = typer.Argument(..., help="mining | crafting | crafting-exists | compositional | compositional-23 | alfred | alfred-clean | alfred-cot-250"),
     library: Optional[list[Path]] = typer.Option(None, "--library", "-l", help="Library file(s) (PDDL); several are merged."),
     run: Optional[list[Path]] = typer.Option(None, "--run", "-r", help="Run directory(ies): their libraries and learned low-level policies, merged."),
     source: str = typer.Option("reference", "--source", help="reference | generated"),
     split: Optional[list[str]] = typer.Option(None, "--split", help="Only these splits (default: all)."),
     check_station: bool = typer.Option(True, "--check-station/--no-check-station"),
-    planner: str = typer.Option("lifted", "--planner"),
+    planner: Optional[str] = typer.Option(None, "--planner", help="Default: lifted for Mini Minecraft, fd for ALFRED."),
     limit: Optional[int] = typer.Option(None, "--limit"),
     data: Optional[Path] = typer.Option(None, "--data"),
     as_json: bool = typer.Option(False, "--json"),

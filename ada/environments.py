@@ -3,7 +3,9 @@
 A ``LearningEnvironment`` bundles the domain vocabulary the learner writes operators over, the
 operators it starts with, how to build a simulator for a task, the high-level planner, the
 low-level budget and the prompt rendering of initial states. Benchmarks are looked up by name
-(``mining``, ``crafting``, ``crafting-exists``, ``compositional``, ``compositional-23``).
+(``mining``, ``crafting``, ``crafting-exists``, ``compositional``, ``compositional-23``; ALFRED:
+``alfred`` = ``alfred-223``, the paper's 223 training tasks, and ``alfred-clean``, ``alfred-all`` —
+see ``ada.envs.alfred.learning``).
 """
 
 from __future__ import annotations
@@ -104,22 +106,51 @@ def _planner(name: str, distinct: bool) -> Planner:
     return DistinctParametersPlanner(p) if distinct else p
 
 
+ALFRED_BENCHMARKS = ("alfred", "alfred-223", "alfred-clean", "alfred-cot-250", "alfred-all")
+"""ALFRED learning benchmarks (``ada.envs.alfred.learning.ALFRED_TASK_SETS``)."""
+
+KNOWN_BENCHMARKS = MINECRAFT_BENCHMARKS + ALFRED_BENCHMARKS
+
+
+def alfred_environment(benchmark: str = "alfred", **kwargs) -> LearningEnvironment:
+    """ALFRED (``ada.envs.alfred.learning.alfred_environment``): initial pick-and-place library,
+    Fast Downward on pruned problems, budget 50, heat/cool/clean macros on by default."""
+    from ada.envs.alfred.learning import alfred_environment as build
+
+    return build(benchmark, **kwargs)
+
+
 def load_tasks(
     benchmark: str, *, source: str = "reference", data_root: str | os.PathLike | None = None,
     splits: Sequence[str] | None = ("train",), seed: int = 0,
 ) -> tuple[Task, ...]:
+    if benchmark in ALFRED_BENCHMARKS:  # the authors' task lists on the real scenes (no generator)
+        from ada.envs.alfred.learning import load_alfred_tasks
+
+        if source != "reference":
+            raise ConfigError(f"ALFRED has only the reference task lists (source={source!r} asked)")
+        return load_alfred_tasks(benchmark, data_root=data_root, splits=splits)
     if benchmark in MINECRAFT_INITIAL:
         from ada.envs.minecraft import load_benchmark
 
         tasks = load_benchmark(benchmark, data_root=data_root, source=source, seed=seed)
         return tuple(t for t in tasks if splits is None or t.split in splits or benchmark == "compositional-23")
-    raise ConfigError(f"unknown benchmark {benchmark!r} (known: {', '.join(MINECRAFT_BENCHMARKS)})")
+    raise ConfigError(f"unknown benchmark {benchmark!r} (known: {', '.join(KNOWN_BENCHMARKS)})")
 
 
 def environment_for(benchmark: str, **kwargs) -> LearningEnvironment:
+    if benchmark in ALFRED_BENCHMARKS:
+        return alfred_environment(benchmark, **kwargs)
     if benchmark in MINECRAFT_INITIAL:
         return minecraft_environment(benchmark, **kwargs)
-    raise ConfigError(f"unknown benchmark {benchmark!r} (known: {', '.join(MINECRAFT_BENCHMARKS)})")
+    raise ConfigError(f"unknown benchmark {benchmark!r} (known: {', '.join(KNOWN_BENCHMARKS)})")
+
+
+def oracle_for(benchmark: str, tasks: Sequence[Task], check_station: bool = True) -> "TaskOracle":
+    """The simulated model's ground truth for ``tasks`` of ``benchmark``."""
+    if benchmark in ALFRED_BENCHMARKS:
+        return alfred_oracle(tasks)
+    return minecraft_oracle(tasks, check_station)
 
 
 # ----------------------------------------------------------------------------- simulated-model oracle
@@ -167,3 +198,11 @@ def minecraft_oracle(tasks: Sequence[Task], check_station: bool = True) -> TaskO
         operators={o.name: o.to_pddl(indent="") for o in gt.library},
         vocabulary=gt.vocabulary,
     )
+
+
+def alfred_oracle(tasks: Sequence[Task]) -> TaskOracle:
+    """ALFRED ground truth for the simulated model: hidden goals, plan sketches over the ground-truth
+    library, its operator definitions (``ada.envs.alfred.learning.alfred_oracle``)."""
+    from ada.envs.alfred.learning import alfred_oracle as build
+
+    return build(tasks)

@@ -20,7 +20,7 @@ from typing import Callable, Sequence
 
 from ada.core.domain import Library
 from ada.core.env import Task
-from ada.environments import LearningEnvironment, environment_for, load_tasks, minecraft_oracle
+from ada.environments import ALFRED_BENCHMARKS, LearningEnvironment, environment_for, load_tasks, oracle_for
 from ada.errors import ConfigError, DataNotFound
 from ada.lowlevel.policy import Policy, PolicyRecord
 from ada.llm import LLM, make_llm
@@ -49,25 +49,48 @@ class LearnSetup:
     check_station: bool
 
 
+def _env_kwargs(benchmark: str, check_station: bool, planner: str | None, data_root) -> dict:
+    """Keywords for ``environment_for``: the planner only when asked (None: the benchmark's default —
+    the lifted planner for Mini Minecraft, Fast Downward for ALFRED), the data root for ALFRED."""
+    kw: dict = {"check_station": check_station}
+    if planner is not None:
+        kw["planner"] = planner
+    if benchmark in ALFRED_BENCHMARKS and data_root is not None:
+        kw["data_root"] = data_root
+    return kw
+
+
 def resolve_setup(
     benchmark: str, *, llm: str | None = None, source: str = "reference", seed: int = 0,
-    iterations: int = 2, check_station: bool | None = None, planner: str = "lifted",
+    iterations: int = 2, check_station: bool | None = None, planner: str | None = None,
     data_root: str | os.PathLike | None = None, config: AdaConfig | None = None, limit: int | None = None,
     strict_replay: bool = False,
 ) -> LearnSetup:
-    """Everything a learning run needs, from the user's choices."""
+    """Everything a learning run needs, from the user's choices. ALFRED repairs operators with
+    ``balance="off"`` unless a ``config`` is given (its reference operators delete atoms their
+    preconditions do not require, e.g. ``holdsAny``; a slice deletes ``isHot``)."""
     base = replace(config if config is not None else AdaConfig(), iterations=iterations, seed=seed)
+    if config is None and benchmark in ALFRED_BENCHMARKS:
+        base = replace(base, balance="off")
     if llm == "published" or (llm or "").startswith("published-strict"):
         bench = "crafting-exists" if benchmark == "crafting" else benchmark
         tasks = load_tasks(bench, source="reference", data_root=data_root)[:limit]
         rs = replay_setting(bench, tasks, strict=strict_replay or llm == "published-strict",
                             check_station=check_station, config=base, data_root=data_root)
-        env = environment_for(bench, check_station=rs.check_station, planner=planner)
-        label = f"published GPT-3.5 outputs ({rs.run} run, {'strict' if strict_replay else 'nearest'} iterations)"
+        env = environment_for(bench, **_env_kwargs(bench, rs.check_station, planner, data_root))
+        if rs.notes:
+            env = replace(env, notes=tuple(env.notes) + tuple(rs.notes))
+        if rs.run == "alfred-dev":
+            label = (f"published GPT-3.5 outputs (alfred-dev: ONE development iteration covering 51 cot-250 training "
+                     f"tasks, not the paper's final run; {_covered(rs.notes)})")
+        else:
+            label = f"published GPT-3.5 outputs ({rs.run} run, {'strict' if strict_replay else 'nearest'} iterations)"
         return LearnSetup(bench, "reference", tasks, env, rs.llm_spec, label, False, rs.config, rs.check_station)
     station = True if check_station is None else check_station
+    if benchmark in ALFRED_BENCHMARKS:
+        source = "reference"  # ALFRED has only the authors' task lists (on the real scenes)
     tasks = load_tasks(benchmark, source=source, data_root=data_root, seed=seed)[:limit]
-    env = environment_for(benchmark, check_station=station, planner=planner)
+    env = environment_for(benchmark, **_env_kwargs(benchmark, station, planner, data_root))
     if llm is None:
         path = default_cassette(benchmark, source)
         if not path.exists():
@@ -80,10 +103,18 @@ def resolve_setup(
     return LearnSetup(benchmark, source, tasks, env, llm, label, simulated, base, station)
 
 
+def _covered(notes: Sequence[str]) -> str:
+    """The coverage sentence of a replay's notes ("23 of 223 tasks have published ...")."""
+    for n in notes:
+        if " tasks have published " in n:
+            return n.split(";")[0]
+    return ""
+
+
 def make_setup_llm(setup: LearnSetup, cache_path: Path | None = None) -> LLM:
     kwargs = {}
     if setup.simulated or setup.llm_spec.startswith("cassette:"):
-        kwargs["oracle"] = minecraft_oracle(setup.tasks, setup.check_station)
+        kwargs["oracle"] = oracle_for(setup.benchmark, setup.tasks, setup.check_station)
     cache = None
     if cache_path is not None:
         from ada.llm import SqliteCache
@@ -183,7 +214,7 @@ def load_runs(paths: Sequence[str | os.PathLike]) -> tuple[Library, Policy | Non
 
 def evaluate_library(
     library: Library, benchmark: str, *, source: str = "reference", splits: Sequence[str] | None = None,
-    check_station: bool = True, planner: str = "lifted", data_root=None, limit: int | None = None,
+    check_station: bool = True, planner: str | None = None, data_root=None, limit: int | None = None,
     config: AdaConfig = AdaConfig(operator_retries=6), on_task: Callable = lambda *a, **k: None,
     policy: Policy | None = None, distinct_parameters: bool = True,
 ) -> EvaluationResult:
@@ -193,8 +224,8 @@ def evaluate_library(
     injective parameter semantics (``ada.planning.distinct``): a learned recipe naming one object
     for two ingredients is then not applicable."""
     tasks = load_tasks(benchmark, source=source, data_root=data_root, splits=splits)[:limit]
-    env = environment_for(benchmark, check_station=check_station, planner=planner,
-                          distinct_parameters=distinct_parameters)
+    env = environment_for(benchmark, distinct_parameters=distinct_parameters,
+                          **_env_kwargs(benchmark, check_station, planner, data_root))
     env = replace(env, initial_library=Library(tuple(o for o in library if o.name in env.initial_library)))
     planner_ = env.make_planner()
     policy = policy if policy is not None else initial_state(env).policy

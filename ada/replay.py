@@ -25,9 +25,13 @@ from ada.core.env import Task
 from ada.errors import ConfigError
 from ada.loop import PUBLISHED_REPLAY, AdaConfig
 
-PUBLISHED_FOR_BENCHMARK = {"mining": "mining", "crafting": "crafting", "crafting-exists": "crafting"}
-PUBLISHED_DATASET = {"mining": "mining", "crafting": "crafting-exists"}
-PUBLISHED_CHECK_STATION = {"mining": True, "crafting": False}
+PUBLISHED_FOR_BENCHMARK = {"mining": "mining", "crafting": "crafting", "crafting-exists": "crafting",
+                           "alfred": "alfred-dev", "alfred-223": "alfred-dev", "alfred-cot-250": "alfred-dev"}
+PUBLISHED_DATASET = {"mining": "mining", "crafting": "crafting-exists", "alfred-dev": "alfred-cot-250"}
+PUBLISHED_CHECK_STATION = {"mining": True, "crafting": False, "alfred-dev": True}
+ALFRED_DEV_REPLAY = dict(goal_completions=4, n_plan_samples=1, operator_completions=5, n_definitions=5, balance="off")
+"""The alfred-dev run's sampling: 4 goal completions, 1 decomposition per task, 5 definitions per
+name (all became candidates ``name_0..4`` in the authors' run); ALFRED repairs with balance off."""
 PUBLISHED_COUNTS = {"mining": (5, 100), "crafting": (81, 99, 100)}
 """Training tasks solved after each iteration, as the published logs report (out of 100)."""
 
@@ -39,6 +43,8 @@ class ReplaySetting:
     llm_spec: str
     check_station: bool
     config: AdaConfig
+    notes: tuple[str, ...] = ()
+    """What the published outputs cover (e.g. how many tasks have none and are counted unsolved)."""
 
 
 def published_supervised_ids(run: str, tasks: Sequence[Task], data_root=None) -> tuple[str, ...]:
@@ -57,13 +63,61 @@ def replay_setting(
     config: AdaConfig | None = None, data_root=None,
 ) -> ReplaySetting:
     if benchmark not in PUBLISHED_FOR_BENCHMARK:
-        raise ConfigError(f"no published run for {benchmark!r} (published: mining, crafting)")
+        raise ConfigError(f"no published run for {benchmark!r} (published: mining, crafting, alfred)")
     run = PUBLISHED_FOR_BENCHMARK[benchmark]
+    if run == "alfred-dev":
+        return _alfred_dev_setting(benchmark, tasks, config, data_root)
     spec = f"published:{run}?on_miss=empty" + ("" if strict else "&iterations=nearest")
     base = config if config is not None else AdaConfig()
     cfg = replace(base, **PUBLISHED_REPLAY, supervised_ids=published_supervised_ids(run, tasks, data_root))
     station = PUBLISHED_CHECK_STATION[run] if check_station is None else check_station
     return ReplaySetting(run, benchmark, spec, station, cfg)
+
+
+def _alfred_dev_setting(benchmark: str, tasks: Sequence[Task], config: AdaConfig | None, data_root) -> ReplaySetting:
+    from ada.llm.published import PublishedRun
+
+    r = PublishedRun("alfred-dev", data_root)
+    covered = alfred_dev_coverage(tasks, data_root)
+    base = config if config is not None else AdaConfig()
+    cfg = replace(base, **PUBLISHED_REPLAY)
+    cfg = replace(cfg, **ALFRED_DEV_REPLAY, supervised_ids=alfred_dev_supervised_ids(tasks, data_root))
+    n_keys = len(r.keys("goal", 0))
+    notes = (
+        "published alfred-dev run: ONE development iteration of GPT-3.5 (not the paper's final ALFRED run); "
+        f"it covered {n_keys} training tasks of the cot-250 file",
+        f"{len(covered)} of {len(tasks)} tasks have published goal proposals and decompositions; "
+        f"the other {len(tasks) - len(covered)} get no answer and are counted unsolved unless goal-supervised "
+        f"({len(cfg.supervised_ids or ())} supervised: the annotations the run's goal prompts show as examples)",
+        "published operator definitions: 5 for each of 9 names (ToggleObject, SliceObject, CoolObject, HeatObject, "
+        "CutObject, CookObject, TurnOnObject, GoToLocation, WashObject); names without any get no definition",
+    )
+    return ReplaySetting("alfred-dev", benchmark, "published:alfred-dev?on_miss=empty", True, cfg, notes)
+
+
+def alfred_dev_coverage(tasks: Sequence[Task], data_root=None) -> tuple[str, ...]:
+    """Ids of ``tasks`` the alfred-dev run has goal proposals for (keyed by the trial's file name;
+    repeated records ``<file_name>#k`` are other annotations, so they are not covered)."""
+    from ada.llm.published import PublishedRun
+
+    keys = set(PublishedRun("alfred-dev", data_root).keys("goal", 0))
+    return tuple(t.id for t in tasks if t.id in keys)
+
+
+def alfred_dev_supervised_ids(tasks: Sequence[Task], data_root=None) -> tuple[str, ...]:
+    """Tasks whose annotation appears as a worked example (``;; Goal:`` followed by its PDDL goal) in
+    the alfred-dev run's goal prompts: the goals the authors' run was given as supervision."""
+    import re
+
+    from ada.llm.published import PublishedRun
+
+    r = PublishedRun("alfred-dev", data_root)
+    shown: set[str] = set()
+    for key in r.keys("goal", 0):
+        prompt = r.raw_prompt("goal", 0, key) or ""
+        goals = re.findall(r";; Goal:\s*\n(.*?)\n", prompt if isinstance(prompt, str) else "")
+        shown |= {g.strip().lower() for g in goals[:-1]}  # the last one is the task asked
+    return tuple(t.id for t in tasks if t.language.strip().lower() in shown)
 
 
 # ----------------------------------------------------------------------------- operator audit

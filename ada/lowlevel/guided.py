@@ -51,6 +51,7 @@ class PolicyConfig:
     max_bindings: int = 2  # groundings tried per trajectory
     max_candidates: int = 64  # (key, trajectory) pairs considered per search
     max_extra_literals: int | None = None  # side-effect literals allowed in a reused key
+    max_join_steps: int | None = 20_000  # candidate facts tried per context join (bind_context)
 
 
 DEFAULT_CONFIG = PolicyConfig()
@@ -107,7 +108,8 @@ def search_subgoal(
                 tried = 0
                 for b0 in match_subgoal(key, pending, objects, config.max_bindings):
                     for b in bind_context(traj.context, b0, variables, types, state_index, objects,
-                                          config.max_bindings, checks=not relaxed):
+                                          config.max_bindings, checks=not relaxed,
+                                          max_steps=config.max_join_steps):
                         if not relaxed:
                             exact.add(ci)
                         actions = ground_actions(traj.actions, b)

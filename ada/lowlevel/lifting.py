@@ -278,6 +278,7 @@ def bind_context(
     objects: Mapping[str, str],
     limit: int,
     checks: bool = True,
+    max_steps: int | None = None,
 ) -> Iterator[dict[str, str]]:
     """Extensions of ``binding`` to all ``variables`` such that every context atom holds.
 
@@ -289,6 +290,10 @@ def bind_context(
     atoms whose variables are all bound by the time they come up (the ones closing a cycle, such as
     "the two tiles are adjacent" between two objects' tiles, or facts about already-bound variables)
     are not checked. The result is a superset of the exact bindings; simulation decides.
+
+    ``max_steps`` bounds the work: at most that many candidate facts are tried in all (the join is
+    exponential in the worst case, e.g. many context atoms over independent variables with no
+    joint match — ALFRED states have hundreds of facts); None: unbounded.
     """
     by_type: dict[str, list[str]] = defaultdict(list)
     for o in sorted(objects):
@@ -298,6 +303,7 @@ def bind_context(
     remaining = list(context)
     free = [v for v in variables if v not in b]
     count = 0
+    steps = 0
 
     def unbound(a: Atom) -> int:
         return sum(1 for t in a.args if t.startswith("?v") and t not in b)
@@ -316,6 +322,9 @@ def bind_context(
                 yield from rec(rest)
             return
         for cand in state_index.get(pattern.predicate, ()):
+            nonlocal_steps()
+            if count >= limit:
+                return
             if len(cand.args) != len(pattern.args):
                 continue
             added: list[str] = []
@@ -342,6 +351,12 @@ def bind_context(
                 del inv[b.pop(v)]
             if count >= limit:
                 return
+
+    def nonlocal_steps() -> None:
+        nonlocal steps, count
+        steps += 1
+        if max_steps is not None and steps > max_steps:
+            count = limit  # out of budget: stop as if the limit were reached
 
     sets: dict[str, frozenset[Atom]] = {}
 

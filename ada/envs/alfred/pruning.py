@@ -133,6 +133,10 @@ class PrunedPlanner:
 
     inner: Planner
     fallback: bool = True
+    fallback_timeout: float | None = None
+    """At most this many seconds for the full-problem fallback (None: whatever time is left).
+    Grounding a whole scene can take 30 s and more; a wrong candidate goal makes the pruned problem
+    unsolvable, and the full one usually too."""
 
     @property
     def name(self) -> str:
@@ -152,6 +156,8 @@ class PrunedPlanner:
         timings = (("prune", t_prune),) + res.timings
         if res.status is PlanStatus.UNSOLVABLE and self.fallback:
             left = max(1.0, timeout - (time.perf_counter() - t0))
+            if self.fallback_timeout is not None:
+                left = min(left, self.fallback_timeout)
             full = self.inner.plan(domain, problem, left)
             return PlanResult(full.status, self.name, full.plan, "pruned problem unsolvable; planned on the full one",
                               timings + (("fallback", full.total_time),) + full.timings, full.expanded, full.cached)

@@ -1,0 +1,196 @@
+"""ALFRED as a learning environment: what ``ada learn alfred``, the baselines and Table 1 use.
+
+``alfred_environment()`` bundles, for the learning loop (``ada.environments.LearningEnvironment``):
+
+- the vocabulary P (``alfred_vocabulary``: the reference domain's 25 predicates and type constants);
+- the **initial library** the learner is given — the paper's pick-and-place operators
+  (``initial_library``: ``GotoLocation``, ``PickupObjectInReceptacle``, ``PickupObjectNotInReceptacle``,
+  ``PutObjectInReceptacle``, ``PutReceptacleObjectInReceptacle``), never the skills to learn;
+- the static predicates (facts of the scene: repair drops them from effects);
+- ``ALFRED_STATE``: an initial state in a prompt shows object categories and ``*-able`` flags only;
+- per task the scene's ``AlfredSimulator`` — **with the heat/cool/clean macro actions by default**
+  (``macros=True``): the reference semantics the LLM proposes ("heat the mug you hold at the
+  microwave") need 4-8 primitive actions per step, which a 50-node BFS cannot reach (docs/alfred.md,
+  "Why the macros"); ``macros=False`` gives the primitive-only simulator;
+- Fast Downward on the relevance-pruned problem (``default_planner``), behind an in-memory plan cache
+  shared by every planner the environment makes (optionally a directory: ``plan_cache_dir`` or
+  ``$ADA_PLAN_CACHE``); ``planner="lifted"`` swaps in the lifted planner;
+- the low-level budget 50 (``ALFRED_BUDGET``) and an arity limit (``ALFRED_MAX_ARITY``);
+- decomposition examples constructed on the hand-written toy kitchen (``ada.envs.alfred.toy``), so
+  no benchmark task leaks into a prompt.
+
+``alfred_oracle(tasks)`` is the ground truth the simulated model (a TEST DOUBLE) answers from: each
+task's hidden goal, a plan sketch over ``ground_truth_library()`` (planned with the lifted planner on
+the pruned problem, ~20 ms a task), and the ground-truth operator definitions. The learner never
+sees it.
+"""
+
+from __future__ import annotations
+
+import os
+from functools import lru_cache
+from pathlib import Path
+from typing import Sequence
+
+from ada.core.domain import Domain, Library
+from ada.core.env import Task
+from ada.core.problem import Problem
+from ada.errors import ConfigError
+
+ALFRED_BENCHMARK = "alfred"
+"""The Table 1 column: the paper's 223 training tasks (``alfred-223``)."""
+
+ALFRED_TASK_SETS = {"alfred": "alfred-223", "alfred-223": "alfred-223", "alfred-clean": "alfred-clean",
+                    "alfred-cot-250": "alfred-cot-250", "alfred-all": "alfred-all"}
+"""Learning-environment names -> ``ada.envs.alfred.load_benchmark`` names."""
+
+ALFRED_MAX_ARITY = 6
+"""Operators with more parameters are rejected by repair. The ground-truth operators have at most 5
+(a slice: agent, location, object, knife, receptacle); the published GPT-3.5 definitions at most 5."""
+
+
+def is_alfred(benchmark: str) -> bool:
+    return benchmark in ALFRED_TASK_SETS
+
+
+FALLBACK_TIMEOUT = 5.0
+"""Seconds the planner may spend on the whole scene when the pruned problem is unsolvable (see
+``PrunedPlanner``): during learning most such problems come from wrong candidate goals."""
+
+
+def _planner_factory(planner: str, plan_cache_dir: str | os.PathLike | None):
+    from ada.planning.cache import CachedPlanner, PlanCache
+
+    cache_dir = plan_cache_dir if plan_cache_dir is not None else os.environ.get("ADA_PLAN_CACHE") or None
+    cache = PlanCache(Path(cache_dir) if cache_dir else None)
+
+    def make():
+        from ada.envs.alfred.pruning import PrunedPlanner
+        from ada.planning import make_planner
+
+        inner = make_planner("fd" if planner in ("fd", "fast-downward") else planner)
+        # cache the call on the pruned problem (small text, so the key is cheap)
+        return PrunedPlanner(CachedPlanner(inner, cache), fallback_timeout=FALLBACK_TIMEOUT)
+
+    make.cache = cache  # type: ignore[attr-defined]
+    return make
+
+
+@lru_cache(maxsize=2)
+def alfred_example_problems(macros: bool = True) -> tuple[Problem, ...]:
+    """Problems to construct decomposition examples from: the toy kitchen (not a benchmark scene)."""
+    from ada.core.formula import Atom, Exists, Param
+    from ada.envs.alfred.problem import scene_problem
+    from ada.envs.alfred.simulator import AlfredSimulator
+    from ada.envs.alfred.toy import toy_scene
+
+    sim = AlfredSimulator(toy_scene(), macros=macros)
+    goal = Exists((Param("?o", "object"),), Atom("holdsAny", ("agent1",)))
+    return (scene_problem(sim, goal, "toy_kitchen"),)
+
+
+def alfred_environment(
+    benchmark: str = ALFRED_BENCHMARK,
+    *,
+    macros: bool = True,
+    planner: str | None = None,
+    budget: int | None = None,
+    max_arity: int | None = None,
+    data_root: str | os.PathLike | None = None,
+    plan_cache_dir: str | os.PathLike | None = None,
+    check_station: bool | None = None,
+    distinct_parameters: bool | None = None,
+):
+    """The ALFRED learning environment (see the module doc). ``check_station`` and
+    ``distinct_parameters`` are Mini Minecraft settings, accepted and ignored so that callers can pass
+    the same keywords for every benchmark."""
+    from ada.environments import LearningEnvironment
+    from ada.envs.alfred.operators import ground_truth_library, initial_library
+    from ada.envs.alfred.solve import ALFRED_BUDGET
+    from ada.envs.alfred.tasks import simulator_for
+    from ada.envs.alfred.vocabulary import STATIC_PREDICATES, alfred_vocabulary
+    from ada.prompts.render import ALFRED_STATE
+
+    if not is_alfred(benchmark):
+        raise ConfigError(f"unknown ALFRED learning benchmark {benchmark!r} (known: {', '.join(ALFRED_TASK_SETS)})")
+    name = planner or "fd"
+    if name == "lifted-distinct":
+        name = "lifted"
+    root = str(data_root) if data_root is not None else None
+    notes = [f"ALFRED {ALFRED_TASK_SETS[benchmark]}; high-level planner: "
+             f"{'Fast Downward (lama-first)' if name in ('fd', 'fast-downward') else name} on the relevance-pruned problem"]
+    notes.append("simulator with heat/cool/clean macro actions (ALFRED's expert procedures as one action; "
+                 "docs/alfred.md)" if macros else "primitive actions only (no heat/cool/clean macros)")
+    return LearningEnvironment(
+        name=f"alfred:{benchmark}",
+        vocabulary=alfred_vocabulary(),
+        initial_library=initial_library(),
+        static_predicates=frozenset(STATIC_PREDICATES),
+        state_spec=ALFRED_STATE,
+        make_simulator=lambda task: simulator_for(task, root, macros=macros),
+        make_planner=_planner_factory(name, plan_cache_dir),
+        low_level_budget=ALFRED_BUDGET if budget is None else budget,
+        max_arity=ALFRED_MAX_ARITY if max_arity is None else max_arity,
+        ground_truth_library=ground_truth_library(),
+        example_problems=alfred_example_problems(macros),
+        notes=tuple(notes),
+    )
+
+
+def load_alfred_tasks(
+    benchmark: str = ALFRED_BENCHMARK, *, data_root: str | os.PathLike | None = None,
+    splits: Sequence[str] | None = ("train",),
+) -> tuple[Task, ...]:
+    """``alfred`` = ``alfred-223``: the paper's 223 training tasks (repeated records are tasks
+    ``<file_name>#k``). ``splits=None`` keeps every split the task set has."""
+    from ada.envs.alfred.tasks import load_benchmark
+
+    if not is_alfred(benchmark):
+        raise ConfigError(f"unknown ALFRED learning benchmark {benchmark!r} (known: {', '.join(ALFRED_TASK_SETS)})")
+    tasks = load_benchmark(ALFRED_TASK_SETS[benchmark], data_root).tasks
+    return tuple(t for t in tasks if splits is None or t.split in splits)
+
+
+# ----------------------------------------------------------------------------- ground truth
+
+
+def ground_truth_plans(tasks: Sequence[Task], library: Library | None = None, *, planner=None,
+                       timeout: float = 30.0) -> dict[str, tuple]:
+    """Task id -> a high-level plan (``PlanStep``s) over ``library`` (default: the ground-truth
+    library) for the task's hidden goal, from its initial state; unsolvable tasks are left out."""
+    from ada.envs.alfred.operators import ground_truth_library
+    from ada.envs.alfred.pruning import PrunedPlanner
+    from ada.envs.alfred.vocabulary import alfred_vocabulary
+    from ada.planning import make_planner
+
+    lib = library if library is not None else ground_truth_library()
+    domain = Domain(alfred_vocabulary(), lib)
+    p = planner if planner is not None else PrunedPlanner(make_planner("lifted"))
+    out: dict[str, tuple] = {}
+    for t in tasks:
+        r = p.plan(domain, t.problem, timeout)
+        if r.plan is not None and r.status.value == "solved":
+            out[t.id] = tuple(r.plan.steps)
+    return out
+
+
+def alfred_oracle(tasks: Sequence[Task]):
+    """The simulated model's ground truth for ALFRED ``tasks`` (``ada.environments.TaskOracle``)."""
+    from ada.environments import TaskOracle
+    from ada.envs.alfred.operators import ground_truth_library
+    from ada.envs.alfred.vocabulary import alfred_vocabulary
+
+    gt = ground_truth_library()
+    plans = ground_truth_plans(tasks, gt)
+    return TaskOracle(
+        goals={t.id: t.problem.goal.to_pddl() for t in tasks},
+        plans={k: tuple((s.action, s.args) for s in v) for k, v in plans.items()},
+        operators={o.name: o.to_pddl(indent="") for o in gt},
+        vocabulary=alfred_vocabulary(),
+    )
+
+
+__all__ = [
+    "ALFRED_BENCHMARK", "ALFRED_MAX_ARITY", "ALFRED_TASK_SETS", "alfred_environment", "alfred_example_problems",
+    "alfred_oracle", "ground_truth_plans", "is_alfred", "load_alfred_tasks",
+]
