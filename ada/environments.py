@@ -124,11 +124,11 @@ def load_tasks(
     benchmark: str, *, source: str = "reference", data_root: str | os.PathLike | None = None,
     splits: Sequence[str] | None = ("train",), seed: int = 0,
 ) -> tuple[Task, ...]:
-    if benchmark in ALFRED_BENCHMARKS:  # the authors' task lists on the real scenes (no generator)
+    if benchmark in ALFRED_BENCHMARKS:
+        # ALFRED has only the authors' task lists on the real scenes (no generator): ``source``, a
+        # Mini Minecraft choice, does not apply
         from ada.envs.alfred.learning import load_alfred_tasks
 
-        if source != "reference":
-            raise ConfigError(f"ALFRED has only the reference task lists (source={source!r} asked)")
         return load_alfred_tasks(benchmark, data_root=data_root, splits=splits)
     if benchmark in MINECRAFT_INITIAL:
         from ada.envs.minecraft import load_benchmark

@@ -161,6 +161,10 @@ def test_the_shipped_offline_config_is_valid():
     cells = expand_cells(cfg)
     published = {c.id for c in cells if c.llm_kind == "published"}
     assert published == {"ada-mining-published-s0", "ada-crafting-published-s0", "ada-compositional-published-s0",
-                         "lowlevel-mining-published-s0", "lowlevel-crafting-published-s0"}
+                         "lowlevel-mining-published-s0", "lowlevel-crafting-published-s0",
+                         "ada-alfred-published-s0", "lowlevel-alfred-published-s0"}
     assert all(c.llm_kind == "simulated" for c in cells if c.id not in published)
+    alfred = {c.id for c in cells if c.benchmark == "alfred"}
+    assert alfred == {"ada-alfred-published-s0", "ada-alfred-simulated-s0", "lowlevel-alfred-published-s0",
+                      "lowlevel-alfred-simulated-s0", "subgoals-alfred-simulated-s0", "codepolicy-alfred-simulated-s0"}
     assert {c.seed for c in cells if c.llm_kind == "simulated" and c.benchmark != "alfred"} == {0, 1, 2}

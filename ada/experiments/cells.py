@@ -21,10 +21,13 @@ from ada.experiments.config import DATASETS, ExperimentConfig, ExperimentConfigE
 PUBLISHED_CELLS = {
     ("ada", "mining"), ("ada", "crafting"), ("ada", "compositional"),
     ("lowlevel", "mining"), ("lowlevel", "crafting"),
+    ("ada", "alfred"), ("lowlevel", "alfred"),
 }
 """Cells the authors' published GPT-3.5 outputs can fill: Ada's Mining and Crafting runs (and
-Compositional from their union), and Low-level Planning Only from the same runs' goal proposals.
-The published runs hold no subgoal sequences, programs or compositional goals."""
+Compositional from their union), and Low-level Planning Only from the same runs' goal proposals;
+on ALFRED, Ada and Low-level Planning Only from the alfred-dev development run (one iteration, goal
+proposals for 23 of the 223 tasks: the others are counted unsolved, see ``ada.replay``). The
+published runs hold no subgoal sequences, programs or compositional goals."""
 
 COMPOSITIONAL_SOURCES = ("mining", "crafting")
 

@@ -165,12 +165,14 @@ def _run_baseline(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
     spec = cell.llm_spec
     station = cell.check_station
     config = BaselineConfig(iterations=cell.iterations, seed=cell.seed)
+    replay_notes: tuple[str, ...] = ()
     if cell.llm_kind == "published":
         from ada.replay import replay_setting
 
         rs = replay_setting(cell.dataset, tasks, check_station=station)
         spec, station = rs.llm_spec, rs.check_station
         config = BaselineConfig.from_ada(rs.config, iterations=cell.iterations, seed=cell.seed)
+        replay_notes = tuple(rs.notes)
     if spec is None:
         raise ConfigError(f"{cell.id}: the baselines have no project cassette; give an llm")
     station = True if station is None else station
@@ -192,13 +194,16 @@ def _run_baseline(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
     label = result.llm or llm.describe()
     if cell.llm_kind == "published":
         label = f"published GPT-3.5 goal proposals ({spec})"
+        if spec.startswith("published:alfred-dev"):
+            label += ("; alfred-dev = ONE development iteration, not the paper's final run; "
+                      + next((n.split(";")[0] for n in replay_notes if " tasks have published " in n), ""))
     return _base(
         cell, key, status="ok", llm_kind=cell.llm_kind, llm_label=label, simulated=llm.simulated,
         n_tasks=result.n_tasks, solved=result.solved_count, solved_ids=tuple(sorted(result.solved_ids)), curve=curve,
         library=tuple(sorted(s.name for s in result.skills)), library_file=lib_file, check_station=station,
         tokens_estimated=_estimated(cell.llm_kind),
         failures_by_reason=tuple(sorted(result.iterations[-1].failures_by_reason)) if result.iterations else (),
-        notes=tuple(env.notes),
+        notes=tuple(env.notes) + replay_notes,
     )
 
 

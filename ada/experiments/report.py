@@ -264,6 +264,8 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
         legend.append("¹ " + "; ".join(nr) + ". Not faked: these cells are left empty.")
     if not any(g.benchmark == "alfred" for g in groups):
         legend.append("ALFRED: not in this experiment.")
+    else:
+        legend.extend(alfred_footnotes(groups))
     doc.add(Bullets(tuple(legend)))
     unused = [s for s in SYSTEMS if s not in systems]
     if unused:
@@ -432,3 +434,19 @@ def write_report(exp_dir: str | os.PathLike, out: str | os.PathLike | None = Non
 
 
 __all__ = ["Group", "SOURCES", "aggregate", "build_report", "fmt_entry", "write_report"]
+
+
+def alfred_footnotes(groups) -> list[str]:
+    """What the ALFRED column's cells are: the task set, the simulator setting, and for published
+    cells how much of the benchmark the published outputs cover (taken from the cells' notes)."""
+    out = ["ALFRED: the paper's 223 training tasks (alfred-223) on ALFWorld's scenes in ada's symbolic simulator, "
+           "Fast Downward on relevance-pruned problems, low-level budget 50; see docs/alfred.md, \"Learning on ALFRED\"."]
+    notes = sorted({n for g in groups if g.benchmark == "alfred" for r in g.ok_results for n in r.notes})
+    for n in notes:
+        if n.startswith("simulator with") or n.startswith("primitive actions only"):
+            out.append(f"ALFRED simulator: {n}.")
+    published = [n for n in notes if " tasks have published " in n or n.startswith("published alfred-dev run")]
+    if published:
+        out.append("ALFRED published cells: " + "; ".join(published) + ". Missing answers are never filled from "
+                   "the simulated model.")
+    return out
