@@ -12,6 +12,7 @@ from ada.planning.base import PlanResult, PlanStatus
 from ada.planning.lifted.grounding import Deadline, GroundingTooLarge, GroundTask, ground
 from ada.planning.lifted.heuristic import INF, FFHeuristic
 from ada.planning.lifted.normalize import normalize
+from ada.planning.lifted.pigeonhole import prune_never_applicable
 from ada.planning.lifted.relevance import relevant_operators
 from ada.planning.lifted.search import greedy_search
 from ada.planning.lifted.symmetry import Canonicalizer, interchangeable_classes
@@ -50,7 +51,7 @@ class LiftedPlanner:
             return PlanResult(status, self.name, plan, message, tuple(timings), expanded)
 
         try:
-            task = normalize(domain, problem)
+            task = prune_never_applicable(normalize(domain, problem))
             ops = relevant_operators(task)
             lap("prune")
             if not any(o.is_goal for o in ops):

@@ -1,0 +1,115 @@
+"""Pigeonhole pruning in the lifted planner: sound (checked by brute force) and effective."""
+
+from __future__ import annotations
+
+import itertools
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ada.pddl import parse_domain, parse_problem
+from ada.planning.base import PlanStatus
+from ada.planning.distinct import DistinctParametersPlanner
+from ada.planning.lifted import LiftedPlanner
+from ada.planning.lifted.normalize import NormalOperator, NormalTask
+from ada.planning.lifted.pigeonhole import never_applicable
+
+OBJECTS = (("a1", "ta"), ("a2", "ta"), ("a3", "ta"), ("b1", "tb"), ("b2", "tb"), ("c1", "tc"))
+
+
+def _is_subtype(sub: str, sup: str) -> bool:
+    return (sub, sup) in {("tc", "ta")}
+
+
+def _task(op: NormalOperator) -> NormalTask:
+    return NormalTask((op,), OBJECTS, frozenset(), _is_subtype)
+
+
+@st.composite
+def operators(draw):
+    n = draw(st.integers(1, 5))
+    types = tuple((draw(st.sampled_from(["ta", "tb", "tc"])),) for _ in range(n))
+    variables = tuple(f"?v{i}" for i in range(n))
+    pairs = [(a, b) for a, b in itertools.combinations(variables, 2)]
+    neq = tuple(p for p in pairs if draw(st.booleans()))
+    return NormalOperator("op", "op", variables, types, variables, (), (), neq, (), ())
+
+
+def _has_assignment(op: NormalOperator, task: NormalTask) -> bool:
+    domains = [task.objects_of_types(ts) for ts in op.var_types]
+    index = {v: i for i, v in enumerate(op.variables)}
+    for values in itertools.product(*domains):
+        if all(values[index[a]] != values[index[b]] for a, b in op.neq):
+            return True
+    return False
+
+
+@settings(max_examples=300, deadline=None)
+@given(operators())
+def test_never_applicable_is_sound(op):
+    task = _task(op)
+    if never_applicable(op, task):
+        assert not _has_assignment(op, task)
+
+
+def _all_different(vs, t):
+    return NormalOperator("op", "op", vs, ((t,),) * len(vs), vs, (), (), tuple(itertools.combinations(vs, 2)), (), ())
+
+
+def test_detects_more_distinct_variables_than_objects():
+    vs = ("?x", "?y", "?z", "?w", "?u")
+    assert not never_applicable(_all_different(vs[:4], "ta"), _task(_all_different(vs[:4], "ta")))  # a1..a3 + c1
+    five = _all_different(vs, "ta")
+    assert never_applicable(five, _task(five))
+    three_b = _all_different(vs[:3], "tb")
+    assert never_applicable(three_b, _task(three_b))
+    # not all pairs different: ?x = ?z allowed, so two tb objects suffice
+    partial = NormalOperator("op", "op", vs[:3], (("tb",),) * 3, vs[:3], (), (), (("?x", "?y"), ("?y", "?z")), (), ())
+    assert not never_applicable(partial, _task(partial))
+
+
+DOMAIN = """
+(define (domain slots)
+  (:requirements :strips :typing :negative-preconditions)
+  (:types slot item)
+  (:predicates (holding ?s - slot ?i - item) (empty ?s - slot) (have-sword))
+  (:action pick
+    :parameters (?s - slot ?i - item)
+    :precondition (and (empty ?s) (not (holding ?s ?i)))
+    :effect (and (holding ?s ?i) (not (empty ?s))))
+  (:action craft-sword
+    :parameters (?s1 - slot ?s2 - slot ?s3 - slot ?t - slot ?i - item ?j - item)
+    :precondition (and (holding ?s1 ?i) (holding ?s2 ?i) (holding ?s3 ?j) (empty ?t))
+    :effect (and (have-sword))))
+"""
+
+
+def _problem(n_slots: int) -> str:
+    slots = " ".join(f"s{i}" for i in range(n_slots))
+    empties = " ".join(f"(empty s{i})" for i in range(n_slots))
+    return f"""
+(define (problem p) (:domain slots)
+  (:objects {slots} - slot stick iron - item)
+  (:init {empties})
+  (:goal (have-sword)))
+"""
+
+
+def test_injective_semantics_proves_unsolvable_without_search():
+    domain = parse_domain(DOMAIN)
+    planner = DistinctParametersPlanner(LiftedPlanner())
+    three = planner.plan(domain, parse_problem(_problem(3)), timeout=30)
+    assert three.status is PlanStatus.UNSOLVABLE
+    assert three.expanded in (None, 0)
+    # plain semantics: two slots may coincide, so three slots suffice
+    plain = LiftedPlanner().plan(domain, parse_problem(_problem(3)), timeout=30)
+    assert plain.status is PlanStatus.SOLVED
+
+
+def test_enough_objects_still_plans():
+    # four slots: the injective sword has instances (pick does not consume the item), pruning
+    # keeps it and the search finds the plan
+    domain = parse_domain(DOMAIN)
+    r = DistinctParametersPlanner(LiftedPlanner()).plan(domain, parse_problem(_problem(4)), timeout=30)
+    assert r.status is PlanStatus.SOLVED
+    assert r.plan.steps[-1].action == "craft-sword"
