@@ -8,6 +8,11 @@ operator achieves is relaxed-reachable, and the search exhausts the real state s
 say "unsolvable". Typical case: an LLM-written ``craft-sword`` that asks for four different
 inventory slots in a problem with three.
 
+A variable's domain is the objects of its types, narrowed by its *static* unary preconditions: a
+positive literal whose only variable it is (e.g. ``(object-of-type ?x Wood)``) and that no
+operator's add effect can unify with holds exactly for the objects the initial state names — two
+different woods cannot come from a problem with one wood and no way to make more.
+
 The test is sound: a clique of mutually different variables whose domains all lie inside a set
 ``D`` needs ``|D|`` at least the clique's size. Cliques are found greedily (a lower bound on the
 largest), so the test never prunes an operator that has an instance.
@@ -15,10 +20,34 @@ largest), so the test never prunes an operator that has an instance.
 
 from __future__ import annotations
 
-from ada.planning.lifted.normalize import NormalOperator, NormalTask
+from ada.core.formula import is_variable
+from ada.planning.lifted.normalize import NormalOperator, NormalTask, Tup
 
 
-def never_applicable(op: NormalOperator, task: NormalTask) -> bool:
+def _may_add(pattern: Tup, adds: tuple[Tup, ...]) -> bool:
+    """Whether an add effect may make an instance of ``pattern`` (constants must match)."""
+    for e in adds:
+        if e[0] == pattern[0] and len(e) == len(pattern) and all(
+            is_variable(x) or is_variable(y) or x == y for x, y in zip(e[1:], pattern[1:])
+        ):
+            return True
+    return False
+
+
+def _domain(op: NormalOperator, i: int, task: NormalTask, adds: tuple[Tup, ...]) -> frozenset[str]:
+    var = op.variables[i]
+    dom = set(task.objects_of_types(op.var_types[i]))
+    for lit in op.pos:
+        args = lit[1:]
+        if var not in args or any(is_variable(a) and a != var for a in args):
+            continue
+        if _may_add(lit, adds):
+            continue
+        dom &= {o for o in dom if (lit[0], *(o if a == var else a for a in args)) in task.init}
+    return frozenset(dom)
+
+
+def never_applicable(op: NormalOperator, task: NormalTask, adds: tuple[Tup, ...] | None = None) -> bool:
     """Whether ``op``'s inequalities between variables cannot all hold in ``task``'s objects."""
     if not op.neq:
         return False
@@ -31,8 +60,10 @@ def never_applicable(op: NormalOperator, task: NormalTask) -> bool:
             differ.add((j, i))
     if not differ:
         return False
-    domains = [frozenset(task.objects_of_types(ts)) for ts in op.var_types]
+    if adds is None:
+        adds = tuple(e for o in task.operators for e in o.add)
     constrained = sorted({i for i, _ in differ})
+    domains = {i: _domain(op, i, task, adds) for i in constrained}
     for d in sorted({domains[i] for i in constrained}, key=lambda s: (len(s), sorted(s))):
         inside = [i for i in constrained if domains[i] <= d]
         if len(inside) <= len(d):
@@ -49,7 +80,8 @@ def never_applicable(op: NormalOperator, task: NormalTask) -> bool:
 
 def prune_never_applicable(task: NormalTask) -> NormalTask:
     """``task`` without the operators :func:`never_applicable` proves dead (goal operators included)."""
-    kept = tuple(o for o in task.operators if not never_applicable(o, task))
+    adds = tuple(e for o in task.operators for e in o.add)
+    kept = tuple(o for o in task.operators if not never_applicable(o, task, adds))
     if len(kept) == len(task.operators):
         return task
     return NormalTask(kept, task.objects, task.init, task.is_subtype)

@@ -1,4 +1,5 @@
-"""Pigeonhole pruning in the lifted planner: sound (checked by brute force) and effective."""
+"""Inequalities in the lifted planner: pigeonhole pruning (sound, checked by brute force), with
+domains narrowed by static preconditions."""
 
 from __future__ import annotations
 
@@ -21,8 +22,8 @@ def _is_subtype(sub: str, sup: str) -> bool:
     return (sub, sup) in {("tc", "ta")}
 
 
-def _task(op: NormalOperator) -> NormalTask:
-    return NormalTask((op,), OBJECTS, frozenset(), _is_subtype)
+def _task(op: NormalOperator, init: frozenset = frozenset()) -> NormalTask:
+    return NormalTask((op,), OBJECTS, init, _is_subtype)
 
 
 @st.composite
@@ -32,14 +33,21 @@ def operators(draw):
     variables = tuple(f"?v{i}" for i in range(n))
     pairs = [(a, b) for a, b in itertools.combinations(variables, 2)]
     neq = tuple(p for p in pairs if draw(st.booleans()))
-    return NormalOperator("op", "op", variables, types, variables, (), (), neq, (), ())
+    # static unary preconditions (nothing adds k): they narrow the variables' domains
+    pos = tuple(("k", v) for v in variables if draw(st.booleans()))
+    return NormalOperator("op", "op", variables, types, variables, pos, (), neq, (), ())
+
+
+STATIC_K = frozenset({("k", "a1"), ("k", "a2"), ("k", "b1"), ("k", "c1")})
 
 
 def _has_assignment(op: NormalOperator, task: NormalTask) -> bool:
     domains = [task.objects_of_types(ts) for ts in op.var_types]
     index = {v: i for i, v in enumerate(op.variables)}
     for values in itertools.product(*domains):
-        if all(values[index[a]] != values[index[b]] for a, b in op.neq):
+        if all(values[index[a]] != values[index[b]] for a, b in op.neq) and all(
+            (lit[0], *(values[index[x]] for x in lit[1:])) in task.init for lit in op.pos
+        ):
             return True
     return False
 
@@ -47,7 +55,7 @@ def _has_assignment(op: NormalOperator, task: NormalTask) -> bool:
 @settings(max_examples=300, deadline=None)
 @given(operators())
 def test_never_applicable_is_sound(op):
-    task = _task(op)
+    task = _task(op, STATIC_K)
     if never_applicable(op, task):
         assert not _has_assignment(op, task)
 
@@ -113,3 +121,34 @@ def test_enough_objects_still_plans():
     r = DistinctParametersPlanner(LiftedPlanner()).plan(domain, parse_problem(_problem(4)), timeout=30)
     assert r.status is PlanStatus.SOLVED
     assert r.plan.steps[-1].action == "craft-sword"
+
+
+def _two_woods_domain(with_maker: bool) -> str:
+    maker = """
+  (:action grow :parameters (?x - item)
+    :precondition (and (sapling ?x))
+    :effect (and (wood ?x) (not (sapling ?x))))""" if with_maker else ""
+    return f"""
+(define (domain woods)
+  (:requirements :strips :typing)
+  (:types item)
+  (:predicates (wood ?x - item) (sapling ?x - item) (boat))
+  (:action boat :parameters (?x - item ?y - item)
+    :precondition (and (wood ?x) (wood ?y))
+    :effect (and (boat))){maker})
+"""
+
+
+WOODS_PROBLEM = """(define (problem p) (:domain woods) (:objects w s - item)
+  (:init (wood w) (sapling s)) (:goal (boat)))"""
+
+
+def test_static_preconditions_narrow_the_domains():
+    planner = DistinctParametersPlanner(LiftedPlanner())
+    # one wood and nothing makes wood: two different woods are impossible, proved without search
+    r = planner.plan(parse_domain(_two_woods_domain(False)), parse_problem(WOODS_PROBLEM), timeout=30)
+    assert r.status is PlanStatus.UNSOLVABLE and r.expanded in (None, 0)
+    # an operator that makes wood: (wood ?x) is not static, the boat is reachable
+    r = planner.plan(parse_domain(_two_woods_domain(True)), parse_problem(WOODS_PROBLEM), timeout=30)
+    assert r.status is PlanStatus.SOLVED
+    assert [s.action for s in r.plan.steps] == ["grow", "boat"]
