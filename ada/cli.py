@@ -169,6 +169,12 @@ def learn_cmd(
                 state, setup = learn_benchmark(benchmark, run_dir, on_event=on_event, on_iteration=on_iteration, **kwargs)
         except AdaError as e:
             console.print(f"[red]error:[/red] {e}")
+            from ada.errors import ReplayMiss
+
+            if llm is None and not resume and isinstance(e, ReplayMiss):
+                console.print("hint: the project cassette records the default run (every task, the default "
+                              "iterations and seed); other options ask other prompts. For such a run use "
+                              "--llm simulated: the same test double, answering live.")
             raise typer.Exit(2) from None
     console.print(f"LLM source: {setup.llm_label}")
     console.print(f"{setup.benchmark}: solved {len(state.solved)}/{len(setup.tasks)} training tasks in "

@@ -39,3 +39,13 @@ def test_plan_reference_dataset_record(shared_data):
                             str(ref / "dataset/crafting_world_v20230204_mining_only/dataset.json") + "#train_0"])
     assert r.exit_code == 0, r.output
     assert "plan valid" in r.stdout and "(mine-wood" in r.stdout
+
+
+def test_learn_with_the_default_cassette_and_other_options_explains_the_miss(tmp_path):
+    # the project cassette holds the default run's prompts; --limit changes the goal examples,
+    # so strict replay misses: a clear error, a hint towards --llm simulated, exit code 2
+    r = runner.invoke(app, ["learn", "--limit", "5", "--out", str(tmp_path / "run")])
+    assert r.exit_code == 2
+    text = " ".join(r.output.split())
+    assert "strict replay" in text
+    assert "--llm simulated" in text
