@@ -36,7 +36,7 @@ from __future__ import annotations
 import re
 from typing import Sequence
 
-from ada.baselines.minecraft_code import Call, Program
+from ada.baselines.minecraft_code import Call, Program, quote, step_binding
 from ada.core import Library, PlanStep
 
 HELPERS: dict[str, str] = {
@@ -123,17 +123,6 @@ CALLS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
 )
 
 
-def _q(s: str) -> str:
-    return repr(str(s))
-
-
-def _binding(step: PlanStep, library: Library) -> dict[str, str] | None:
-    op = library.get(step.action)
-    if op is None or len(op.parameters) != len(step.args):
-        return None
-    return {p.name: a for p, a in zip(op.parameters, step.args)}
-
-
 def _add(program: Program, name: str) -> None:
     if name != "go_to":
         _add(program, "go_to")
@@ -154,16 +143,16 @@ def program_from_plan(plan: Sequence[PlanStep], library: Library) -> Program:
     program = Program()
     steps = list(plan)
     for i, step in enumerate(steps):
-        b = _binding(step, library)
+        b = step_binding(step, library)
         if b is None:
             continue
         base = re.sub(r"_\d+$", "", step.action)
         if base.startswith("GotoLocation"):
-            if i + 1 < len(steps) and _binding(steps[i + 1], library) is not None:
+            if i + 1 < len(steps) and step_binding(steps[i + 1], library) is not None:
                 continue
             target = b.get("?lEnd") or b.get("?l")
             if target is not None:
-                program.calls.append(Call("goto", [_q(target)]))
+                program.calls.append(Call("goto", [quote(target)]))
             continue
         found = _call_for(base)
         if found is None:
@@ -172,7 +161,7 @@ def program_from_plan(plan: Sequence[PlanStep], library: Library) -> Program:
         if not all(p in b for p in params):
             continue
         _add(program, skill)
-        program.calls.append(Call(skill, [_q(b[p]) for p in params]))
+        program.calls.append(Call(skill, [quote(b[p]) for p in params]))
     return program
 
 

@@ -113,11 +113,14 @@ class Program:
         return (body + "\n\n" + calls).strip() + "\n"
 
 
-def _q(s: str) -> str:
+def quote(s: str) -> str:
+    """``s`` as a Python string literal for generated program text."""
     return repr(str(s))
 
 
-def _binding(step: PlanStep, library: Library) -> dict[str, str] | None:
+def step_binding(step: PlanStep, library: Library) -> dict[str, str] | None:
+    """The step's arguments by its operator's parameter names; None for an unknown operator or a
+    step with the wrong number of arguments."""
     op = library.get(step.action)
     if op is None or len(op.parameters) != len(step.args):
         return None
@@ -137,20 +140,20 @@ def program_from_plan(plan: Sequence[PlanStep], library: Library) -> Program:
     program = Program()
     steps = list(plan)
     for i, step in enumerate(steps):
-        b = _binding(step, library)
+        b = step_binding(step, library)
         if b is None:
             continue
         base = re.sub(r"_\d+$", "", step.action)
         if base == "move-to":
-            if i + 1 < len(steps) and _binding(steps[i + 1], library) is not None:
+            if i + 1 < len(steps) and step_binding(steps[i + 1], library) is not None:
                 continue
-            program.calls.append(Call("move_to", [_q(b["?t2"])]))
+            program.calls.append(Call("move_to", [quote(b["?t2"])]))
         elif base == "pick-up":
             _add_skill(program, "fetch", HELPERS["fetch"])
-            program.calls.append(Call("fetch", [_q(b["?x"]), _q(b["?i"])]))
+            program.calls.append(Call("fetch", [quote(b["?x"]), quote(b["?i"])]))
         elif base == "place-down":
             _add_skill(program, "drop_at", HELPERS["drop_at"])
-            program.calls.append(Call("drop_at", [_q(b["?i"]), _q(b["?x"]), _q(b["?t"])]))
+            program.calls.append(Call("drop_at", [quote(b["?i"]), quote(b["?x"]), quote(b["?t"])]))
         else:
             source = skill_source(base)
             if source is None:
@@ -159,20 +162,20 @@ def program_from_plan(plan: Sequence[PlanStep], library: Library) -> Program:
             _add_skill(program, "go_to", HELPERS["go_to"])
             _add_skill(program, name, source)
             if base.startswith("mine"):
-                args = [_q(b["?x"]), _q(b["?targetinv"]), _q(b["?target"])]
+                args = [quote(b["?x"]), quote(b["?targetinv"]), quote(b["?target"])]
                 if "?tool" in b and "?toolinv" in b:
-                    args += [_q(b["?toolinv"]), _q(b["?tool"])]
+                    args += [quote(b["?toolinv"]), quote(b["?tool"])]
             else:
                 pairs = []
                 k = 1
                 while f"?ingredient{k}" in b:
-                    pairs.append(f"({_q(b[f'?ingredientinv{k}'])}, {_q(b[f'?ingredient{k}'])})")
+                    pairs.append(f"({quote(b[f'?ingredientinv{k}'])}, {quote(b[f'?ingredient{k}'])})")
                     k += 1
                 if "?ingredient" in b:
-                    pairs.append(f"({_q(b['?ingredientinv'])}, {_q(b['?ingredient'])})")
-                args = [_q(b["?station"]), _q(b["?targetinv"]), _q(b["?target"]), "[" + ", ".join(pairs) + "]"]
+                    pairs.append(f"({quote(b['?ingredientinv'])}, {quote(b['?ingredient'])})")
+                args = [quote(b["?station"]), quote(b["?targetinv"]), quote(b["?target"]), "[" + ", ".join(pairs) + "]"]
             program.calls.append(Call(name, args))
     return program
 
 
-__all__ = ["HELPERS", "Call", "Program", "program_from_plan", "skill_name", "skill_source"]
+__all__ = ["HELPERS", "Call", "Program", "program_from_plan", "quote", "skill_name", "skill_source", "step_binding"]
