@@ -20,21 +20,34 @@ largest), so the test never prunes an operator that has an instance.
 
 from __future__ import annotations
 
+from typing import Mapping
+
 from ada.core.formula import is_variable
 from ada.planning.lifted.normalize import NormalOperator, NormalTask, Tup
+from ada.planning.lifted.relevance import may_unify
+
+Adds = Mapping[str, tuple[Tup, ...]]  # predicate -> every operator's add effects of it
 
 
-def _may_add(pattern: Tup, adds: tuple[Tup, ...]) -> bool:
-    """Whether an add effect may make an instance of ``pattern`` (constants must match)."""
-    for e in adds:
-        if e[0] == pattern[0] and len(e) == len(pattern) and all(
-            is_variable(x) or is_variable(y) or x == y for x, y in zip(e[1:], pattern[1:])
-        ):
-            return True
-    return False
+def _adds_by_predicate(task: NormalTask) -> dict[str, tuple[Tup, ...]]:
+    out: dict[str, list[Tup]] = {}
+    for o in task.operators:
+        for e in o.add:
+            out.setdefault(e[0], []).append(e)
+    return {k: tuple(v) for k, v in out.items()}
 
 
-def _domain(op: NormalOperator, i: int, task: NormalTask, adds: tuple[Tup, ...]) -> frozenset[str]:
+def _any_constant(_const: str, _types: tuple[str, ...]) -> bool:
+    return True
+
+
+def _may_add(pattern: Tup, adds: Adds) -> bool:
+    """Whether an add effect may make an instance of ``pattern`` (constants must match; types are
+    not consulted)."""
+    return any(may_unify(e, {}, pattern, {}, _any_constant) for e in adds.get(pattern[0], ()))
+
+
+def _domain(op: NormalOperator, i: int, task: NormalTask, adds: Adds) -> frozenset[str]:
     var = op.variables[i]
     dom = set(task.objects_of_types(op.var_types[i]))
     for lit in op.pos:
@@ -43,11 +56,11 @@ def _domain(op: NormalOperator, i: int, task: NormalTask, adds: tuple[Tup, ...])
             continue
         if _may_add(lit, adds):
             continue
-        dom &= {o for o in dom if (lit[0], *(o if a == var else a for a in args)) in task.init}
+        dom = {o for o in dom if (lit[0], *(o if a == var else a for a in args)) in task.init}
     return frozenset(dom)
 
 
-def never_applicable(op: NormalOperator, task: NormalTask, adds: tuple[Tup, ...] | None = None) -> bool:
+def never_applicable(op: NormalOperator, task: NormalTask, adds: Adds | None = None) -> bool:
     """Whether ``op``'s inequalities between variables cannot all hold in ``task``'s objects."""
     if not op.neq:
         return False
@@ -61,7 +74,7 @@ def never_applicable(op: NormalOperator, task: NormalTask, adds: tuple[Tup, ...]
     if not differ:
         return False
     if adds is None:
-        adds = tuple(e for o in task.operators for e in o.add)
+        adds = _adds_by_predicate(task)
     constrained = sorted({i for i, _ in differ})
     domains = {i: _domain(op, i, task, adds) for i in constrained}
     for d in sorted({domains[i] for i in constrained}, key=lambda s: (len(s), sorted(s))):
@@ -80,7 +93,7 @@ def never_applicable(op: NormalOperator, task: NormalTask, adds: tuple[Tup, ...]
 
 def prune_never_applicable(task: NormalTask) -> NormalTask:
     """``task`` without the operators :func:`never_applicable` proves dead (goal operators included)."""
-    adds = tuple(e for o in task.operators for e in o.add)
+    adds = _adds_by_predicate(task)
     kept = tuple(o for o in task.operators if not never_applicable(o, task, adds))
     if len(kept) == len(task.operators):
         return task
