@@ -128,6 +128,7 @@ def learn_cmd(
     limit: Optional[int] = typer.Option(None, "--limit", help="Use only the first N tasks."),
     strict_replay: bool = typer.Option(False, "--strict-replay", help="Published replay: answer only from the asked iteration's files."),
     data: Optional[Path] = typer.Option(None, "--data", help="Benchmark data root (default ../shared/data or $ADA_DATA)."),
+    learning_budget: Optional[int] = typer.Option(None, "--learning-budget", help="Low-level search nodes per step while learning (default: 1 = direct execution for Mini Minecraft, as the authors' runs; the environment's search budget for ALFRED)."),
 ) -> None:
     """Learn an operator library for BENCHMARK from natural-language tasks (Ada)."""
     import time
@@ -144,6 +145,8 @@ def learn_cmd(
     kwargs = dict(llm=llm, source=source, seed=seed, iterations=iterations, check_station=check_station,
                   planner=planner, limit=limit, strict_replay=strict_replay,
                   data_root=str(data) if data else None)
+    if learning_budget is not None:
+        kwargs["learning_budget"] = learning_budget
     t0 = time.perf_counter()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TextColumn("{task.fields[info]}"), console=console, transient=True) as progress:

@@ -32,6 +32,8 @@ class LearningEnvironment:
     make_simulator: Callable[[Task], Simulator]
     make_planner: Callable[[], Planner]
     low_level_budget: int
+    """Node budget of the low-level search per step (evaluation, baselines, and learning unless
+    ``learning_budget`` says otherwise)."""
     max_arity: int
     ground_truth_library: Library | None = None
     """For oracle checks, the simulated model and reports; never shown to the learner."""
@@ -39,6 +41,10 @@ class LearningEnvironment:
     """Problems (not from the benchmark) to construct decomposition examples from."""
     hide_types: tuple[str, ...] = ()
     notes: tuple[str, ...] = field(default=())
+    learning_budget: int | None = None
+    """Low-level node budget per step while learning (``AdaConfig.learning_budget`` overrides it);
+    None: ``low_level_budget``. Mini Minecraft learns with 1, direct execution (see
+    ``MINECRAFT_LEARNING_BUDGET``)."""
 
     def simulator(self, task: Task) -> Simulator:
         return self.make_simulator(task)
@@ -61,6 +67,14 @@ MINECRAFT_INITIAL = {
 
 MINECRAFT_MAX_ARITY = {"mining": 7}
 
+MINECRAFT_LEARNING_BUDGET = 1
+"""While learning, each Mini Minecraft step is executed directly: its subgoal counts as achieved
+only if the one primitive action the step names achieves it. The authors' published runs did so
+(their motion-plan records hold no sampled low-level trajectory for any step), and it is what lets
+scoring reject a definition that leaves out a precondition: with the 1000-node search, a recipe
+without its coal was repaired in the small training maps, accepted, and then failed on the larger
+compositional maps (docs/reproduction.md). Evaluation and the baselines keep the search budget."""
+
 
 def minecraft_environment(
     benchmark: str = "mining",
@@ -70,6 +84,7 @@ def minecraft_environment(
     budget: int = 1000,
     max_arity: int | None = None,
     distinct_parameters: bool = True,
+    learning_budget: int | None = MINECRAFT_LEARNING_BUDGET,
 ) -> LearningEnvironment:
     """Mini Minecraft. ``check_station=False`` reproduces the authors' crafting simulator, which
     did not check the station type."""
@@ -95,6 +110,7 @@ def minecraft_environment(
         ground_truth_library=gt,
         example_problems=examples,
         notes=() if check_station else ("station type not checked (the authors' published crafting setting)",),
+        learning_budget=learning_budget,
     )
 
 

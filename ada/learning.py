@@ -64,12 +64,18 @@ def resolve_setup(
     benchmark: str, *, llm: str | None = None, source: str = "reference", seed: int = 0,
     iterations: int = 2, check_station: bool | None = None, planner: str | None = None,
     data_root: str | os.PathLike | None = None, config: AdaConfig | None = None, limit: int | None = None,
-    strict_replay: bool = False,
+    strict_replay: bool = False, learning_budget: int | None = None,
 ) -> LearnSetup:
     """Everything a learning run needs, from the user's choices. ALFRED repairs operators with
     ``balance="off"`` unless a ``config`` is given (its reference operators delete atoms their
-    preconditions do not require, e.g. ``holdsAny``; a slice deletes ``isHot``)."""
+    preconditions do not require, e.g. ``holdsAny``; a slice deletes ``isHot``).
+    ``learning_budget``: the low-level node budget per step while learning (default: the
+    environment's — direct execution, 1, for Mini Minecraft; ``AdaConfig.learning_budget``)."""
     base = replace(config if config is not None else AdaConfig(), iterations=iterations, seed=seed)
+    if learning_budget is not None:
+        if learning_budget < 1:
+            raise ConfigError(f"learning budget must be at least 1 node, got {learning_budget}")
+        base = replace(base, learning_budget=learning_budget)
     if config is None and benchmark in ALFRED_BENCHMARKS:
         base = replace(base, balance="off")
     if llm == "published" or (llm or "").startswith("published-strict"):

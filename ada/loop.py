@@ -88,10 +88,22 @@ class AdaConfig:
     """How repair treats a delete effect the precondition does not require (``ada.repair``):
     ``drop`` it (default: deleting a false atom changes nothing in STRIPS), ``reject`` the operator,
     or ``off``."""
-    operator_retries: int = 2
+    operator_retries: int = 6
     """After a step whose (learned or candidate) operator missed its subgoal, plan the same goal
     again without that operator, at most this many times per goal (the authors' planner likewise
-    made several attempts over subsets of the operators). Every attempt counts towards scoring."""
+    made several attempts over subsets of the operators; ``ada evaluate`` uses the same 6). Every
+    attempt counts towards scoring. With direct execution several wrong definitions of one name
+    (a coal-less recipe, then one at the wrong station) may have to fail before the right one is
+    tried: with 2 retries the published Crafting replay never used its coal-ful iron-ingot
+    definition and stopped at 95 solved tasks, with 6 it does (docs/reproduction.md)."""
+    learning_budget: int | None = None
+    """Low-level node budget per step while learning (the executions that score candidates);
+    None: the environment's ``learning_budget`` (Mini Minecraft: 1), else its ``low_level_budget``,
+    which evaluation and the baselines use. 1 is
+    direct execution: a step counts as achieved only if the one primitive action it names achieves
+    its effects — the authors' published Mini Minecraft runs (their motion-plan records show no
+    sampled low-level trajectory for any step). A larger budget lets the search repair a definition
+    that leaves out a precondition (a recipe without its coal), which then gets accepted."""
     supervised_ids: tuple[str, ...] | None = None
     """The goal-supervised tasks (their true goals are prompt examples and their planning goal).
     None: a ``goal_supervision`` fraction drawn with the seed."""
@@ -320,6 +332,7 @@ def run_iteration(
     # ---- 4. plan and execute (best-of over candidate goals)
     planner = env.make_planner()
     policy = state.policy
+    learning_budget = config.learning_budget if config.learning_budget is not None else env.learning_budget
     records: list[TaskRecord] = []
     newly: list[SolvedTask] = []
     outcomes: list[tuple[str, bool]] = []
@@ -327,7 +340,8 @@ def run_iteration(
         attempts: list[Attempt] = []
         solved = False
         for g in goals[t.id]:
-            result, policy, tried = attempt_goal(t, g, cand_library, env, planner, policy, config)
+            result, policy, tried = attempt_goal(t, g, cand_library, env, planner, policy, config,
+                                                 budget=learning_budget)
             attempts.extend(tried)
             outcomes.extend(o for a in tried for o in a.outcomes)
             if result.success:
@@ -467,16 +481,18 @@ def _goals(texts: list[str], task: Task, env: LearningEnvironment, config: AdaCo
 
 def attempt_goal(
     task: Task, goal: Formula, library: Library, env: LearningEnvironment, planner, policy: Policy,
-    config: AdaConfig,
+    config: AdaConfig, budget: int | None = None,
 ) -> tuple[TaskResult, Policy, list[Attempt]]:
     """Bi-level planning for one candidate goal; after a failed step of a non-initial operator,
-    plan again without it (``config.operator_retries`` times at most)."""
+    plan again without it (``config.operator_retries`` times at most). ``budget``: low-level node
+    budget per step (None: ``env.low_level_budget``)."""
+    budget = env.low_level_budget if budget is None else budget
     excluded: list[str] = []
     attempts: list[Attempt] = []
     lib = library
     for _ in range(config.operator_retries + 1):
         result, policy = solve_task(task, lib, env.simulator(task), planner, goal=goal,
-                                    budget=env.low_level_budget, policy=policy,
+                                    budget=budget, policy=policy,
                                     timeout=config.planner_timeout, vocabulary=env.vocabulary)
         attempts.append(_attempt(result, tuple(excluded)))
         if result.success or result.failed_step is None or not result.steps:

@@ -118,3 +118,45 @@ def test_run_directory_contents(tmp_path):
     cands = json.loads((tmp_path / "r/iterations/0/candidates.json").read_text())
     assert all({"name", "status", "reason", "b", "s", "source", "pddl"} <= set(c) for c in cands)
     assert (tmp_path / "r/library.pddl").read_text().startswith("(define (domain")
+
+
+def _toolless_mine_wood():
+    # the ground-truth mine-wood without its tool: the definition a simulated or real LLM writes
+    # when it leaves out a precondition
+    from ada.envs.minecraft import ground_truth_library
+    from ada.pddl import parse_operator
+
+    text = ground_truth_library(True).get("mine-wood").to_pddl()
+    text = text.replace("?toolinv - inventory ", "").replace("?tool - object ", "")
+    text = text.replace(" (inventory-holding ?toolinv ?tool) (object-of-type ?tool Axe)", "")
+    return parse_operator(text).renamed("mine-wood_0")
+
+
+def test_learning_executes_minecraft_steps_directly():
+    # Mini Minecraft learns with budget 1 (direct execution): the 1000-node search would fetch
+    # the axe and so credit a definition that leaves the axe out; scoring must not
+    from ada.loop import attempt_goal
+
+    env = environment_for("mining")
+    assert env.learning_budget == 1 and env.low_level_budget == 1000
+    assert AdaConfig().learning_budget is None and AdaConfig().operator_retries == 6
+    task = next(t for t in load_tasks("mining", source="generated") if "Wood" in t.problem.goal.to_pddl())
+    library = env.initial_library.with_operators([_toolless_mine_wood()])
+    planner = env.make_planner()
+    policy = initial_state(env).policy
+    searched, _, _ = attempt_goal(task, task.problem.goal, library, env, planner, policy, AdaConfig())
+    direct, _, tried = attempt_goal(task, task.problem.goal, library, env, planner, policy, AdaConfig(),
+                                    budget=env.learning_budget)
+    assert searched.success
+    assert not direct.success
+    assert ("mine-wood_0", False) in [o for a in tried for o in a.outcomes]
+
+
+def test_learning_budget_option_reaches_the_config():
+    from ada.errors import ConfigError
+    from ada.learning import resolve_setup
+
+    assert resolve_setup("mining", llm="simulated", limit=2).config.learning_budget is None
+    assert resolve_setup("mining", llm="simulated", limit=2, learning_budget=1000).config.learning_budget == 1000
+    with pytest.raises(ConfigError, match="at least 1"):
+        resolve_setup("mining", llm="simulated", limit=2, learning_budget=0)

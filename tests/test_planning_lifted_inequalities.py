@@ -152,3 +152,24 @@ def test_static_preconditions_narrow_the_domains():
     r = planner.plan(parse_domain(_two_woods_domain(True)), parse_problem(WOODS_PROBLEM), timeout=30)
     assert r.status is PlanStatus.SOLVED
     assert [s.action for s in r.plan.steps] == ["grow", "boat"]
+
+
+def _initial_h(domain_text: str, problem_text: str) -> tuple:
+    from ada.planning.distinct import with_distinct_parameters
+    from ada.planning.lifted.grounding import ground
+    from ada.planning.lifted.heuristic import FFHeuristic
+    from ada.planning.lifted.normalize import normalize
+    from ada.planning.lifted.relevance import relevant_operators
+
+    task = normalize(with_distinct_parameters(parse_domain(domain_text)), parse_problem(problem_text))
+    gtask = ground(task, relevant_operators(task), float("inf"))
+    return FFHeuristic(gtask).evaluate(gtask.init_mask)[0]
+
+
+def test_relaxed_plan_keeps_inequalities_between_components():
+    # (wood ?x) and (wood ?y) are two components of the boat; ?x != ?y spans them. With one wood
+    # and a sapling, the relaxed plan must grow a second wood: h = 2 (grow, boat) in both
+    # variants, not 1 (the one wood as both ingredients)
+    assert _initial_h(_two_woods_domain(True), WOODS_PROBLEM) == (2, 2)
+    two_woods = WOODS_PROBLEM.replace("(sapling s)", "(wood s)")
+    assert _initial_h(_two_woods_domain(True), two_woods) == (1, 1)

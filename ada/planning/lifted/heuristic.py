@@ -9,6 +9,13 @@ achievers are preferred successors.
 
 The graph is exact for delete-relaxed reachability (components share no variables), so
 ``h = inf`` proves a dead end: the search may drop that state without losing completeness.
+
+Inequalities between variables of *different* components (injective parameters:
+``?ingredient1 != ?ingredient2``) are not in the graph. The relaxed-plan extraction respects them
+where it can: when a component's best binding collides with a binding chosen for another component
+of the same effect, it takes the cheapest binding of the projection that does not, so one plank is
+not counted as both ingredients of a two-plank bed. ``h_add`` (and so ``h = inf``) still ignores
+them, which keeps the dead-end test sound.
 """
 
 from __future__ import annotations
@@ -36,6 +43,11 @@ class FFHeuristic:
         sources: list[int] = []
         # (op, component, binding node) -> the binding's atoms the operator deletes (consumes)
         consumed: dict[tuple[int, int, int], tuple[int, ...]] = {}
+        # (op, component, binding node) -> the value tuples of the bindings that node stands for
+        bind_vals: dict[tuple[int, int, int], list[tuple[str, ...]]] = {}
+        # per op: inequalities between variables of different components, as
+        # ((component, position), (component, position)) pairs
+        cross_neq: dict[int, tuple[tuple[tuple[int, int], tuple[int, int]], ...]] = {}
 
         def new_node(and_node: bool, w: int = 0) -> int:
             parents.append([])
@@ -64,11 +76,20 @@ class FFHeuristic:
                         if not ids:
                             sources.append(b)
                     nodes.append(b)
+                    bind_vals.setdefault((oi, ci, b), []).append(tuple(vals))
                     eaten = _consumed(s, comp.vars, vals, ids, task.atom_id)
                     if eaten:
                         key = (oi, ci, b)
                         consumed[key] = tuple(sorted(set(consumed.get(key, ())) | set(eaten)))
                 bind_nodes.append(nodes)
+            pairs = []
+            for a, b2 in s.neq:
+                if isinstance(a, int) and isinstance(b2, int):
+                    ca, cb = s.var_comp[a], s.var_comp[b2]
+                    if ca >= 0 and cb >= 0 and ca != cb:
+                        pairs.append(((ca, s.var_pos[a]), (cb, s.var_pos[b2])))
+            if pairs:
+                cross_neq[oi] = tuple(pairs)
             proj_nodes: dict[tuple[int, tuple[int, ...], tuple[str, ...]], int] = {}
 
             def proj(ci: int, tvars: tuple[int, ...], key: tuple[str, ...]) -> int:
@@ -140,6 +161,8 @@ class FFHeuristic:
         self.is_and = is_and
         self.eff_info = eff_info
         self.consumed = consumed
+        self.bind_vals = bind_vals
+        self.cross_neq = cross_neq
         kids: list[list[int]] = [[] for _ in parents]
         for child, ps in enumerate(parents):
             for p in ps:
@@ -231,6 +254,8 @@ class FFHeuristic:
         eff_info = self.eff_info
         children_of = self.children
         cons = self.consumed
+        cross = self.cross_neq
+        bvals = self.bind_vals
         eaten: set[int] = set()
         seen = set()
         stack = [(goal, False)]
@@ -251,6 +276,8 @@ class FFHeuristic:
                 continue
             oi, children, constrained = info
             binds = []
+            pairs = cross.get(oi)
+            picked: dict[int, tuple[str, ...]] = {}  # component -> the chosen binding's values
             for ci, ch in enumerate(children):
                 if ch < n_atoms or is_and[ch]:
                     b = ch
@@ -276,6 +303,27 @@ class FFHeuristic:
                         if alt >= 0:
                             b = alt
                             r = r or alt_key[0] > 0
+                if pairs:
+                    # inequalities with components chosen before: keep b if one of its bindings
+                    # satisfies them, else take the cheapest binding of the projection that does
+                    vals = _compatible(bvals.get((oi, ci, b), ()), ci, pairs, picked)
+                    if vals is None and not (ch < n_atoms or is_and[ch]):
+                        alt, alt_key, alt_vals = -1, None, None
+                        for m in children_of[ch]:
+                            cm = cost[m]
+                            if cm == INF:
+                                continue
+                            mv = _compatible(bvals.get((oi, ci, m), ()), ci, pairs, picked)
+                            if mv is None:
+                                continue
+                            k = (0 if cm == 0 or m in seen else 1, cm)
+                            if alt_key is None or k < alt_key:
+                                alt, alt_key, alt_vals = m, k, mv
+                        if alt >= 0:
+                            b, vals = alt, alt_vals
+                            r = r or alt_key[0] > 0
+                    if vals is not None:
+                        picked[ci] = vals
                 cb = cons.get((oi, ci, b))
                 if cb:
                     eaten.update(cb)
@@ -296,6 +344,25 @@ class FFHeuristic:
                 for p in parents[node]:
                     helpful |= 1 << p
         return sum(len(g) for g in chosen.values()), helpful
+
+
+def _compatible(options, ci, pairs, picked):
+    """The first value tuple of ``options`` (bindings of component ``ci``) that differs from the
+    already ``picked`` components' values wherever an inequality pair asks; None if none does."""
+    for vals in options:
+        ok = True
+        for (ca, pa), (cb, pb) in pairs:
+            if ca == ci and cb in picked:
+                if vals[pa] == picked[cb][pb]:
+                    ok = False
+                    break
+            elif cb == ci and ca in picked:
+                if vals[pb] == picked[ca][pa]:
+                    ok = False
+                    break
+        if ok:
+            return vals
+    return None
 
 
 def _consumed(schema, comp_vars, values, ids, atom_id) -> tuple[int, ...]:

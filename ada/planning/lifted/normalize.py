@@ -17,7 +17,7 @@ Names are matched exactly (case-sensitively), like ``ada.core.evaluate.holds`` a
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ada.core.domain import Domain, Operator
 from ada.core.formula import And, Atom, Exists, Forall, Formula, Not, Or, Param, is_variable
@@ -56,12 +56,30 @@ class NormalTask:
     objects: tuple[tuple[str, str], ...]  # (name, declared type), problem objects then constants
     init: frozenset[Tup]
     is_subtype: object  # callable (sub, sup) -> bool
+    _typed: dict = field(default_factory=dict, compare=False, repr=False)
+    """Memo of ``objects_of_types`` (the objects and the type relation never change)."""
 
     def objects_of_types(self, types: tuple[str, ...]) -> tuple[str, ...]:
-        sub = self.is_subtype
-        return tuple(
-            o for o, t in self.objects if all(t == ty or sub(t, ty) for ty in types)  # type: ignore[operator]
-        )
+        hit = self._typed.get(types)
+        if hit is None:
+            sub = self.is_subtype
+            hit = self._typed[types] = tuple(
+                o for o, t in self.objects if all(t == ty or sub(t, ty) for ty in types)  # type: ignore[operator]
+            )
+        return hit
+
+
+def _memoized_subtype(is_subtype):
+    """``is_subtype`` with its answers remembered (a vocabulary's type tree is fixed)."""
+    memo: dict[tuple[str, str], bool] = {}
+
+    def sub(a: str, b: str) -> bool:
+        r = memo.get((a, b))
+        if r is None:
+            r = memo[(a, b)] = is_subtype(a, b)
+        return r
+
+    return sub
 
 
 # ----------------------------------------------------------------------------- formulas -> DNF
@@ -245,7 +263,7 @@ def normalize(domain: Domain, problem: Problem) -> NormalTask:
         objects.setdefault(o.name, o.type)
     for c in vocab.constants:
         objects.setdefault(c.name, c.type)
-    sub = vocab.is_subtype
+    sub = _memoized_subtype(vocab.is_subtype)
     obj_list = tuple(objects.items())
 
     def objects_of_type(t: str) -> tuple[str, ...]:

@@ -97,4 +97,4 @@ def prune_never_applicable(task: NormalTask) -> NormalTask:
     kept = tuple(o for o in task.operators if not never_applicable(o, task, adds))
     if len(kept) == len(task.operators):
         return task
-    return NormalTask(kept, task.objects, task.init, task.is_subtype)
+    return NormalTask(kept, task.objects, task.init, task.is_subtype, task._typed)
