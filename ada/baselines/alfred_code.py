@@ -33,10 +33,9 @@ Each skill used is defined once, with a docstring.
 
 from __future__ import annotations
 
-import re
 from typing import Sequence
 
-from ada.baselines.minecraft_code import Call, Program, quote, step_binding
+from ada.baselines.minecraft_code import Call, Program, bound_steps, quote
 from ada.core import Library, PlanStep
 
 HELPERS: dict[str, str] = {
@@ -141,14 +140,9 @@ def program_from_plan(plan: Sequence[PlanStep], library: Library) -> Program:
     """The skill program for ``plan`` (steps of ``library``'s operators, named as in the reference
     ALFRED domain). Steps of unknown operators, or whose parameters the table does not name, are skipped."""
     program = Program()
-    steps = list(plan)
-    for i, step in enumerate(steps):
-        b = step_binding(step, library)
-        if b is None:
-            continue
-        base = re.sub(r"_\d+$", "", step.action)
+    for base, b, followed in bound_steps(plan, library):
         if base.startswith("GotoLocation"):
-            if i + 1 < len(steps) and step_binding(steps[i + 1], library) is not None:
+            if followed:
                 continue
             target = b.get("?lEnd") or b.get("?l")
             if target is not None:

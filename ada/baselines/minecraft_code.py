@@ -127,6 +127,19 @@ def step_binding(step: PlanStep, library: Library) -> dict[str, str] | None:
     return {p.name: a for p, a in zip(op.parameters, step.args)}
 
 
+def bound_steps(plan: Sequence[PlanStep], library: Library):
+    """Per step of a known operator (``step_binding`` not None), in order: (its base name without
+    the ``_k`` suffix, its binding, whether the very next step is of a known operator too — the
+    program builders fold a movement step into the skill that follows it)."""
+    steps = list(plan)
+    for i, step in enumerate(steps):
+        b = step_binding(step, library)
+        if b is None:
+            continue
+        followed = i + 1 < len(steps) and step_binding(steps[i + 1], library) is not None
+        yield re.sub(r"_\d+$", "", step.action), b, followed
+
+
 def _add_skill(program: Program, name: str, source: str) -> None:
     for dep in HELPER_DEPENDENCIES.get(name, ()):
         _add_skill(program, dep, HELPERS[dep])
@@ -138,14 +151,9 @@ def program_from_plan(plan: Sequence[PlanStep], library: Library) -> Program:
     """The skill program for ``plan`` (steps of ``library``'s reference-encoded operators).
     Unknown steps are skipped."""
     program = Program()
-    steps = list(plan)
-    for i, step in enumerate(steps):
-        b = step_binding(step, library)
-        if b is None:
-            continue
-        base = re.sub(r"_\d+$", "", step.action)
+    for base, b, followed in bound_steps(plan, library):
         if base == "move-to":
-            if i + 1 < len(steps) and step_binding(steps[i + 1], library) is not None:
+            if followed:
                 continue
             program.calls.append(Call("move_to", [quote(b["?t2"])]))
         elif base == "pick-up":
@@ -178,4 +186,4 @@ def program_from_plan(plan: Sequence[PlanStep], library: Library) -> Program:
     return program
 
 
-__all__ = ["HELPERS", "Call", "Program", "program_from_plan", "quote", "skill_name", "skill_source", "step_binding"]
+__all__ = ["HELPERS", "Call", "Program", "bound_steps", "program_from_plan", "quote", "skill_name", "skill_source", "step_binding"]
