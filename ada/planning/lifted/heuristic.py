@@ -62,6 +62,14 @@ class FFHeuristic:
 
         for oi, gop in enumerate(task.operators):
             s = gop.schema
+            pairs = []
+            for a, b2 in s.neq:
+                if isinstance(a, int) and isinstance(b2, int):
+                    ca, cb = s.var_comp[a], s.var_comp[b2]
+                    if ca >= 0 and cb >= 0 and ca != cb:
+                        pairs.append(((ca, s.var_pos[a]), (cb, s.var_pos[b2])))
+            if pairs:
+                cross_neq[oi] = tuple(pairs)
             # binding nodes: a binding with one fluent atom is that atom's node
             bind_nodes: list[list[int]] = []
             for ci, comp in enumerate(gop.components):
@@ -76,20 +84,13 @@ class FFHeuristic:
                         if not ids:
                             sources.append(b)
                     nodes.append(b)
-                    bind_vals.setdefault((oi, ci, b), []).append(tuple(vals))
+                    if pairs:  # only read for effects with cross-component inequalities
+                        bind_vals.setdefault((oi, ci, b), []).append(tuple(vals))
                     eaten = _consumed(s, comp.vars, vals, ids, task.atom_id)
                     if eaten:
                         key = (oi, ci, b)
                         consumed[key] = tuple(sorted(set(consumed.get(key, ())) | set(eaten)))
                 bind_nodes.append(nodes)
-            pairs = []
-            for a, b2 in s.neq:
-                if isinstance(a, int) and isinstance(b2, int):
-                    ca, cb = s.var_comp[a], s.var_comp[b2]
-                    if ca >= 0 and cb >= 0 and ca != cb:
-                        pairs.append(((ca, s.var_pos[a]), (cb, s.var_pos[b2])))
-            if pairs:
-                cross_neq[oi] = tuple(pairs)
             proj_nodes: dict[tuple[int, tuple[int, ...], tuple[str, ...]], int] = {}
 
             def proj(ci: int, tvars: tuple[int, ...], key: tuple[str, ...]) -> int:
