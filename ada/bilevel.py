@@ -20,6 +20,11 @@ When a step's subgoal cannot be reached, the task fails at that step — or, wit
 the planner is called again from the current state (at most ``max_replans`` times). The paper does
 not replan; the default is off.
 
+Every outcome is decided by work: the planner's work budget, the low-level node ``budget``, the
+number of replans. ``timeout`` is only the wall-clock safety net of each planner call; a call that
+hits it ends the task as ``TaskFailure.NON_REPRODUCIBLE`` — not "unsolved": its outcome depends on
+the machine (``ada.core.work``). ``TaskResult.work`` sums the work spent.
+
 The policy is threaded through: ``solve_task`` returns the new policy next to the result.
 """
 
@@ -35,6 +40,7 @@ from ada.core.domain import Domain, Library, Operator, Vocabulary
 from ada.core.env import Simulator, Task
 from ada.core.evaluate import holds
 from ada.core.formula import Formula, Literal
+from ada.core.work import NON_REPRODUCIBLE, Work, total_work
 from ada.core.problem import Plan, PlanStep, Problem
 from ada.lowlevel.guided import DEFAULT_CONFIG, PolicyConfig, search_subgoal, simulate
 from ada.lowlevel.policy import Policy
@@ -50,7 +56,7 @@ class TaskFailure(str, Enum):
     SUBGOAL_FAILED = "subgoal-failed"  # low-level search did not reach a step's subgoal
     EXECUTION_FAILED = "execution-failed"  # the simulator rejected actions the search had found
     HIDDEN_GOAL_NOT_REACHED = "hidden-goal-not-reached"  # every step done, the hidden goal false
-    TIMEOUT = "timeout"  # no time left to (re)plan
+    NON_REPRODUCIBLE = NON_REPRODUCIBLE  # a planner call hit the wall-clock safety net
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,6 +118,16 @@ class TaskResult:
     def timing(self, phase: str) -> float:
         return sum(t for p, t in self.timings if p == phase)
 
+    @property
+    def non_reproducible(self) -> bool:
+        return self.failure is TaskFailure.NON_REPRODUCIBLE
+
+    @property
+    def work(self) -> Work:
+        """Planner work of every plan (cached results count the work that found them) plus the
+        low-level nodes expanded."""
+        return total_work(r.work for r in self.plan_results) + Work(lowlevel_nodes=self.nodes_expanded)
+
 
 def ground_effects(operator: Operator, args: tuple[str, ...]) -> Subgoal:
     """The operator's effect literals under ``parameters := args`` (an atom both added and deleted
@@ -158,7 +174,7 @@ def solve_task(
     goal: Formula | None = None,
     budget: int = DEFAULT_BUDGET,
     policy: Policy | None = None,
-    timeout: float = 60.0,
+    timeout: float | None = None,
     *,
     vocabulary: Vocabulary | None = None,
     init: TypingLiteral["simulator", "problem"] = "simulator",
@@ -168,9 +184,9 @@ def solve_task(
     config: PolicyConfig = DEFAULT_CONFIG,
 ) -> tuple[TaskResult, Policy]:
     """Plan over the library for ``goal`` (default: the hidden goal), refine and execute each step,
-    and check the hidden goal. Returns (result, new policy)."""
+    and check the hidden goal. Returns (result, new policy). ``timeout``: the safety net of each
+    planner call in seconds (None: the planner's default)."""
     t_start = time.perf_counter()
-    deadline = t_start + timeout
     problem = task.problem if isinstance(task, Task) else task
     task_id = task.id if isinstance(task, Task) else problem.name
     hidden = problem.goal
@@ -204,15 +220,14 @@ def solve_task(
 
     plan_index = 0
     while True:
-        remaining = deadline - time.perf_counter()
-        if remaining <= 0:
-            return finish(TaskFailure.TIMEOUT, "no time left to plan")
         pinit = simulator.abstract(state) if (init == "simulator" or plan_index > 0) else problem.init
         hl_problem = Problem(problem.name, dom.name, problem.objects, frozenset(pinit), planning_goal)
         t0 = time.perf_counter()
-        pr = planner.plan(dom, hl_problem, remaining)
+        pr = planner.plan(dom, hl_problem, timeout)
         t_plan += time.perf_counter() - t0
         plan_results.append(pr)
+        if pr.non_reproducible:
+            return finish(TaskFailure.NON_REPRODUCIBLE, f"planner {pr.planner}: {pr.message}".strip())
         if not pr.solved or pr.plan is None:
             return finish(TaskFailure.PLAN_NOT_FOUND, f"planner {pr.planner}: {pr.status.value} {pr.message}".strip())
 

@@ -11,6 +11,7 @@ import typer
 
 from ada import __version__
 from ada.errors import AdaError
+from ada.planning.budget import DEFAULT_MAX_EVALUATIONS, DEFAULT_MAX_GROUNDING, DEFAULT_SAFETY_SECONDS
 
 app = typer.Typer(
     name="ada",
@@ -74,7 +75,9 @@ def plan_cmd(
     problem: Optional[Path] = typer.Argument(None, help="PDDL problem file, or DATASET.json#PROBLEM_ID."),
     example: bool = typer.Option(False, "--example", help="Use the bundled workshop example."),
     planner: str = typer.Option("fd", "--planner", "-p", help="fd | fast-downward:ALIAS | up[:ENGINE] | lifted"),
-    timeout: float = typer.Option(60.0, "--timeout", "-t", help="Planner time limit in seconds."),
+    timeout: float = typer.Option(DEFAULT_SAFETY_SECONDS, "--timeout", "-t", min=0.001, help="Wall-clock safety net in seconds (a hit is reported as non-reproducible)."),
+    max_evaluations: int = typer.Option(DEFAULT_MAX_EVALUATIONS, "--max-evaluations", min=1, help="Lifted planner work budget: state evaluations."),
+    max_grounding: int = typer.Option(DEFAULT_MAX_GROUNDING, "--max-grounding", min=1, help="Lifted planner work budget: grounding steps."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
     """Plan for DOMAIN and PROBLEM, validate the plan on the symbolic model and print it."""
@@ -88,7 +91,10 @@ def plan_cmd(
     try:
         dom = parse_domain(_read(domain, "domain"), source=str(domain))
         prob = parse_problem(_read(problem, "problem"), source=str(problem))
-        result = make_planner(planner).plan(dom, prob, timeout)
+        from ada.planning.budget import PlanningBudget
+
+        budget = PlanningBudget(max_evaluations, max_grounding, timeout)
+        result = make_planner(planner, budget).plan(dom, prob, timeout)
     except AdaError as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None
@@ -101,8 +107,13 @@ def plan_cmd(
         typer.echo(json.dumps(out, indent=2, sort_keys=True))
     else:
         typer.echo(f";; planner: {result.planner}  status: {result.status.value}  time: {result.total_time:.2f}s")
+        if result.evaluated is not None:
+            typer.echo(f";; work: {result.evaluated:,} evaluations, {result.expanded or 0:,} expansions, "
+                       f"{result.grounding or 0:,} grounding steps")
         if result.message:
             typer.echo(f";; {result.message}")
+        if result.non_reproducible:
+            typer.echo(";; NON-REPRODUCIBLE: the wall-clock safety net ended the call; its outcome depends on this machine")
         if result.plan is not None:
             typer.echo(result.plan.to_pddl())
             if report.valid:
@@ -129,6 +140,9 @@ def learn_cmd(
     strict_replay: bool = typer.Option(False, "--strict-replay", help="Published replay: answer only from the asked iteration's files."),
     data: Optional[Path] = typer.Option(None, "--data", help="Benchmark data root (default ../shared/data or $ADA_DATA)."),
     learning_budget: Optional[int] = typer.Option(None, "--learning-budget", help="Low-level search nodes per step while learning (default: 1 = direct execution for Mini Minecraft, as the authors' runs; the environment's search budget for ALFRED)."),
+    max_evaluations: Optional[int] = typer.Option(None, "--max-evaluations", min=1, help=f"Work budget: states the lifted planner may evaluate per call (default {DEFAULT_MAX_EVALUATIONS:,})."),
+    max_grounding: Optional[int] = typer.Option(None, "--max-grounding", min=1, help=f"Work budget: lifted grounding steps per call (default {DEFAULT_MAX_GROUNDING:,})."),
+    safety_seconds: Optional[float] = typer.Option(None, "--safety-seconds", min=0.001, help=f"Wall-clock safety net per planner call (default {DEFAULT_SAFETY_SECONDS:g} s); a hit is recorded as non-reproducible, never as unsolved."),
 ) -> None:
     """Learn an operator library for BENCHMARK from natural-language tasks (Ada)."""
     import time
@@ -147,6 +161,10 @@ def learn_cmd(
                   data_root=str(data) if data else None)
     if learning_budget is not None:
         kwargs["learning_budget"] = learning_budget
+    for key, value in (("max_evaluations", max_evaluations), ("max_grounding", max_grounding),
+                       ("safety_seconds", safety_seconds)):
+        if value is not None:
+            kwargs[key] = value
     t0 = time.perf_counter()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TextColumn("{task.fields[info]}"), console=console, transient=True) as progress:
@@ -162,7 +180,9 @@ def learn_cmd(
             progress.console.print(
                 f"iteration {s.iteration}: solved {s.solved_after}/{s.n_tasks} (+{s.solved_after - s.solved_before})"
                 f" | operators accepted {len(s.accepted)}, rejected: {rej} | library {s.library_size}"
-                f" | LLM calls {s.llm_calls}, tokens {s.prompt_tokens}+{s.completion_tokens}")
+                f" | LLM calls {s.llm_calls}, tokens {s.prompt_tokens}+{s.completion_tokens}"
+                f" | work: {s.work.evaluations:,} planner evaluations, {s.work.lowlevel_nodes:,} low-level nodes"
+                + (f" | NON-REPRODUCIBLE: {len(s.non_reproducible)} task(s)" if s.non_reproducible else ""))
 
         try:
             if resume:
@@ -183,6 +203,12 @@ def learn_cmd(
     console.print(f"{setup.benchmark}: solved {len(state.solved)}/{len(setup.tasks)} training tasks in "
                   f"{state.iteration} iteration(s); library of {len(state.library)} operators -> {run_dir}/library.pddl "
                   f"({time.perf_counter() - t0:.1f}s)")
+    nonrep = sorted({t for h in state.history for t in h.non_reproducible})
+    if nonrep:
+        console.print(f"[yellow]NON-REPRODUCIBLE:[/yellow] {len(nonrep)} task(s) had a planner call that hit the "
+                      f"{setup.config.planning.safety_seconds:g} s wall-clock safety net; their records depend on this "
+                      f"machine: {', '.join(nonrep[:20])}{' ...' if len(nonrep) > 20 else ''} "
+                      f"(listed in {run_dir}/summary.json). Rerun with a larger --safety-seconds.")
 
 
 @app.command("evaluate")
@@ -199,10 +225,15 @@ def evaluate_cmd(
     as_json: bool = typer.Option(False, "--json"),
     retries: int = typer.Option(6, "--retries", help="Per task, plan again without a learned operator whose step failed, this many times."),
     distinct: bool = typer.Option(True, "--distinct-parameters/--plain-parameters", help="Plan with pairwise different objects for an operator's parameters (default) or plain PDDL semantics."),
+    task: Optional[list[str]] = typer.Option(None, "--task", help="Evaluate only this task id (repeatable), e.g. --task train_17."),
+    max_evaluations: int = typer.Option(DEFAULT_MAX_EVALUATIONS, "--max-evaluations", min=1, help="Work budget: states the lifted planner may evaluate per call."),
+    max_grounding: int = typer.Option(DEFAULT_MAX_GROUNDING, "--max-grounding", min=1, help="Work budget: lifted grounding steps per call."),
+    safety_seconds: float = typer.Option(DEFAULT_SAFETY_SECONDS, "--safety-seconds", min=0.001, help="Wall-clock safety net per planner call; a hit is reported as non-reproducible, never as unsolved."),
 ) -> None:
     """Solve BENCHMARK with a fixed library and the tasks' true goals (no learning)."""
     from ada.learning import evaluate_library, load_libraries, load_runs
     from ada.loop import AdaConfig
+    from ada.planning.budget import PlanningBudget
 
     if not library and not run:
         raise typer.BadParameter("give --library FILE or --run RUN_DIR (several are merged)")
@@ -211,21 +242,39 @@ def evaluate_cmd(
         if library:
             extra = load_libraries(library)
             lib = extra if lib is None else lib.with_operators(o for o in extra if o.name not in lib)
+        budget = PlanningBudget(max_evaluations, max_grounding, safety_seconds)
         res = evaluate_library(lib, benchmark, source=source, splits=split, check_station=check_station,
                                planner=planner, data_root=str(data) if data else None, limit=limit, policy=policy,
-                               config=AdaConfig(operator_retries=retries), distinct_parameters=distinct)
+                               config=AdaConfig(operator_retries=retries, planning=budget),
+                               distinct_parameters=distinct, task_ids=task)
     except (AdaError, OSError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None
+    nonrep = set(res.non_reproducible)
     if as_json:
-        typer.echo(json.dumps({"benchmark": res.benchmark, "n_tasks": res.n_tasks, "solved": len(res.solved),
-                               "rate": res.rate, "failures": [list(f) for f in res.failures]}, indent=1))
+        typer.echo(json.dumps({
+            "benchmark": res.benchmark, "n_tasks": res.n_tasks, "solved": len(res.solved), "rate": res.rate,
+            "solved_ids": list(res.solved), "non_reproducible": sorted(nonrep),
+            "failures": [list(f) for f in res.failures], "work": res.work.to_dict(),
+            "budget": {"max_evaluations": budget.max_evaluations, "max_grounding": budget.max_grounding,
+                       "safety_seconds": budget.safety_seconds},
+            "tasks": [t.to_dict() for t in res.tasks]}, indent=1))
     else:
         typer.echo(f"{benchmark}: solved {len(res.solved)}/{res.n_tasks} ({100 * res.rate:.1f}%) with "
                    f"{len(lib)} operators from {', '.join(map(str, [*(run or []), *(library or [])]))}"
                    + (" and their learned low-level policies" if run else ""))
-        for tid, why in res.failures:
-            typer.echo(f"  unsolved {tid}: {why[:160]}")
+        w = res.work
+        typer.echo(f"work: {w.evaluations:,} planner evaluations, {w.expansions:,} expansions, "
+                   f"{w.grounding:,} grounding steps, {w.lowlevel_nodes:,} low-level nodes, "
+                   f"{w.planner_calls} planner calls (budget per call: {budget.max_evaluations:,} evaluations, "
+                   f"{budget.max_grounding:,} grounding steps)")
+        for t in res.tasks:
+            if not t.solved and not t.non_reproducible:
+                typer.echo(f"  unsolved {t.task_id}: {t.failure[:160]}  [{t.work.evaluations:,} evaluations]")
+        if nonrep:
+            typer.echo(f"NON-REPRODUCIBLE: {len(nonrep)} task(s) hit the {budget.safety_seconds:g} s wall-clock "
+                       f"safety net, so their outcome depends on this machine (neither solved nor unsolved): "
+                       f"{', '.join(sorted(nonrep))}. Rerun them with --task ID (and a larger --safety-seconds).")
 
 
 cassettes_app = typer.Typer(help="The project's cassettes (simulated-model answers, a test double).", no_args_is_help=True)
@@ -267,6 +316,12 @@ def _register_subcommands() -> None:
         pass
     else:
         app.add_typer(baseline_app, name="baseline", help="The paper's comparison systems.")
+    try:
+        from ada.audit.cli import audit_command
+    except ImportError:
+        pass
+    else:
+        app.command("audit")(audit_command)
 
 
 _register_subcommands()

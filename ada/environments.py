@@ -18,6 +18,7 @@ from ada.core.domain import Library, Vocabulary
 from ada.core.env import Simulator, Task
 from ada.errors import ConfigError
 from ada.planning.base import Planner
+from ada.planning.budget import PlanningBudget
 from ada.prompts.render import MINECRAFT_STATE, StateSpec
 
 
@@ -30,7 +31,8 @@ class LearningEnvironment:
     static_predicates: frozenset[str]
     state_spec: StateSpec
     make_simulator: Callable[[Task], Simulator]
-    make_planner: Callable[[], Planner]
+    make_planner: Callable[[PlanningBudget], Planner]
+    """The high-level planner with the given work budget (``planner(budget)`` is the entry point)."""
     low_level_budget: int
     """Node budget of the low-level search per step (evaluation, baselines, and learning unless
     ``learning_budget`` says otherwise)."""
@@ -48,6 +50,10 @@ class LearningEnvironment:
 
     def simulator(self, task: Task) -> Simulator:
         return self.make_simulator(task)
+
+    def planner(self, budget: PlanningBudget | None = None) -> Planner:
+        """The environment's high-level planner with ``budget`` (default: ``PlanningBudget()``)."""
+        return self.make_planner(budget if budget is not None else PlanningBudget())
 
 
 # ----------------------------------------------------------------------------- Mini Minecraft
@@ -104,7 +110,7 @@ def minecraft_environment(
         static_predicates=frozenset({"tile-up", "tile-down", "tile-left", "tile-right"}),
         state_spec=MINECRAFT_STATE,
         make_simulator=lambda task: MinecraftSimulator(task.problem, check_station=check_station),
-        make_planner=lambda: _planner(planner, distinct_parameters),
+        make_planner=lambda b: _planner(planner, distinct_parameters, b),
         low_level_budget=budget,
         max_arity=max_arity,
         ground_truth_library=gt,
@@ -114,11 +120,11 @@ def minecraft_environment(
     )
 
 
-def _planner(name: str, distinct: bool) -> Planner:
+def _planner(name: str, distinct: bool, budget: PlanningBudget) -> Planner:
     from ada.planning import make_planner
     from ada.planning.distinct import DistinctParametersPlanner
 
-    p = make_planner(name)
+    p = make_planner(name, budget)
     return DistinctParametersPlanner(p) if distinct else p
 
 

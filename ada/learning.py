@@ -20,12 +20,14 @@ from typing import Callable, Sequence
 
 from ada.core.domain import Library
 from ada.core.env import Task
+from ada.core.work import NON_REPRODUCIBLE, Work, total_work
 from ada.environments import ALFRED_BENCHMARKS, LearningEnvironment, environment_for, load_tasks, oracle_for
 from ada.errors import ConfigError, DataNotFound
 from ada.lowlevel.policy import Policy, PolicyRecord
 from ada.llm import LLM, make_llm
 from ada.loop import AdaConfig, IterationReport, LearnerState, attempt_goal, initial_state, run_iteration
 from ada.paths import PROJECT_ROOT
+from ada.planning.budget import PlanningBudget
 from ada.replay import replay_setting
 from ada.runs import RunDirectory
 
@@ -64,14 +66,23 @@ def resolve_setup(
     benchmark: str, *, llm: str | None = None, source: str = "reference", seed: int = 0,
     iterations: int = 2, check_station: bool | None = None, planner: str | None = None,
     data_root: str | os.PathLike | None = None, config: AdaConfig | None = None, limit: int | None = None,
-    strict_replay: bool = False, learning_budget: int | None = None,
+    strict_replay: bool = False, learning_budget: int | None = None, max_evaluations: int | None = None,
+    max_grounding: int | None = None, safety_seconds: float | None = None,
 ) -> LearnSetup:
     """Everything a learning run needs, from the user's choices. ALFRED repairs operators with
     ``balance="off"`` unless a ``config`` is given (its reference operators delete atoms their
     preconditions do not require, e.g. ``holdsAny``; a slice deletes ``isHot``).
     ``learning_budget``: the low-level node budget per step while learning (default: the
-    environment's — direct execution, 1, for Mini Minecraft; ``AdaConfig.learning_budget``)."""
+    environment's — direct execution, 1, for Mini Minecraft; ``AdaConfig.learning_budget``).
+    ``max_evaluations`` / ``max_grounding`` / ``safety_seconds``: the planner's work budget and
+    safety net (``ada.planning.budget``; default: ``PlanningBudget()``)."""
     base = replace(config if config is not None else AdaConfig(), iterations=iterations, seed=seed)
+    if (max_evaluations, max_grounding, safety_seconds) != (None, None, None):
+        pb = base.planning
+        base = replace(base, planning=PlanningBudget(
+            pb.max_evaluations if max_evaluations is None else max_evaluations,
+            pb.max_grounding if max_grounding is None else max_grounding,
+            pb.safety_seconds if safety_seconds is None else safety_seconds))
     if learning_budget is not None:
         if learning_budget < 1:
             raise ConfigError(f"learning budget must be at least 1 node, got {learning_budget}")
@@ -167,15 +178,45 @@ def learn_benchmark(
 
 
 @dataclass(frozen=True)
+class TaskEvaluation:
+    """One task of an evaluation: solved?, why not, the work spent (deterministic counts)."""
+
+    task_id: str
+    solved: bool
+    failure: str
+    work: Work
+    attempts: int
+
+    @property
+    def non_reproducible(self) -> bool:
+        return self.failure.startswith(NON_REPRODUCIBLE)
+
+    def to_dict(self) -> dict:
+        return {"task_id": self.task_id, "solved": self.solved, "failure": self.failure,
+                "non_reproducible": self.non_reproducible, "attempts": self.attempts, "work": self.work.to_dict()}
+
+
+@dataclass(frozen=True)
 class EvaluationResult:
     benchmark: str
     n_tasks: int
     solved: tuple[str, ...]
     failures: tuple[tuple[str, str], ...]
+    tasks: tuple[TaskEvaluation, ...] = ()
+    budget: PlanningBudget = PlanningBudget()
 
     @property
     def rate(self) -> float:
         return len(self.solved) / self.n_tasks if self.n_tasks else 0.0
+
+    @property
+    def non_reproducible(self) -> tuple[str, ...]:
+        """Tasks whose planner call hit the wall-clock safety net: neither solved nor unsolved."""
+        return tuple(t.task_id for t in self.tasks if t.non_reproducible)
+
+    @property
+    def work(self) -> Work:
+        return total_work(t.work for t in self.tasks)
 
 
 def load_libraries(paths: Sequence[str | os.PathLike]) -> Library:
@@ -222,25 +263,39 @@ def evaluate_library(
     library: Library, benchmark: str, *, source: str = "reference", splits: Sequence[str] | None = None,
     check_station: bool = True, planner: str | None = None, data_root=None, limit: int | None = None,
     config: AdaConfig = AdaConfig(operator_retries=6), on_task: Callable = lambda *a, **k: None,
-    policy: Policy | None = None, distinct_parameters: bool = True,
+    policy: Policy | None = None, distinct_parameters: bool = True, task_ids: Sequence[str] | None = None,
 ) -> EvaluationResult:
     """Solve every task with a fixed library (and, if given, a learned low-level policy) and the
     tasks' true goals: no LLM, no learning of operators. The low-level policy keeps being updated
     from task to task, as during learning. ``distinct_parameters`` (default on) plans with
     injective parameter semantics (``ada.planning.distinct``): a learned recipe naming one object
-    for two ingredients is then not applicable."""
-    tasks = load_tasks(benchmark, source=source, data_root=data_root, splits=splits)[:limit]
+    for two ingredients is then not applicable. ``task_ids``: only these tasks (in the benchmark's
+    order; an unknown id is a ``ConfigError``). The planner's work budget is ``config.planning``;
+    a task whose planner call hits the wall-clock safety net is reported as non-reproducible."""
+    tasks = load_tasks(benchmark, source=source, data_root=data_root, splits=splits)
+    if task_ids:
+        known = {t.id for t in tasks}
+        unknown = [i for i in task_ids if i not in known]
+        if unknown:
+            raise ConfigError(f"unknown task id(s) for {benchmark}: {', '.join(unknown)} "
+                              f"(e.g. {', '.join(t.id for t in tasks[:3])})")
+        wanted = set(task_ids)
+        tasks = tuple(t for t in tasks if t.id in wanted)
+    tasks = tasks[:limit]
     env = environment_for(benchmark, distinct_parameters=distinct_parameters,
                           **_env_kwargs(benchmark, check_station, planner, data_root))
     env = replace(env, initial_library=Library(tuple(o for o in library if o.name in env.initial_library)))
-    planner_ = env.make_planner()
+    planner_ = env.planner(config.planning)
     policy = policy if policy is not None else initial_state(env).policy
-    solved, failures = [], []
+    solved, failures, records = [], [], []
     for i, t in enumerate(tasks):
         result, policy, attempts = attempt_goal(t, t.problem.goal, library, env, planner_, policy, config)
+        work = total_work(a.work for a in attempts)
+        why = "" if result.success else f"{attempts[-1].failure}: {attempts[-1].message}"
         if result.success:
             solved.append(t.id)
         else:
-            failures.append((t.id, f"{attempts[-1].failure}: {attempts[-1].message}"))
+            failures.append((t.id, why))
+        records.append(TaskEvaluation(t.id, result.success, why, work, len(attempts)))
         on_task(i + 1, len(tasks), t.id, result.success)
-    return EvaluationResult(benchmark, len(tasks), tuple(solved), tuple(failures))
+    return EvaluationResult(benchmark, len(tasks), tuple(solved), tuple(failures), tuple(records), config.planning)

@@ -32,9 +32,11 @@ from ada.core.domain import Library, Operator
 from ada.core.env import Task
 from ada.core.formula import Formula
 from ada.core.problem import PlanStep
+from ada.core.work import NON_REPRODUCIBLE, Work, total_work
 from ada.environments import LearningEnvironment
 from ada.llm import LLM, RequestTag
 from ada.lowlevel.policy import Policy
+from ada.planning.budget import PlanningBudget
 from ada.prompts import (
     DecompositionExample,
     GoalExample,
@@ -83,7 +85,10 @@ class AdaConfig:
     temperature: float = 1.0
     seed: int = 0
     scoring: ScoringConfig = ScoringConfig()
-    planner_timeout: float = 30.0
+    planning: PlanningBudget = PlanningBudget()
+    """The high-level planner's work budget (evaluations, grounding steps) — what ends a hopeless
+    search — and its wall-clock safety net (a hit is recorded as non-reproducible, never as
+    unsolved; ``ada.planning.budget``)."""
     balance: str = "drop"
     """How repair treats a delete effect the precondition does not require (``ada.repair``):
     ``drop`` it (default: deleting a false atom changes nothing in STRIPS), ``reject`` the operator,
@@ -109,17 +114,22 @@ class AdaConfig:
     None: a ``goal_supervision`` fraction drawn with the seed."""
 
     def to_dict(self) -> dict:
-        d = {f: getattr(self, f) for f in self.__dataclass_fields__ if f != "scoring"}
+        d = {f: getattr(self, f) for f in self.__dataclass_fields__ if f not in ("scoring", "planning")}
         d["scoring"] = {"tau_b": self.scoring.tau_b, "tau_r": self.scoring.tau_r}
+        d["planning"] = {"max_evaluations": self.planning.max_evaluations,
+                         "max_grounding": self.planning.max_grounding,
+                         "safety_seconds": self.planning.safety_seconds}
         return d
 
     @staticmethod
     def from_dict(d: dict) -> "AdaConfig":
         d = dict(d)
         s = d.pop("scoring", {})
+        p = d.pop("planning", {})
+        d.pop("planner_timeout", None)  # runs before work budgets: a wall-clock limit, now a safety net
         if d.get("supervised_ids") is not None:
             d["supervised_ids"] = tuple(d["supervised_ids"])
-        return AdaConfig(**d, scoring=ScoringConfig(**s))
+        return AdaConfig(**d, scoring=ScoringConfig(**s), planning=PlanningBudget(**p))
 
 
 PUBLISHED_REPLAY = dict(goal_completions=4, operator_completions=3, n_plan_samples=5)
@@ -174,6 +184,13 @@ class Attempt:
     """Operators left out of this attempt because they failed in an earlier one."""
     outcomes: tuple[tuple[str, bool], ...] = ()
     """(operator, subgoal achieved?) for every step tried: the scoring's b and s."""
+    work: Work = Work()
+    """Planner and low-level work of this attempt (deterministic counts)."""
+
+    @property
+    def non_reproducible(self) -> bool:
+        """A call of this attempt (planner, sandbox) hit a wall-clock safety net."""
+        return self.failure.startswith(NON_REPRODUCIBLE)
 
 
 @dataclass(frozen=True, slots=True)
@@ -185,6 +202,15 @@ class TaskRecord:
     goal_rejections: tuple[str, ...]
     sketches: tuple[tuple[str, ...], ...]
     attempts: tuple[Attempt, ...]
+
+    @property
+    def non_reproducible(self) -> bool:
+        """Some attempt hit a wall-clock safety net (the record may differ on another machine)."""
+        return any(a.non_reproducible for a in self.attempts)
+
+    @property
+    def work(self) -> Work:
+        return total_work(a.work for a in self.attempts)
 
 
 @dataclass(frozen=True, slots=True)
@@ -202,6 +228,11 @@ class IterationSummary:
     prompt_tokens: int
     completion_tokens: int
     library_size: int
+    non_reproducible: tuple[str, ...] = ()
+    """Tasks with an attempt that hit a wall-clock safety net (never counted as unsolved: their
+    outcome depends on the machine). Empty on any idle run of the shipped benchmarks."""
+    work: Work = Work()
+    """Planner and low-level work of the iteration's attempts."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -330,7 +361,7 @@ def run_iteration(
         on_event("goals", iteration=it, done=i + 1, total=len(unsolved))
 
     # ---- 4. plan and execute (best-of over candidate goals)
-    planner = env.make_planner()
+    planner = env.planner(config.planning)
     policy = state.policy
     learning_budget = config.learning_budget if config.learning_budget is not None else env.learning_budget
     records: list[TaskRecord] = []
@@ -386,6 +417,8 @@ def run_iteration(
         prompt_tokens=usage1.prompt_tokens - usage0.prompt_tokens,
         completion_tokens=usage1.completion_tokens - usage0.completion_tokens,
         library_size=len(new_library),
+        non_reproducible=tuple(r.task_id for r in records if r.non_reproducible),
+        work=total_work(r.work for r in records),
     )
     new_state = LearnerState(
         it + 1, new_library, state.candidates + tuple(scored), policy, state.solved + tuple(newly),
@@ -493,7 +526,7 @@ def attempt_goal(
     for _ in range(config.operator_retries + 1):
         result, policy = solve_task(task, lib, env.simulator(task), planner, goal=goal,
                                     budget=budget, policy=policy,
-                                    timeout=config.planner_timeout, vocabulary=env.vocabulary)
+                                    timeout=config.planning.safety_seconds, vocabulary=env.vocabulary)
         attempts.append(_attempt(result, tuple(excluded)))
         if result.success or result.failed_step is None or not result.steps:
             break
@@ -516,6 +549,7 @@ def _attempt(r: TaskResult, excluded: tuple[str, ...] = ()) -> Attempt:
         nodes_expanded=r.nodes_expanded,
         excluded=excluded,
         outcomes=tuple((o.operator, o.achieved) for o in r.operator_outcomes if o.attempted),
+        work=r.work,
     )
 
 

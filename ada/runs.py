@@ -29,6 +29,7 @@ from typing import Any
 from ada import __version__
 from ada.core.domain import Domain, Library
 from ada.core.problem import PlanStep
+from ada.core.work import Work
 from ada.errors import ConfigError, DataNotFound
 from ada.loop import (
     AdaConfig,
@@ -90,6 +91,8 @@ def summary_from_json(d: dict) -> IterationSummary:
     d["goals_rejected_by_reason"] = tuple(sorted(d["goals_rejected_by_reason"].items()))
     d["names_proposed"] = tuple(d["names_proposed"])
     d["accepted"] = tuple(d["accepted"])
+    d["non_reproducible"] = tuple(d.get("non_reproducible", ()))
+    d["work"] = Work.from_dict(d.get("work", {}))
     return IterationSummary(**d)
 
 
@@ -130,9 +133,11 @@ def task_record_to_json(r) -> dict:
         "attempts": [
             {"goal": a.goal, "success": a.success, "failure": a.failure, "message": a.message,
              "plan": list(a.plan), "failed_step": a.failed_step, "nodes_expanded": a.nodes_expanded,
-             "excluded": list(a.excluded)}
+             "excluded": list(a.excluded), "work": a.work.to_dict()}
             for a in r.attempts
         ],
+        "non_reproducible": r.non_reproducible,
+        "work": r.work.to_dict(),
     }
 
 
@@ -184,6 +189,7 @@ class RunDirectory:
         _dump(self.path / "summary.json", {
             "llm": labels, "iterations": [summary_to_json(h) for h in state.history],
             "solved": len(state.solved), "library": list(state.library.names()),
+            "non_reproducible": sorted({t for h in state.history for t in h.non_reproducible}),
         })
 
     def last_state(self) -> LearnerState | None:

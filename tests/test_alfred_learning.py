@@ -33,15 +33,20 @@ def test_environment_gives_the_initial_library_and_never_the_skills_to_learn():
     assert env.low_level_budget == 50 and env.max_arity == ALFRED_MAX_ARITY
     assert env.state_spec == ALFRED_STATE
     assert env.ground_truth_library is not None and len(env.ground_truth_library) == len(ground_truth_library())
-    assert "Fast Downward" in env.notes[0] and "pruned" in env.notes[0]
+    assert "lifted planner" in env.notes[0] and "pruned" in env.notes[0]
+    assert "Fast Downward" in alfred_environment(planner="fd").notes[0]
 
 
-def test_planner_is_pruned_fast_downward_with_a_shared_plan_cache():
+def test_planner_is_the_pruned_lifted_planner_with_a_shared_plan_cache():
+    from ada.planning.budget import PlanningBudget
+
     env = alfred_environment()
-    p1, p2 = env.make_planner(), env.make_planner()
-    assert p1.name.startswith("alfred-pruned(") and "fast-downward" in p1.name.lower()
+    p1, p2 = env.planner(), env.planner()
+    assert p1.name.startswith("alfred-pruned(") and "lifted-gbfs" in p1.name
     assert p1.inner.cache is p2.inner.cache  # one cache across iterations
-    assert alfred_environment(planner="lifted").make_planner().name != p1.name
+    assert alfred_environment(planner="fd").planner().name != p1.name
+    # the work budget is part of the name the plan cache keys on
+    assert env.planner(PlanningBudget(max_evaluations=7)).name != p1.name
 
 
 def test_example_problems_are_the_toy_kitchen_and_render_categories_only():

@@ -257,10 +257,29 @@ def test_deterministic():
     assert strip(r1) == strip(r2) and p1.to_json() == p2.to_json()
 
 
-def test_timeout_before_planning():
+class SafetyNetPlanner:
+    """A planner whose every call hits its wall-clock safety net."""
+
+    name = "safety-net"
+
+    def plan(self, domain, problem, timeout=None):
+        from ada.planning.base import PlanResult, PlanStatus
+
+        return PlanResult(PlanStatus.TIMEOUT, self.name, message="safety net: no answer within 0 s (non-reproducible)")
+
+
+def test_safety_net_hit_is_non_reproducible_not_unsolved():
+    w = world()
+    res, _ = solve_task(task_for(w, "(agent-at c6)"), DOMAIN, w, SafetyNetPlanner())
+    assert res.failure is TaskFailure.NON_REPRODUCIBLE and res.non_reproducible and not res.success
+    assert res.failure.value == "non-reproducible"
+
+
+def test_solve_task_has_no_overall_clock():
+    # the timeout is only each planner call's safety net: a task is never failed for "no time left"
     w = world()
     res, _ = solve_task(task_for(w, "(agent-at c6)"), DOMAIN, w, ToyPlanner(), timeout=0.0)
-    assert res.failure is TaskFailure.TIMEOUT and not res.success
+    assert res.success
 
 
 

@@ -142,7 +142,7 @@ def test_learning_executes_minecraft_steps_directly():
     assert AdaConfig().learning_budget is None and AdaConfig().operator_retries == 6
     task = next(t for t in load_tasks("mining", source="generated") if "Wood" in t.problem.goal.to_pddl())
     library = env.initial_library.with_operators([_toolless_mine_wood()])
-    planner = env.make_planner()
+    planner = env.planner()
     policy = initial_state(env).policy
     searched, _, _ = attempt_goal(task, task.problem.goal, library, env, planner, policy, AdaConfig())
     direct, _, tried = attempt_goal(task, task.problem.goal, library, env, planner, policy, AdaConfig(),

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from ada.pddl import parse_domain, parse_problem
 from ada.planning.base import PlanStatus
+from ada.planning.budget import WorkMeter
 from ada.planning.distinct import DistinctParametersPlanner
 from ada.planning.lifted import LiftedPlanner
 from ada.planning.lifted.normalize import NormalOperator, NormalTask
@@ -162,7 +163,7 @@ def _initial_h(domain_text: str, problem_text: str) -> tuple:
     from ada.planning.lifted.relevance import relevant_operators
 
     task = normalize(with_distinct_parameters(parse_domain(domain_text)), parse_problem(problem_text))
-    gtask = ground(task, relevant_operators(task), float("inf"))
+    gtask = ground(task, relevant_operators(task), WorkMeter("grounding", 10**12, float("inf")))
     return FFHeuristic(gtask).evaluate(gtask.init_mask)[0]
 
 

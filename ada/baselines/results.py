@@ -12,11 +12,12 @@ Prediction and empty for the other two; ``library_size`` is the skill library's 
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any, Iterable, Sequence
 
 from ada.core.env import Task
 from ada.core.problem import PlanStep
+from ada.core.work import total_work
 from ada.loop import IterationSummary, TaskRecord
 
 
@@ -107,7 +108,10 @@ def pending_tasks(tasks: Sequence[Task], solved: Iterable[SolvedRecord]) -> tupl
 
 
 def iteration_record(summary: IterationSummary, records: Sequence[TaskRecord]) -> BaselineIteration:
-    """One finished round: its summary, its task records and their failure counts."""
+    """One finished round: its summary (with the tasks that hit a wall-clock safety net and the work
+    spent), its task records and their failure counts."""
+    summary = replace(summary, non_reproducible=tuple(r.task_id for r in records if r.non_reproducible),
+                      work=total_work(r.work for r in records))
     return BaselineIteration(summary, tuple(records), failure_counts(records))
 
 

@@ -13,10 +13,11 @@ from __future__ import annotations
 import hashlib
 import json
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Mapping, Sequence
 
 from ada.experiments.config import DATASETS, ExperimentConfig, ExperimentConfigError
+from ada.planning.budget import DEFAULT_MAX_EVALUATIONS, DEFAULT_MAX_GROUNDING, DEFAULT_SAFETY_SECONDS, PlanningBudget
 
 PUBLISHED_CELLS = {
     ("ada", "mining"), ("ada", "crafting"), ("ada", "compositional"),
@@ -47,6 +48,16 @@ class CellSpec:
     """None: the benchmark's default (the published replay's setting for published cells, else True)."""
     depends: tuple[str, ...] = field(default=())
     """Ids of the cells whose results this one uses (Ada Compositional: the Mining and Crafting cells)."""
+    max_evaluations: int = DEFAULT_MAX_EVALUATIONS
+    max_grounding: int = DEFAULT_MAX_GROUNDING
+    """The planner's work budget (part of the cell's key: a result found with one budget is never
+    reused for another)."""
+    safety_seconds: float = DEFAULT_SAFETY_SECONDS
+    """The wall-clock safety net per planner call (not part of the key; hits are reported)."""
+
+    @property
+    def planning(self) -> PlanningBudget:
+        return PlanningBudget(self.max_evaluations, self.max_grounding, self.safety_seconds)
 
     @property
     def id(self) -> str:
@@ -79,13 +90,16 @@ class CellSpec:
             "id": self.id, "system": self.system, "benchmark": self.benchmark, "dataset": self.dataset,
             "seed": self.seed, "llm": self.llm, "llm_spec": self.llm_spec, "iterations": self.iterations,
             "limit": self.limit, "source": self.source, "check_station": self.check_station,
-            "depends": list(self.depends),
+            "depends": list(self.depends), "max_evaluations": self.max_evaluations,
+            "max_grounding": self.max_grounding, "safety_seconds": self.safety_seconds,
         }
 
     @staticmethod
     def from_dict(d: Mapping) -> "CellSpec":
         return CellSpec(d["system"], d["benchmark"], d["dataset"], d["seed"], d["llm"], d["iterations"], d["limit"],
-                        d["source"], d["check_station"], tuple(d["depends"]))
+                        d["source"], d["check_station"], tuple(d["depends"]),
+                        d.get("max_evaluations", DEFAULT_MAX_EVALUATIONS), d.get("max_grounding", DEFAULT_MAX_GROUNDING),
+                        d.get("safety_seconds", DEFAULT_SAFETY_SECONDS))
 
 
 def llm_kind(llm: str) -> str:
@@ -124,7 +138,8 @@ def expand_cells(config: ExperimentConfig) -> tuple[CellSpec, ...]:
             for llm in s["llm"]:
                 for seed in s["seeds"]:
                     cells.append(CellSpec(system, bench, s["dataset"], seed, llm, s["iterations"], s["limit"],
-                                          config.source, s["check_station"]))
+                                          config.source, s["check_station"], (), config.planning.max_evaluations,
+                                          config.planning.max_grounding, config.planning.safety_seconds))
     for c in cells:
         _check_supported(c, config)
     by_id = {c.id: c for c in cells}
@@ -141,8 +156,7 @@ def expand_cells(config: ExperimentConfig) -> tuple[CellSpec, ...]:
                         f"learning) needs the cell {dep}: add {bench!r} to the benchmarks with llm {c.llm!r} and seed {c.seed}",
                         source="")
                 deps.append(dep)
-            c = CellSpec(c.system, c.benchmark, c.dataset, c.seed, c.llm, c.iterations, c.limit, c.source,
-                         c.check_station, tuple(deps))
+            c = replace(c, depends=tuple(deps))
         out.append(c)
     # dependencies first (a stable order otherwise)
     return tuple(sorted(out, key=lambda c: (c.is_derived, _order(config, c))))
@@ -192,6 +206,7 @@ def cell_key(cell: CellSpec, dependency_keys: Sequence[str] = (), code: str = ""
     """Content address of the cell's result: its settings, its dependencies' results, the code."""
     d = cell.to_dict()
     d.pop("id")
+    d.pop("safety_seconds")  # the safety net decides no result (a hit is reported as non-reproducible)
     d["depends"] = list(dependency_keys)
     return hashlib.sha256(canonical_json({"cell": d, "code": code}).encode()).hexdigest()
 

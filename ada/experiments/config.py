@@ -14,6 +14,9 @@
     source = "reference"             # tasks: the authors' datasets, or "generated" (ours, no data needed)
     engine = "local"                 # local (processes) | sequential | dask | ray
     workers = 2
+    max_evaluations = 20000          # the planner's work budgets (default: ada.planning.budget)
+    max_grounding = 20000000
+    safety_seconds = 600             # wall-clock safety net per planner call (hits: non-reproducible)
     scheduler = "tcp://host:8786"    # dask only: an existing scheduler (default: a local cluster)
 
     [[cell]]                         # overrides, applied in file order (a later one wins)
@@ -38,6 +41,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ada.errors import ConfigError
+from ada.planning.budget import DEFAULT_MAX_EVALUATIONS, DEFAULT_MAX_GROUNDING, DEFAULT_SAFETY_SECONDS, PlanningBudget
 
 SYSTEMS = ("ada", "lowlevel", "subgoals", "codepolicy")
 """Table 1's rows, in the paper's order."""
@@ -110,6 +114,8 @@ class ExperimentConfig:
     scheduler: str | None = None
     description: str = ""
     cells: tuple[CellOverride, ...] = field(default=())
+    planning: PlanningBudget = PlanningBudget()
+    """The high-level planner's work budget and safety net for every cell (``ada.planning.budget``)."""
 
     def to_dict(self) -> dict:
         def ov(c: CellOverride) -> dict:
@@ -121,6 +127,8 @@ class ExperimentConfig:
             "benchmarks": list(self.benchmarks), "seeds": list(self.seeds), "iterations": self.iterations,
             "llm": list(self.llm), "limit": self.limit, "source": self.source, "engine": self.engine,
             "workers": self.workers, "scheduler": self.scheduler, "cell": [ov(c) for c in self.cells],
+            "max_evaluations": self.planning.max_evaluations, "max_grounding": self.planning.max_grounding,
+            "safety_seconds": self.planning.safety_seconds,
         }
 
 
@@ -155,7 +163,8 @@ def parse_config(data: Mapping[str, Any], *, source: str = "") -> ExperimentConf
     if not isinstance(exp, Mapping):
         raise v.error("experiment", "must be a table ([experiment])")
     v.keys("experiment", exp, {"name", "description", "systems", "benchmarks", "seeds", "iterations", "llm",
-                               "limit", "source", "engine", "workers", "scheduler"})
+                               "limit", "source", "engine", "workers", "scheduler", "max_evaluations",
+                               "max_grounding", "safety_seconds"})
     name = v.string("experiment.name", exp.get("name"), required=True)
     if not _NAME.match(name):
         raise v.error("experiment.name", f"{name!r} may hold only letters, digits, '.', '_' and '-'")
@@ -170,6 +179,10 @@ def parse_config(data: Mapping[str, Any], *, source: str = "") -> ExperimentConf
     workers = v.positive("experiment.workers", exp.get("workers", 2))
     scheduler = None if exp.get("scheduler") is None else v.string("experiment.scheduler", exp["scheduler"])
     description = v.string("experiment.description", exp.get("description", ""))
+    planning = PlanningBudget(
+        v.positive("experiment.max_evaluations", exp.get("max_evaluations", DEFAULT_MAX_EVALUATIONS)),
+        v.positive("experiment.max_grounding", exp.get("max_grounding", DEFAULT_MAX_GROUNDING)),
+        v.seconds("experiment.safety_seconds", exp.get("safety_seconds", DEFAULT_SAFETY_SECONDS)))
 
     raw_cells = data.get("cell", [])
     if isinstance(raw_cells, Mapping):  # [cell] instead of [[cell]]
@@ -209,7 +222,7 @@ def parse_config(data: Mapping[str, Any], *, source: str = "") -> ExperimentConf
             skip=None if c.get("skip") is None else v.boolean(f"{k}.skip", c["skip"]),
         ))
     return ExperimentConfig(name, systems, benchmarks, seeds, iterations, llm, limit, src, engine, workers,
-                            scheduler, description, tuple(cells))
+                            scheduler, description, tuple(cells), planning)
 
 
 def system_name(name: str) -> str:
@@ -258,6 +271,11 @@ class _Validator:
         if value < 1:
             raise self.error(key, f"must be at least 1, got {value}")
         return value
+
+    def seconds(self, key: str, value: Any) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+            raise self.error(key, f"must be a positive number of seconds, got {value!r}")
+        return float(value)
 
     def choice(self, key: str, value: Any, allowed: tuple[str, ...]) -> str:
         s = self.string(key, value)

@@ -25,6 +25,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Mapping
 
+from ada.core.work import total_work
 from ada.errors import AdaError, ConfigError
 from ada.experiments.cells import CellSpec
 from ada.experiments.results import CellResult, IterationPoint, point_from_summary
@@ -84,7 +85,8 @@ def _run_ada(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
     resume = RunDirectory(run_path).exists()
     kwargs = {} if resume else dict(
         llm=cell.llm_spec, source=cell.source, seed=cell.seed, iterations=cell.iterations, limit=cell.limit,
-        check_station=cell.check_station)
+        check_station=cell.check_station, max_evaluations=cell.max_evaluations, max_grounding=cell.max_grounding,
+        safety_seconds=cell.safety_seconds)
     if resume:
         kwargs["iterations"] = cell.iterations
     state, setup = learn_benchmark(cell.dataset, run_path, resume=resume, **kwargs)
@@ -95,6 +97,8 @@ def _run_ada(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
         library=tuple(state.library.names()), library_file=_rel(cell_dir, run_path / "library.pddl"),
         check_station=setup.check_station, tokens_estimated=_estimated(cell.llm_kind),
         failures_by_reason=_ada_failures(run_path, state.solved_ids), notes=tuple(setup.env.notes),
+        non_reproducible=tuple(sorted({t for h in state.history for t in h.non_reproducible})),
+        work=total_work(h.work for h in state.history).to_dict(),
     )
 
 
@@ -119,6 +123,7 @@ def _ada_failures(run_path: Path, solved: frozenset[str]) -> tuple[tuple[str, in
 
 def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | os.PathLike]) -> CellResult:
     from ada.learning import evaluate_library, load_runs
+    from ada.loop import AdaConfig
 
     sources = []
     for dep_id in cell.depends:
@@ -137,7 +142,8 @@ def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | o
     if station is None:
         station = all(r.check_station is not False for _, _, r in sources)
     res = evaluate_library(library, cell.dataset, source=cell.source, splits=("train",), check_station=station,
-                           limit=cell.limit, policy=policy)
+                           limit=cell.limit, policy=policy,
+                           config=AdaConfig(operator_retries=6, planning=cell.planning))
     lib_file = cell_dir / "library.pddl"
     lib_file.write_text("\n\n".join(o.to_pddl() for o in library) + "\n")
     counts: dict[str, int] = {}
@@ -154,6 +160,7 @@ def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | o
         library_file=_rel(cell_dir, lib_file), check_station=station, failures_by_reason=tuple(sorted(counts.items())),
         derived_from=tuple(i for i, _, _ in sources),
         notes=(f"learned-library sources: {', '.join(kinds)}", "tasks: the training split"),
+        non_reproducible=res.non_reproducible, work=res.work.to_dict(),
     )
 
 
@@ -204,6 +211,8 @@ def _run_baseline(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
         tokens_estimated=_estimated(cell.llm_kind),
         failures_by_reason=tuple(sorted(result.iterations[-1].failures_by_reason)) if result.iterations else (),
         notes=tuple(env.notes) + replay_notes,
+        non_reproducible=tuple(sorted({t for it in result.iterations for t in it.summary.non_reproducible})),
+        work=total_work(it.summary.work for it in result.iterations).to_dict(),
     )
 
 

@@ -134,12 +134,22 @@ def fmt_entry(g: Group) -> str:
         err = f", {len(g.errors)} failed" if g.errors else ""
         missing = g.expected - len(g.results)
         miss = f", {missing} missing" if missing > 0 else ""
-        return f"{g.mean:.1f}{sd} (n={len(g.ok_results)}, {g.marker}{err}{miss})"
+        nonrep = sum(len(r.non_reproducible) for r in g.ok_results)
+        nr = f", {nonrep} NON-REPRODUCIBLE²" if nonrep else ""
+        return f"{g.mean:.1f}{sd} (n={len(g.ok_results)}, {g.marker}{err}{miss}{nr})"
     if g.not_run_reason:
         return "not run¹"
     if g.errors:
         return f"error ({len(g.errors)} of {g.expected})"
     return "not computed yet"
+
+
+def _budget_text(r: CellResult) -> str:
+    c = r.cell
+    if "max_evaluations" not in c:
+        return "—"
+    return (f"{c['max_evaluations']:,} evaluations, {c['max_grounding']:,} grounding steps; "
+            f"safety net {c['safety_seconds']:g} s")
 
 
 def _num(x: float) -> str:
@@ -262,6 +272,10 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
     nr = sorted({g.not_run_reason for g in groups if g.not_run_reason})
     if nr:
         legend.append("¹ " + "; ".join(nr) + ". Not faked: these cells are left empty.")
+    if any(r.non_reproducible for g in groups for r in g.ok_results):
+        legend.append("² tasks whose planner call (or sandboxed program) hit a wall-clock safety net: their outcome "
+                      "depends on the machine, so they are counted neither solved nor unsolved here; rerun them on an "
+                      "idle machine (see the Cells table).")
     if not any(g.benchmark == "alfred" for g in groups):
         legend.append("ALFRED: not in this experiment.")
     else:
@@ -293,18 +307,23 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
         dollars = _mean([r.dollars() for r in rs])
         wall = sum(walls.get(r.key, 0.0) for r in rs)
         lib = _mean([len(r.library) if r.library else (r.curve[-1].library_size if r.curve else 0) for r in rs])
+        evals = _mean([r.work.get("evaluations", 0) for r in rs])
+        nodes = _mean([r.work.get("lowlevel_nodes", 0) for r in rs])
+        nonrep = sorted({t for r in rs for t in r.non_reproducible})
         drows.append((
             SYSTEM_TITLES[g.system], f"{SHORT_TITLES[g.benchmark]} ({rs[0].dataset})", g.llm_short, seeds, solved,
             fmt_entry(g), _curve_text(g), _num(lib), _num(acc) if not g.derived else "—",
             _counts({k: _num(v) for k, v in rej.items()}) if not g.derived else "—",
             _num(_mean([r.llm_calls for r in rs])), f"{est}{tokens:,.0f}", f"{est}${dollars:.2f}",
+            f"{evals:,.0f} / {nodes:,.0f}", _budget_text(rs[0]), ", ".join(nonrep) or "0",
             f"{wall:.0f}", str(g.paper)))
     doc.add(Table(
         ("system", "benchmark (task set)", "LLM source", "seeds", "solved per seed", "% (mean ± sd)",
          "solved after each iteration (mean)", "library size", "operators / skills accepted",
-         "rejected, by reason (mean)", "LLM calls", "tokens (mean)", f"$ at {REFERENCE_MODEL}", "wall s (sum)",
-         "paper %"),
-        tuple(drows), ("l", "l", "l", "l", "r", "r", "l", "r", "r", "l", "r", "r", "r", "r", "r")))
+         "rejected, by reason (mean)", "LLM calls", "tokens (mean)", f"$ at {REFERENCE_MODEL}",
+         "work: planner evaluations / low-level nodes (mean)", "work budget per planner call",
+         "non-reproducible tasks", "wall s (sum)", "paper %"),
+        tuple(drows), ("l", "l", "l", "l", "r", "r", "l", "r", "r", "l", "r", "r", "r", "r", "l", "l", "r", "r")))
     doc.add(Bullets((
         "Per-iteration values carry a replication that stopped early (every task solved) at its last value.",
         "Tokens marked ~ are estimates (len/4 per text, +4 per message): the published replay and the in-process "
@@ -313,7 +332,11 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
         "(a replay or a test double costs nothing).",
         "Library size: Ada — operators in the library (the initial ones included); Code Policy Prediction — "
         "verified skills; the other baselines keep none.",
-        "wall s: the cells' own run times (sum over replications) on the machine that ran them.",
+        "wall s: the cells' own run times (sum over replications) on the machine that ran them — the only "
+        "machine-dependent column: every result is decided by counted work (the budgets in the table: planner "
+        "state evaluations and grounding steps per call; low-level nodes per step), never by the clock. A "
+        "wall-clock safety net guards each planner call; a cell that hit one lists the tasks under "
+        "\"non-reproducible tasks\" (docs/planner.md, \"Budgets\").",
     )))
     logs = _published_logs(groups)
     if logs:

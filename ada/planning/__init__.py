@@ -14,13 +14,16 @@ from ada.core.domain import Domain
 from ada.core.problem import Problem
 from ada.errors import ConfigError
 from ada.planning.base import Planner, PlanResult, PlanStatus
+from ada.planning.budget import PlanningBudget
 from ada.planning.cache import CachedPlanner, PlanCache
 from ada.planning.fast_downward import FastDownwardPlanner
 from ada.planning.validate import ValidationReport, validate_plan
 
 
-def make_planner(name: str = "fd") -> Planner:
-    """A planner by name (see the module docstring)."""
+def make_planner(name: str = "fd", budget: PlanningBudget | None = None) -> Planner:
+    """A planner by name (see the module docstring). ``budget``: the lifted planner's work budget
+    (default ``PlanningBudget()``); Fast Downward and unified-planning engines have none (only the
+    safety net given to ``plan``)."""
     if name in ("fd", "fast-downward", "fast-downward:lama-first"):
         return FastDownwardPlanner()
     if name.startswith("fast-downward:"):
@@ -34,16 +37,16 @@ def make_planner(name: str = "fd") -> Planner:
             from ada.planning.lifted import LiftedPlanner
         except ImportError as e:  # pragma: no cover
             raise ConfigError(f"lifted planner unavailable: {e}") from e
-        return LiftedPlanner()
+        return LiftedPlanner(budget=budget if budget is not None else PlanningBudget())
     raise ConfigError(f"unknown planner {name!r} (known: fd, fast-downward:ALIAS, up[:ENGINE], lifted)")
 
 
-def plan(domain: Domain, problem: Problem, timeout: float = 60.0, planner: Planner | str = "fd") -> PlanResult:
+def plan(domain: Domain, problem: Problem, timeout: float | None = None, planner: Planner | str = "fd") -> PlanResult:
     p = make_planner(planner) if isinstance(planner, str) else planner
     return p.plan(domain, problem, timeout)
 
 
 __all__ = [
-    "CachedPlanner", "FastDownwardPlanner", "PlanCache", "PlanResult", "PlanStatus", "Planner",
+    "CachedPlanner", "FastDownwardPlanner", "PlanCache", "PlanResult", "PlanStatus", "Planner", "PlanningBudget",
     "ValidationReport", "make_planner", "plan", "validate_plan",
 ]

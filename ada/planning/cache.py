@@ -1,7 +1,10 @@
 """Content-addressed cache of planner results: sha256(planner, domain, problem) -> PlanResult.
 
-Only definitive outcomes (solved, unsolvable) are cached; a timeout or error is asked again. The
-key is computed from the canonical PDDL text, so equal models hit the same entry in any process.
+Only definitive outcomes (solved, unsolvable, work budget exhausted) are cached; a safety-net
+timeout or an error is asked again. The key is computed from the planner's name — which holds its
+result-deciding settings, work budgets included — and the canonical PDDL text, so equal models and
+settings hit the same entry in any process, and a result found with one budget is never reused
+for another.
 On disk, one JSON file per entry under a directory (safe to share between runs).
 """
 
@@ -17,7 +20,7 @@ from ada.core.domain import Domain
 from ada.core.problem import Plan, PlanStep, Problem
 from ada.planning.base import Planner, PlanResult, PlanStatus
 
-_CACHEABLE = (PlanStatus.SOLVED, PlanStatus.UNSOLVABLE)
+_CACHEABLE = (PlanStatus.SOLVED, PlanStatus.UNSOLVABLE, PlanStatus.LIMIT)
 
 
 def plan_key(planner_name: str, domain: Domain, problem: Problem) -> str:
@@ -36,6 +39,9 @@ def result_to_json(r: PlanResult) -> dict:
         "message": r.message,
         "timings": [[p, t] for p, t in r.timings],
         "expanded": r.expanded,
+        "evaluated": r.evaluated,
+        "generated": r.generated,
+        "grounding": r.grounding,
     }
 
 
@@ -44,6 +50,7 @@ def result_from_json(d: dict) -> PlanResult:
     return PlanResult(
         PlanStatus(d["status"]), d["planner"], plan, d.get("message", ""),
         tuple((p, float(t)) for p, t in d.get("timings", ())), d.get("expanded"),
+        evaluated=d.get("evaluated"), generated=d.get("generated"), grounding=d.get("grounding"),
     )
 
 
@@ -97,7 +104,7 @@ class CachedPlanner:
     def name(self) -> str:
         return self.inner.name
 
-    def plan(self, domain: Domain, problem: Problem, timeout: float = 60.0) -> PlanResult:
+    def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
         key = plan_key(self.inner.name, domain, problem)
         hit = self.cache.get(key)
         if hit is not None:

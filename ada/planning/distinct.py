@@ -50,5 +50,5 @@ class DistinctParametersPlanner:
     def name(self) -> str:
         return f"{self.inner.name}+distinct"
 
-    def plan(self, domain: Domain, problem: Problem, timeout: float = 60.0) -> PlanResult:
+    def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
         return self.inner.plan(with_distinct_parameters(domain), problem, timeout)

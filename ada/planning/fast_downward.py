@@ -23,6 +23,7 @@ from ada.core.domain import Domain
 from ada.core.problem import Plan, PlanStep, Problem
 from ada.errors import PlannerError
 from ada.planning.base import PlanResult, PlanStatus
+from ada.planning.budget import DEFAULT_SAFETY_SECONDS
 from ada.planning.fd_pddl import fd_domain_and_problem
 
 # https://www.fast-downward.org/ExitCodes
@@ -44,7 +45,12 @@ def fast_downward_driver() -> Path:
 
 @dataclass(frozen=True, slots=True)
 class FastDownwardPlanner:
-    """Fast Downward with a search alias (default ``lama-first``) and a memory limit."""
+    """Fast Downward with a search alias (default ``lama-first``) and a memory limit.
+
+    Fast Downward offers no deterministic search limit (its search engines take a cost ``bound`` and
+    ``max_time`` only), so the ``timeout`` of :meth:`plan` is its only limit: a wall-clock *safety
+    net* whose hit is reported as non-reproducible (``PlanStatus.TIMEOUT``), never as unsolved.
+    """
 
     alias: str = "lama-first"
     memory_limit_mb: int = 4096
@@ -53,7 +59,8 @@ class FastDownwardPlanner:
     def name(self) -> str:
         return f"fast-downward:{self.alias}"
 
-    def plan(self, domain: Domain, problem: Problem, timeout: float = 60.0) -> PlanResult:
+    def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
+        timeout = DEFAULT_SAFETY_SECONDS if timeout is None else timeout
         t0 = time.perf_counter()
         domain_text, problem_text = fd_domain_and_problem(domain, problem)
         t_write = time.perf_counter() - t0
@@ -79,7 +86,8 @@ class FastDownwardPlanner:
             except subprocess.TimeoutExpired:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.communicate()
-                return PlanResult(PlanStatus.TIMEOUT, self.name, message=f"killed after {timeout:.1f}s",
+                return PlanResult(PlanStatus.TIMEOUT, self.name,
+                                  message=f"safety net: killed after {timeout:.1f} s (non-reproducible)",
                                   timings=(("write", t_write), ("fd", time.perf_counter() - t1)))
             except OSError as e:
                 raise PlannerError(f"could not start Fast Downward: {e}") from e
@@ -93,7 +101,8 @@ class FastDownwardPlanner:
             if code in _UNSOLVABLE:
                 return PlanResult(PlanStatus.UNSOLVABLE, self.name, message="search space exhausted", timings=timings)
             if code in _TIMEOUT:
-                return PlanResult(PlanStatus.TIMEOUT, self.name, message="time limit reached", timings=timings)
+                return PlanResult(PlanStatus.TIMEOUT, self.name, timings=timings,
+                                  message=f"safety net: time limit of {timeout:g} s reached (non-reproducible)")
             if code in _MEMOUT:
                 return PlanResult(PlanStatus.ERROR, self.name, message=f"out of memory (limit {self.memory_limit_mb} MB)", timings=timings)
             tail = "\n".join(out.strip().splitlines()[-8:])

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from ada.core.domain import Domain
 from ada.core.problem import Plan, PlanStep, Problem
+from ada.planning.budget import DEFAULT_SAFETY_SECONDS
 from ada.planning.base import PlanResult, PlanStatus
 from ada.pddl.up_convert import to_up
 
@@ -19,11 +20,12 @@ class UnifiedPlanningPlanner:
     def name(self) -> str:
         return f"up:{self.engine}"
 
-    def plan(self, domain: Domain, problem: Problem, timeout: float = 60.0) -> PlanResult:
+    def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
         from unified_planning.engines import PlanGenerationResultStatus as S
         from unified_planning.shortcuts import OneshotPlanner, get_environment
 
         get_environment().credits_stream = None
+        timeout = DEFAULT_SAFETY_SECONDS if timeout is None else timeout  # the safety net only
         t0 = time.perf_counter()
         upp = to_up(domain, problem)
         t1 = time.perf_counter()
@@ -43,5 +45,6 @@ class UnifiedPlanningPlanner:
         if res.status in (S.UNSOLVABLE_PROVEN, S.UNSOLVABLE_INCOMPLETELY):
             return PlanResult(PlanStatus.UNSOLVABLE, self.name, message=res.status.name, timings=timings)
         if res.status == S.TIMEOUT:
-            return PlanResult(PlanStatus.TIMEOUT, self.name, message="timeout", timings=timings)
+            return PlanResult(PlanStatus.TIMEOUT, self.name, timings=timings,
+                              message=f"safety net: no answer within {timeout:g} s (non-reproducible)")
         return PlanResult(PlanStatus.ERROR, self.name, message=res.status.name, timings=timings)

@@ -49,13 +49,16 @@ ALFRED_MAX_ARITY = 6
 (a slice: agent, location, object, knife, receptacle); the published GPT-3.5 definitions at most 5."""
 
 
+DEFAULT_PLANNER = "lifted"
+"""ALFRED's high-level planner: ada's lifted planner on the relevance-pruned problem. Its outcome is
+decided by its work budget (``ada.planning.budget``); Fast Downward (``planner="fd"``, what the
+authors used) has no deterministic limit — only a wall-clock one, which a loaded machine can reach.
+Both solve all 223 tasks with the ground-truth library; the lifted planner in median 0.12 s a task
+(``benchmarks/alfred_planning.py --planner lifted``), Fast Downward in 0.5 s on the same machine."""
+
+
 def is_alfred(benchmark: str) -> bool:
     return benchmark in ALFRED_TASK_SETS
-
-
-FALLBACK_TIMEOUT = 5.0
-"""Seconds the planner may spend on the whole scene when the pruned problem is unsolvable (see
-``PrunedPlanner``): during learning most such problems come from wrong candidate goals."""
 
 
 def _planner_factory(planner: str, plan_cache_dir: str | os.PathLike | None):
@@ -64,13 +67,13 @@ def _planner_factory(planner: str, plan_cache_dir: str | os.PathLike | None):
     cache_dir = plan_cache_dir if plan_cache_dir is not None else os.environ.get("ADA_PLAN_CACHE") or None
     cache = PlanCache(Path(cache_dir) if cache_dir else None)
 
-    def make():
+    def make(budget):
         from ada.envs.alfred.pruning import PrunedPlanner
         from ada.planning import make_planner
 
-        inner = make_planner("fd" if planner in ("fd", "fast-downward") else planner)
+        inner = make_planner("fd" if planner in ("fd", "fast-downward") else planner, budget)
         # cache the call on the pruned problem (small text, so the key is cheap)
-        return PrunedPlanner(CachedPlanner(inner, cache), fallback_timeout=FALLBACK_TIMEOUT)
+        return PrunedPlanner(CachedPlanner(inner, cache))
 
     make.cache = cache  # type: ignore[attr-defined]
     return make
@@ -113,12 +116,12 @@ def alfred_environment(
 
     if not is_alfred(benchmark):
         raise ConfigError(f"unknown ALFRED learning benchmark {benchmark!r} (known: {', '.join(ALFRED_TASK_SETS)})")
-    name = planner or "fd"
+    name = planner or DEFAULT_PLANNER
     if name == "lifted-distinct":
         name = "lifted"
     root = str(data_root) if data_root is not None else None
     notes = [f"ALFRED {ALFRED_TASK_SETS[benchmark]}; high-level planner: "
-             f"{'Fast Downward (lama-first)' if name in ('fd', 'fast-downward') else name} on the relevance-pruned problem"]
+             f"{'Fast Downward (lama-first; no work budget: its limit is the wall-clock safety net)' if name in ('fd', 'fast-downward') else 'the lifted planner (work-budgeted)' if name.startswith('lifted') else name} on the relevance-pruned problem"]
     notes.append("simulator with heat/cool/clean macro actions (ALFRED's expert procedures as one action; "
                  "docs/alfred.md)" if macros else "primitive actions only (no heat/cool/clean macros)")
     return LearningEnvironment(
@@ -155,7 +158,7 @@ def load_alfred_tasks(
 
 
 def ground_truth_plans(tasks: Sequence[Task], library: Library | None = None, *, planner=None,
-                       timeout: float = 30.0) -> dict[str, tuple]:
+                       timeout: float | None = None) -> dict[str, tuple]:
     """Task id -> a high-level plan (``PlanStep``s) over ``library`` (default: the ground-truth
     library) for the task's hidden goal, from its initial state; unsolvable tasks are left out."""
     from ada.envs.alfred.operators import ground_truth_library

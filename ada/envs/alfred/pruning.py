@@ -129,20 +129,20 @@ def unreachable_goal_predicates(domain: Domain, problem: Problem) -> tuple[str, 
 @dataclass(frozen=True)
 class PrunedPlanner:
     """Plan on the pruned problem; if that is unsolvable (and ``fallback``), on the full one —
-    unless the goal needs a predicate no operator adds and no fact has (then: unsolvable at once)."""
+    unless the goal needs a predicate no operator adds and no fact has (then: unsolvable at once).
+
+    Both calls are decided by the inner planner's work budget (the lifted planner's evaluations and
+    grounding steps); ``timeout`` is the safety net of each call. A budget-exhausted pruned problem
+    is not re-planned in full (the full problem is larger)."""
 
     inner: Planner
     fallback: bool = True
-    fallback_timeout: float | None = None
-    """At most this many seconds for the full-problem fallback (None: whatever time is left).
-    Grounding a whole scene can take 30 s and more; a wrong candidate goal makes the pruned problem
-    unsolvable, and the full one usually too."""
 
     @property
     def name(self) -> str:
-        return f"alfred-pruned({self.inner.name})"
+        return f"alfred-pruned({self.inner.name})" + ("" if self.fallback else "-nofallback")
 
-    def plan(self, domain: Domain, problem: Problem, timeout: float = 60.0) -> PlanResult:
+    def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
         import time
 
         t0 = time.perf_counter()
@@ -155,10 +155,16 @@ class PrunedPlanner:
         res = self.inner.plan(domain, small, timeout)
         timings = (("prune", t_prune),) + res.timings
         if res.status is PlanStatus.UNSOLVABLE and self.fallback:
-            left = max(1.0, timeout - (time.perf_counter() - t0))
-            if self.fallback_timeout is not None:
-                left = min(left, self.fallback_timeout)
-            full = self.inner.plan(domain, problem, left)
-            return PlanResult(full.status, self.name, full.plan, "pruned problem unsolvable; planned on the full one",
-                              timings + (("fallback", full.total_time),) + full.timings, full.expanded, full.cached)
-        return PlanResult(res.status, self.name, res.plan, res.message, timings, res.expanded, res.cached)
+            full = self.inner.plan(domain, problem, timeout)
+            return PlanResult(full.status, self.name, full.plan,
+                              f"pruned problem unsolvable; planned on the full one: {full.message}".rstrip(": "),
+                              timings + (("fallback", full.total_time),) + full.timings,
+                              _add(res.expanded, full.expanded), full.cached,
+                              _add(res.evaluated, full.evaluated), _add(res.generated, full.generated),
+                              _add(res.grounding, full.grounding))
+        return PlanResult(res.status, self.name, res.plan, res.message, timings, res.expanded, res.cached,
+                          res.evaluated, res.generated, res.grounding)
+
+
+def _add(a: int | None, b: int | None) -> int | None:
+    return None if a is None and b is None else (a or 0) + (b or 0)

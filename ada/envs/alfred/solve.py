@@ -22,9 +22,10 @@ ALFRED_BUDGET = 50
 
 
 def default_planner() -> Planner:
-    from ada.planning.fast_downward import FastDownwardPlanner
+    """The lifted planner (work-budgeted) on the relevance-pruned problem (``ada.envs.alfred.learning.DEFAULT_PLANNER``)."""
+    from ada.planning.lifted import LiftedPlanner
 
-    return PrunedPlanner(FastDownwardPlanner())
+    return PrunedPlanner(LiftedPlanner())
 
 
 def solve(
@@ -35,7 +36,7 @@ def solve(
     goal: Formula | None = None,
     budget: int = ALFRED_BUDGET,
     policy=None,
-    timeout: float = 60.0,
+    timeout: float | None = None,
     data_root: str | os.PathLike | None = None,
     macros: bool = False,
     **kwargs,

@@ -24,19 +24,15 @@ Steps:
 from __future__ import annotations
 
 import itertools
-import time
 from dataclasses import dataclass
 
 from ada.core.formula import is_variable
+from ada.planning.budget import WorkMeter
 from ada.planning.lifted.normalize import GOAL_ATOM, NormalOperator, NormalTask, Tup
 from ada.planning.lifted.relevance import constant_checker, may_unify
 
 # Literal templates: (predicate, args) where an int arg is a variable index and a str a constant.
 Template = tuple[str, tuple["int | str", ...]]
-
-
-class Deadline(Exception):
-    """Raised inside the planner when the wall-clock budget is used up."""
 
 
 class GroundingTooLarge(Exception):
@@ -174,13 +170,14 @@ class FactIndex:
 
 
 def join(lits: tuple[Template, ...], out_vars: tuple[int, ...], domains, facts: FactIndex,
-         deadline: float) -> list[tuple[str, ...]]:
-    """All bindings of ``out_vars`` satisfying the literals over ``facts`` (backtracking join)."""
+         meter: WorkMeter) -> list[tuple[str, ...]]:
+    """All bindings of ``out_vars`` satisfying the literals over ``facts`` (backtracking join).
+    Every search node of the join is one unit of ``meter`` (the grounding budget)."""
     results: list[tuple[str, ...]] = []
     assign: dict[int, str] = {}
     dom_sets = {v: set(domains[v]) for lit in lits for v in lit[1] if isinstance(v, int)}
     by_pred, by_arg = facts.by_pred, facts.by_arg
-    counter = [0]
+    charge = meter.charge
 
     def candidates(lit: Template):
         pred, args = lit
@@ -201,9 +198,7 @@ def join(lits: tuple[Template, ...], out_vars: tuple[int, ...], domains, facts: 
             if len(results) > MAX_INSTANCES:
                 raise GroundingTooLarge("component has too many bindings")
             return
-        counter[0] += 1
-        if counter[0] & 0x3FFF == 0 and time.perf_counter() > deadline:
-            raise Deadline()
+        charge()
         best_i, best_c = 0, None
         for i, lit in enumerate(remaining):
             c = candidates(lit)
@@ -243,8 +238,9 @@ def join(lits: tuple[Template, ...], out_vars: tuple[int, ...], domains, facts: 
     return results
 
 
-def _instances(schema: Schema, template: Template, bindings: list[list[tuple[str, ...]]]):
-    """Ground instances of an effect template: (atom, ((component, key), ...))."""
+def _instances(schema: Schema, template: Template, bindings: list[list[tuple[str, ...]]], meter: WorkMeter):
+    """Ground instances of an effect template: (atom, ((component, key), ...)); each instance is one
+    unit of ``meter``."""
     pred, args = template
     touched: dict[int, list[int]] = {}
     free_vars: list[int] = []
@@ -268,6 +264,7 @@ def _instances(schema: Schema, template: Template, bindings: list[list[tuple[str
         size *= len(schema.domains[v])
     if size > MAX_INSTANCES:
         raise GroundingTooLarge(f"effect {pred} of {schema.op.source or schema.op.name} has {size} instances")
+    meter.charge(size)
     for combo in itertools.product(*keysets, *(schema.domains[v] for v in free_vars)):
         value: dict[int, str] = {}
         for c, key in zip(comp_ids, combo):
@@ -279,7 +276,9 @@ def _instances(schema: Schema, template: Template, bindings: list[list[tuple[str
         yield atom, tuple((c, tuple(touched[c]), key) for c, key in zip(comp_ids, combo))
 
 
-def ground(task: NormalTask, ops: tuple[NormalOperator, ...], deadline: float) -> GroundTask:
+def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) -> GroundTask:
+    """The relaxed, relevance-pruned ground task; ``meter`` counts the grounding budget (join nodes,
+    effect instances, relevance steps) and watches the safety net."""
     schemas = [make_schema(op, task) for op in ops]
     const_ok = constant_checker(task)
     facts = FactIndex()
@@ -292,18 +291,17 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], deadline: float) -
     rounds = 0
     while True:
         rounds += 1
-        if time.perf_counter() > deadline:
-            raise Deadline()
+        meter.check_clock()
         for si, s in enumerate(schemas):
             for ci, comp in enumerate(s.components):
                 if changed is None or any(l[0] in changed for l in comp.literals):
-                    bindings[si][ci] = join(comp.literals, comp.vars, s.domains, facts, deadline)
+                    bindings[si][ci] = join(comp.literals, comp.vars, s.domains, facts, meter)
         new: list[Tup] = []
         for si, s in enumerate(schemas):
             if not all(bindings[si]) or any(not s.domains[v] for v in s.free):
                 continue
             for t in s.add:
-                for atom, _ in _instances(s, t, bindings[si]):
+                for atom, _ in _instances(s, t, bindings[si], meter):
                     if atom not in facts.seen and facts.add(atom):
                         new.append(atom)
         if not new:
@@ -334,7 +332,7 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], deadline: float) -
             continue
         for polarity, temps in ((True, s.add), (False, s.delete)):
             for t in temps:
-                for atom, keys in _instances(s, t, bindings[si]):
+                for atom, keys in _instances(s, t, bindings[si], meter):
                     achievers.setdefault((atom, polarity), []).append((si, keys))
     needed: dict[tuple[Tup, bool], None] = {}
     work: list[tuple[Tup, bool]] = []
@@ -378,11 +376,8 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], deadline: float) -
                         need(atom, False)
 
     need(GOAL_ATOM, True)
-    steps = 0
     while work:
-        steps += 1
-        if steps & 0xFFF == 0 and time.perf_counter() > deadline:
-            raise Deadline()
+        meter.charge()
         k = work.pop()
         for si, keys in achievers.get(k, ()):
             make_relevant(si)
@@ -460,5 +455,6 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], deadline: float) -
         "atoms": len(table),
         "operators": len(gops),
         "bindings": n_bindings,
+        "grounding_steps": meter.used,
     }
     return GroundTask(table, atom_id, static_true, init_mask, goal_id, gops, add_mask, del_mask, stats)

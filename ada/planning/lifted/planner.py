@@ -9,7 +9,8 @@ from ada.core.domain import Domain
 from ada.core.problem import Plan, PlanStep, Problem
 from ada.errors import AdaError
 from ada.planning.base import PlanResult, PlanStatus
-from ada.planning.lifted.grounding import Deadline, GroundingTooLarge, GroundTask, ground
+from ada.planning.budget import PlanningBudget, SafetyNetReached, WorkLimitReached, WorkMeter
+from ada.planning.lifted.grounding import GroundingTooLarge, GroundTask, ground
 from ada.planning.lifted.heuristic import INF, FFHeuristic
 from ada.planning.lifted.normalize import normalize
 from ada.planning.lifted.pigeonhole import prune_never_applicable
@@ -23,20 +24,27 @@ from ada.planning.lifted.successors import Action, SuccessorGenerator
 class LiftedPlanner:
     """A sound and complete planner for STRIPS with negative preconditions and quantified goals.
 
-    Pure Python; no grounding of full operators (see docs/planner.md).
+    Pure Python; no grounding of full operators (see docs/planner.md). Its outcome is decided by
+    work: ``budget`` limits the states the search evaluates and the grounding steps; the
+    ``timeout`` of :meth:`plan` is only the wall-clock safety net (``ada.planning.budget``).
     """
 
     symmetry: bool = True  # prune states symmetric to seen ones (interchangeable objects)
     dual_heuristic: bool = True  # alternate two consumption-aware h_FF variants (else one)
+    budget: PlanningBudget = PlanningBudget()
 
     @property
     def name(self) -> str:
-        """``lifted-gbfs``, with a suffix per non-default setting (for caches and reports)."""
-        return "lifted-gbfs" + ("" if self.symmetry else "-nosym") + ("" if self.dual_heuristic else "-single")
+        """``lifted-gbfs[e..,g..]``, with a suffix per non-default setting; the work budget is part
+        of the name, so plan caches key on it."""
+        return ("lifted-gbfs" + ("" if self.symmetry else "-nosym") + ("" if self.dual_heuristic else "-single")
+                + f"[{self.budget.key}]")
 
-    def plan(self, domain: Domain, problem: Problem, timeout: float = 60.0) -> PlanResult:
+    def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
         start = time.perf_counter()
-        deadline = start + timeout
+        net = self.budget.safety_seconds if timeout is None else timeout
+        deadline = start + net
+        meter = WorkMeter("grounding", self.budget.max_grounding, deadline)
         timings: list[tuple[str, float]] = []
         t = start
 
@@ -46,9 +54,13 @@ class LiftedPlanner:
             timings.append((phase, now - t))
             t = now
 
-        def result(status: PlanStatus, plan: Plan | None = None, message: str = "",
-                   expanded: int | None = None) -> PlanResult:
-            return PlanResult(status, self.name, plan, message, tuple(timings), expanded)
+        searched: list = []
+
+        def result(status: PlanStatus, plan: Plan | None = None, message: str = "") -> PlanResult:
+            o = searched[0] if searched else None
+            return PlanResult(status, self.name, plan, message, tuple(timings),
+                              expanded=o.expanded if o else 0, evaluated=o.evaluated if o else 0,
+                              generated=o.generated if o else 0, grounding=meter.used)
 
         try:
             task = prune_never_applicable(normalize(domain, problem))
@@ -56,40 +68,46 @@ class LiftedPlanner:
             lap("prune")
             if not any(o.is_goal for o in ops):
                 return result(PlanStatus.UNSOLVABLE, message="goal is unsatisfiable")
-            gtask = ground(task, ops, deadline)
+            gtask = ground(task, ops, meter)
             lap("ground")
             if gtask.goal_id < 0 or not any(g.schema.op.is_goal for g in gtask.operators):
-                return result(PlanStatus.UNSOLVABLE, message="goal is relaxed-unreachable", expanded=0)
+                return result(PlanStatus.UNSOLVABLE, message="goal is relaxed-unreachable")
             heuristic = FFHeuristic(gtask, self.dual_heuristic)
             successors = SuccessorGenerator(gtask)
             lap("heuristic")
             h0, _ = heuristic.evaluate(gtask.init_mask)
             if h0 == INF:
                 lap("search")
-                return result(PlanStatus.UNSOLVABLE, message="goal is relaxed-unreachable", expanded=0)
+                return result(PlanStatus.UNSOLVABLE, message="goal is relaxed-unreachable")
             canonical = None
             if self.symmetry:
                 classes = interchangeable_classes(task, ops)
                 if classes:
                     canonical = Canonicalizer(gtask, classes)
             outcome = greedy_search(gtask.init_mask, gtask.goal_id, successors, heuristic, deadline,
-                                    canonical)
+                                    canonical, max_evaluations=self.budget.max_evaluations)
+            searched.append(outcome)
             lap("search")
-        except Deadline:
+        except SafetyNetReached:
             lap("search")
-            return result(PlanStatus.TIMEOUT, message=f"no plan within {timeout:g} s")
+            return result(PlanStatus.TIMEOUT, message=f"safety net: no answer within {net:g} s (non-reproducible)")
+        except WorkLimitReached as e:
+            lap("ground")
+            return result(PlanStatus.LIMIT, message=str(e))
         except GroundingTooLarge as e:
             lap("ground")
             return result(PlanStatus.ERROR, message=f"grounding too large: {e}")
         except AdaError as e:
             lap("prune")
             return result(PlanStatus.ERROR, message=f"{type(e).__name__}: {e}")
+        if outcome.limited:
+            return result(PlanStatus.LIMIT,
+                          message=f"search budget of {self.budget.max_evaluations:,} evaluations exhausted")
         if outcome.actions is None:
-            return result(PlanStatus.UNSOLVABLE, message="search space exhausted", expanded=outcome.expanded)
+            return result(PlanStatus.UNSOLVABLE, message="search space exhausted")
         plan = to_plan(gtask, outcome.actions)
         return result(PlanStatus.SOLVED, plan,
-                      message=f"evaluated {outcome.evaluated}, generated {outcome.generated}",
-                      expanded=outcome.expanded)
+                      message=f"evaluated {outcome.evaluated}, generated {outcome.generated}")
 
 
 def to_plan(task: GroundTask, actions: tuple[Action, ...]) -> Plan:

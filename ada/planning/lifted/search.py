@@ -16,7 +16,7 @@ import heapq
 import time
 from dataclasses import dataclass
 
-from ada.planning.lifted.grounding import Deadline
+from ada.planning.budget import SafetyNetReached
 from ada.planning.lifted.heuristic import INF, FFHeuristic
 from ada.planning.lifted.successors import Action, SuccessorGenerator
 
@@ -25,10 +25,12 @@ BOOST = 1000
 
 @dataclass(frozen=True, slots=True)
 class SearchOutcome:
-    actions: tuple[Action, ...] | None  # None: proven unsolvable
+    actions: tuple[Action, ...] | None  # None: proven unsolvable, or the budget ran out (``limited``)
     expanded: int
     evaluated: int
     generated: int
+    limited: bool = False
+    """True when ``max_evaluations`` ended the search (a deterministic "no plan within budget")."""
 
 
 def greedy_search(
@@ -38,11 +40,15 @@ def greedy_search(
     heuristic: FFHeuristic,
     deadline: float,
     canonical=None,
+    max_evaluations: int | None = None,
 ) -> SearchOutcome:
-    """Search from ``init`` for a state containing atom ``goal_bit``. Raises ``Deadline`` on timeout.
+    """Search from ``init`` for a state containing atom ``goal_bit``.
 
-    ``canonical`` (optional) maps a state to a representative of its symmetry class; states are
-    de-duplicated by representative, while the stored states and actions stay the real ones.
+    At most ``max_evaluations`` states are evaluated (the work budget: then the outcome has
+    ``limited=True``); ``deadline`` (``time.perf_counter()`` value) is only the safety net: reaching
+    it raises ``SafetyNetReached``. ``canonical`` (optional) maps a state to a representative of its
+    symmetry class; states are de-duplicated by representative, while the stored states and actions
+    stay the real ones.
     """
     goal_mask = 1 << goal_bit
     canon = canonical or (lambda s: s)
@@ -66,9 +72,12 @@ def greedy_search(
             i = parent[i]
         return tuple(reversed(out))  # type: ignore[arg-type]
 
+    limit = max_evaluations if max_evaluations is not None else -1
     while True:
         if (evaluated & 31) == 0 and time.perf_counter() > deadline:
-            raise Deadline()
+            raise SafetyNetReached()
+        if evaluated == limit:
+            return SearchOutcome(None, expanded, evaluated, generated, limited=True)
         qi = -1
         for k, q in enumerate(queues):
             if q and (qi < 0 or prio[k] < prio[qi]):
