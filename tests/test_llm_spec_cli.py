@@ -88,3 +88,21 @@ def test_cli_check_openai_against_local_endpoint_and_dead_endpoint(monkeypatch):
     res = runner.invoke(llm_app, ["check", "--backend", f"openai:m@{srv.base_url}?attempts=1"])
     assert res.exit_code == 1 and "LLMConnectionError" in res.output
     assert "SECRET123" not in res.output
+
+
+def test_spec_options_concurrency_timeout_record(tmp_path, monkeypatch):
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    llm = make_llm("openai:m@http://127.0.0.1:9/v1?concurrency=16&timeout=7.5&attempts=2")
+    assert llm.concurrency == 16 and llm.backend.config.timeout_s == 7.5 and llm.backend.config.retry.max_attempts == 2
+    assert make_llm("openai:m@http://127.0.0.1:9/v1", concurrency=3, timeout=2).backend.config.timeout_s == 2
+    assert make_llm("openai:m@http://127.0.0.1:9/v1").concurrency == 8
+    for bad in ("?concurrency=many", "?timeout=soon", "?concurrency=0", "?timeout=0"):
+        with pytest.raises(ConfigError):
+            make_llm("openai:m@http://127.0.0.1:9/v1" + bad)
+    tape = tmp_path / "t.json"
+    rec = make_llm(f"simulated:1?record={tape}&record_mode=fresh", oracle=toy_oracle())
+    rec.complete(ChatRequest.from_prompt("m", "g", tag=RequestTag("goal", "t-wood", 0), n=2))
+    rec.close()
+    res = CliRunner().invoke(llm_app, ["check", "--backend", f"cassette:{tape}"])
+    assert res.exit_code == 0, res.output
+    assert "test double" in res.output.lower()

@@ -8,8 +8,12 @@ Typical use::
     response = llm.complete(req)         # samples 0..3
     one = llm.sample(req, 2)             # sample 2 alone, identical to response.completions[2]
 
-Backends: ``openai`` (live HTTP), ``cassette`` (vcrpy record/replay), ``published`` (the authors'
-GPT-3.5 outputs), ``simulated`` (a seeded TEST DOUBLE, never an LLM). See ``docs/llm.md``.
+Batches: ``llm.answer_all(requests)`` answers many requests with up to ``concurrency`` calls in
+flight, deterministically (same responses, cache and cassette bytes at any concurrency).
+
+Backends: ``openai`` (live HTTP), ``cassette`` (ada cassettes recorded with ``record=PATH``, or vcrpy
+record/replay), ``published`` (the authors' GPT-3.5 outputs), ``simulated`` (a seeded TEST DOUBLE,
+never an LLM). See ``docs/llm.md``.
 """
 
 from ada.llm.accounting import (
@@ -24,10 +28,22 @@ from ada.llm.accounting import (
 )
 from ada.llm.backend import Backend, BaseBackend
 from ada.llm.cache import CachedBackend, SqliteCache
-from ada.llm.client import LLM
+from ada.llm.client import DEFAULT_CONCURRENCY, LLM
+from ada.llm.errors import ContextLengthExceeded
+from ada.llm.prices import load_prices, price_table
+from ada.llm.recorder import Recorder
 from ada.llm.published import RUNS, PublishedEntry, PublishedRun, PublishedRunBackend
 from ada.llm.retry import RetryPolicy
-from ada.llm.simulated import DictOracle, ErrorRates, GroundTruthOracle, SimulatedBackend, SimulatedServer
+from ada.llm.simulated import (
+    DictOracle,
+    ErrorRates,
+    GroundTruthOracle,
+    ServerBehaviour,
+    SimulatedBackend,
+    SimulatedServer,
+)
+from ada.llm.tape import is_tape, read_tape
+from ada.llm.tape_backend import TapeBackend
 from ada.llm.spec import BackendSpec, make_backend, make_llm, parse_spec
 from ada.llm.types import (
     ChatMessage,
@@ -59,6 +75,7 @@ def __getattr__(name: str):  # lazy: importing openai / vcrpy costs ~0.7 s
 
 
 __all__ = [
+    "DEFAULT_CONCURRENCY",
     "DEFAULT_PRICES",
     "LLM",
     "RUNS",
@@ -74,6 +91,7 @@ __all__ = [
     "ChatRequest",
     "ChatResponse",
     "Completion",
+    "ContextLengthExceeded",
     "DictOracle",
     "ErrorRates",
     "GroundTruthOracle",
@@ -84,20 +102,27 @@ __all__ = [
     "PublishedEntry",
     "PublishedRun",
     "PublishedRunBackend",
+    "Recorder",
     "RequestTag",
     "RetryPolicy",
     "SampleReply",
+    "ServerBehaviour",
     "SimulatedBackend",
     "SimulatedServer",
     "SqliteCache",
+    "TapeBackend",
     "Usage",
     "UsageSummary",
     "approx_prompt_tokens",
     "approx_tokens",
     "cache_key",
+    "is_tape",
+    "load_prices",
     "make_backend",
     "make_llm",
     "parse_spec",
+    "price_table",
+    "read_tape",
     "request_key",
     "sample_key",
 ]

@@ -7,7 +7,7 @@ the documented approximation :func:`approx_tokens` = ``ceil(len(text) / 4)`` per
 
 Cost = tokens / 1000 × the model's price (see :data:`DEFAULT_PRICES`, USD, the 2023 list prices the
 paper's runs paid; override with your own table). A model missing from the table costs 0 and is
-listed in :attr:`UsageSummary.unpriced_models`.
+listed in :attr:`UsageSummary.unpriced_models`. Price files (JSON/TOML): :mod:`ada.llm.prices`.
 
 The budget is charged for every call that reaches a backend — live or replay, so a replayed run stops
 exactly where the live run would — while cache hits are free.
@@ -135,6 +135,8 @@ class Accountant:
     def __init__(self, prices: Mapping[str, Price] | None = None):
         self.prices: Mapping[str, Price] = dict(DEFAULT_PRICES if prices is None else prices)
         self._records: list[CallRecord] = []
+        self._spent_tokens = 0
+        self._spent_dollars = 0.0
         self._lock = threading.Lock()
 
     def cost(self, model: str, usage: Usage) -> float:
@@ -167,6 +169,9 @@ class Accountant:
         )
         with self._lock:
             self._records.append(rec)
+            if not cached:
+                self._spent_tokens += usage.total_tokens
+                self._spent_dollars += dollars
         return rec
 
     @property
@@ -175,10 +180,14 @@ class Accountant:
             return tuple(self._records)
 
     def spent_tokens(self) -> int:
-        return sum(r.usage.total_tokens for r in self.records if not r.cached)
+        """Tokens of all calls that reached a backend (running total)."""
+        with self._lock:
+            return self._spent_tokens
 
     def spent_dollars(self) -> float:
-        return sum(r.dollars for r in self.records if not r.cached)
+        """Dollars of all calls that reached a backend (running total, summed in record order)."""
+        with self._lock:
+            return self._spent_dollars
 
     def summary(self) -> UsageSummary:
         recs = self.records
@@ -227,23 +236,31 @@ class Budget:
         completion = request.max_tokens if request.max_tokens is not None else self.default_completion_tokens
         return Usage(approx_prompt_tokens(request), completion, estimated=True)
 
-    def check(self, request: ChatRequest, accountant: Accountant, *, k: int = 0, samples: int = 1) -> None:
-        """Raise :class:`BudgetExceeded` if ``samples`` more samples of ``request`` could exceed a limit."""
+    def check(self, request: ChatRequest, accountant: Accountant, *, k: int = 0, samples: int = 1,
+              held_tokens: int = 0, held_dollars: float = 0.0) -> Usage:
+        """Raise :class:`BudgetExceeded` if ``samples`` more samples of ``request`` could exceed a limit.
+
+        ``held_*`` are amounts reserved by calls still in flight (see :mod:`ada.llm.budget_gate`);
+        they count as spent. Returns the estimate that was checked.
+        """
         one = self.estimate(request)
         est = Usage(one.prompt_tokens * samples, one.completion_tokens * samples, True)
         what = f"sample {k} of {request.tag.describe() if request.tag else 'untagged request'}"
         if self.max_tokens is not None:
-            spent = accountant.spent_tokens()
+            spent = accountant.spent_tokens() + held_tokens
             if spent + est.total_tokens > self.max_tokens:
+                held = f" (incl. {held_tokens} held by calls in flight)" if held_tokens else ""
                 raise BudgetExceeded(
-                    f"token budget: {spent} spent + ~{est.total_tokens} estimated for {what} "
+                    f"token budget: {spent} spent{held} + ~{est.total_tokens} estimated for {what} "
                     f"> max_tokens={self.max_tokens}; stopping before the call"
                 )
         if self.max_dollars is not None:
-            spent_d = accountant.spent_dollars()
+            spent_d = accountant.spent_dollars() + held_dollars
             est_d = accountant.cost(request.model, est)
             if spent_d + est_d > self.max_dollars:
+                held = f" (incl. ${held_dollars:.4f} held by calls in flight)" if held_dollars else ""
                 raise BudgetExceeded(
-                    f"dollar budget: ${spent_d:.4f} spent + ~${est_d:.4f} estimated for {what} "
+                    f"dollar budget: ${spent_d:.4f} spent{held} + ~${est_d:.4f} estimated for {what} "
                     f"> max_dollars=${self.max_dollars:.4f}; stopping before the call"
                 )
+        return est

@@ -21,6 +21,9 @@ class Backend(Protocol):
         keyed_by_tag: True if answers depend on ``request.tag`` (then the cache key includes it).
         cache_namespace: answers of backends with the same namespace are interchangeable in a cache.
         simulated: True for the simulated test double.
+
+    Optional (``getattr`` with defaults): ``batches`` (False), ``concurrent`` (False), ``remote``
+    (False), ``default_model`` — see :class:`BaseBackend`.
     """
 
     name: str
@@ -54,6 +57,11 @@ class BaseBackend:
     simulated = False
     batches = False
     """True if :meth:`samples` answers several indices in one call (the facade then batches)."""
+    concurrent = False
+    """True if :meth:`samples` may run in several threads at once and gains from it (network
+    backends); in-process backends are answered sequentially by :meth:`LLM.answer_all`."""
+    remote = False
+    """True if answers cost a network call (they are journaled the moment they arrive)."""
     default_model = "gpt-3.5-turbo-16k"
 
     def sample(self, request: ChatRequest, k: int) -> SampleReply:  # pragma: no cover - abstract

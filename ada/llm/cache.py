@@ -4,10 +4,16 @@ Key = :func:`ada.llm.types.cache_key` — sha256 of (backend namespace, normalis
 sample index[, tag for tag-keyed backends]). Value = the completion, its usage and provenance. The
 first answer stored for a key is kept (``INSERT OR IGNORE``), so a resumed run sees exactly what the
 interrupted one saw and re-asks nothing. No timestamps are stored: same inputs, same rows.
+
+Answers of a batch in progress are *staged* first (:meth:`SqliteCache.stage`) in a receipt journal
+beside the file (``<name>.pending.jsonl``, :mod:`ada.llm.journal`); :meth:`get` finds them too, and
+the batch commits them to sqlite in request order (:meth:`put` / :meth:`commit_staged`), so the
+sqlite file does not depend on the order in which answers arrived.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sqlite3
 import threading
@@ -15,9 +21,11 @@ from pathlib import Path
 from typing import Iterator, Sequence
 
 from ada.llm.backend import BaseBackend
+from ada.llm.journal import ReceiptJournal
 from ada.llm.types import ChatRequest, Completion, Provenance, SampleReply, Usage, cache_key, request_key
 
 CACHE_FILENAME = "llm_cache.sqlite"
+JOURNAL_SUFFIX = ".pending.jsonl"
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS completions (
@@ -48,24 +56,39 @@ class SqliteCache:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._lock = threading.Lock()
         self._conn = sqlite3.connect(str(self.path), check_same_thread=False, isolation_level=None)
+        journal_path = self.path.with_name(self.path.name + JOURNAL_SUFFIX)
+        self._journal: ReceiptJournal | None = ReceiptJournal(journal_path) if journal_path.exists() else None
         with self._lock:
             self._conn.execute(_SCHEMA)
+        if self._journal is not None:  # killed between the sqlite commit and the journal cleanup
+            self._journal.discard([k for k in self._journal.keys() if self._get_committed(k) is not None])
 
     @classmethod
     def for_run_dir(cls, run_dir: str | os.PathLike[str]) -> "SqliteCache":
         """The cache file ``<run_dir>/llm_cache.sqlite``."""
         return cls(Path(run_dir) / CACHE_FILENAME)
 
-    def get(self, key: str) -> SampleReply | None:
-        with self._lock:
-            row = self._conn.execute(
-                "SELECT sample, text, finish_reason, prompt_tokens, completion_tokens, usage_estimated, "
-                "backend, source, simulated FROM completions WHERE key = ?",
-                (key,),
-            ).fetchone()
-        if row is None:
-            return None
-        sample, text, finish, pt, ct, est, backend, source, sim = row
+    @property
+    def journal(self) -> ReceiptJournal:
+        """The receipt journal (``<file>.pending.jsonl``), opened on first use."""
+        if self._journal is None:
+            self._journal = ReceiptJournal(self.path.with_name(self.path.name + JOURNAL_SUFFIX))
+        return self._journal
+
+    @staticmethod
+    def row(key: str, request: ChatRequest, reply: SampleReply) -> tuple:
+        """The stored row of sample ``reply`` of ``request`` under ``key``."""
+        tag = request.tag
+        c, u, p = reply.completion, reply.usage, reply.provenance
+        return (
+            key, request_key(request), c.sample_index, request.model,
+            tag.kind if tag else "other", tag.key if tag else "", tag.iteration if tag else 0,
+            c.text, c.finish_reason, u.prompt_tokens, u.completion_tokens, int(u.estimated),
+            p.backend, p.source, int(p.simulated),
+        )
+
+    @staticmethod
+    def _reply(sample, text, finish, pt, ct, est, backend, source, sim) -> SampleReply:
         return SampleReply(
             completion=Completion(text, int(sample), finish),
             usage=Usage(int(pt), int(ct), bool(est)),
@@ -73,19 +96,68 @@ class SqliteCache:
             latency_s=0.0,
         )
 
-    def put(self, key: str, request: ChatRequest, reply: SampleReply) -> None:
-        tag = request.tag
-        c, u, p = reply.completion, reply.usage, reply.provenance
+    def _get_committed(self, key: str) -> SampleReply | None:
         with self._lock:
-            self._conn.execute(
-                "INSERT OR IGNORE INTO completions VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
-                (
-                    key, request_key(request), c.sample_index, request.model,
-                    tag.kind if tag else "other", tag.key if tag else "", tag.iteration if tag else 0,
-                    c.text, c.finish_reason, u.prompt_tokens, u.completion_tokens, int(u.estimated),
-                    p.backend, p.source, int(p.simulated),
-                ),
-            )
+            row = self._conn.execute(
+                "SELECT sample, text, finish_reason, prompt_tokens, completion_tokens, usage_estimated, "
+                "backend, source, simulated FROM completions WHERE key = ?",
+                (key,),
+            ).fetchone()
+        return None if row is None else self._reply(*row)
+
+    def lookup(self, key: str) -> tuple[SampleReply, bool] | None:
+        """``(reply, staged)``: from the sqlite file (``staged=False``) or the journal (``True``)."""
+        hit = self._get_committed(key)
+        if hit is not None:
+            return hit, False
+        if self._journal is None:
+            return None
+        row = self._journal.get(key)
+        if row is None:
+            return None
+        return self._reply(row[2], *row[7:15]), True
+
+    def get(self, key: str) -> SampleReply | None:
+        """The answer stored (or staged) under ``key``, or None."""
+        found = self.lookup(key)
+        return None if found is None else found[0]
+
+    def put(self, key: str, request: ChatRequest, reply: SampleReply) -> None:
+        self._insert(self.row(key, request, reply))
+
+    def _insert(self, row: Sequence) -> None:
+        with self._lock:
+            self._conn.execute("INSERT OR IGNORE INTO completions VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", tuple(row))
+
+    @contextlib.contextmanager
+    def transaction(self) -> Iterator[None]:
+        """Group writes into one sqlite transaction (one disk sync per batch instead of one per row);
+        rolled back if the block raises. Not re-entrant."""
+        with self._lock:
+            self._conn.execute("BEGIN")
+        try:
+            yield
+        except BaseException:
+            with self._lock:
+                self._conn.execute("ROLLBACK")
+            raise
+        with self._lock:
+            self._conn.execute("COMMIT")
+
+    def stage(self, key: str, request: ChatRequest, reply: SampleReply) -> None:
+        """Keep ``reply`` in the journal until its batch commits (found by :meth:`get` meanwhile)."""
+        self.journal.append(key, self.row(key, request, reply))
+
+    def commit_staged(self, key: str) -> None:
+        """Write the staged answer under ``key`` to the sqlite file (it stays staged until :meth:`discard_staged`)."""
+        row = self.journal.get(key)
+        if row is not None:
+            self._insert(row)
+
+    def discard_staged(self, keys: Sequence[str]) -> None:
+        """Forget committed keys from the journal (the journal file goes when it is empty)."""
+        if self._journal is not None:
+            self._journal.discard(keys)
 
     def __len__(self) -> int:
         with self._lock:

@@ -23,7 +23,9 @@ incoming requests before matching, so matching is unaffected.
 
 Failed responses (non-2xx, e.g. a 429 that was retried) are never recorded.
 
-vcrpy patches the HTTP client process-wide, so cassette calls are serialised with a module lock.
+vcrpy patches the HTTP client process-wide, so cassette calls are serialised with a module lock and
+batches through this backend are answered one call at a time. To record at any concurrency, record
+an *ada cassette* instead (``make_llm(spec, record=PATH)``, :mod:`ada.llm.recorder`).
 The cassette file format follows its suffix: ``.json`` -> JSON, anything else -> YAML.
 """
 
@@ -41,6 +43,8 @@ from vcr.errors import CannotOverwriteExistingCassetteException
 
 from ada.errors import ConfigError, DataNotFound, ReplayMismatch, ReplayMiss
 from ada.llm.backend import BaseBackend
+from ada.llm.diff import describe_body as _describe_body
+from ada.llm.diff import first_difference as _first_difference
 from ada.llm.openai_backend import OpenAIBackend, OpenAIConfig, RetryPolicy
 from ada.llm.retry import Sleep
 from ada.llm.types import ChatMessage, ChatRequest, Provenance, RequestTag, SampleReply, request_key
@@ -93,36 +97,6 @@ def _body_text(body: Any) -> str:
     return str(body)
 
 
-def _describe_body(body: dict[str, Any]) -> str:
-    meta = body.get("metadata") or {}
-    sample = meta.get("ada_sample", body.get("seed"))
-    if meta.get("ada_kind"):
-        what = f"kind={meta.get('ada_kind')} key={meta.get('ada_key')} iteration={meta.get('ada_iteration')}"
-    else:
-        what = "untagged"
-    return f"{what} sample={sample} model={body.get('model')}"
-
-
-def _first_difference(a: dict[str, Any], b: dict[str, Any]) -> str:
-    """The first differing message line between two request bodies (for error messages)."""
-    ma, mb = a.get("messages") or [], b.get("messages") or []
-    for i in range(max(len(ma), len(mb))):
-        ca = ma[i].get("content", "") if i < len(ma) else "<missing>"
-        cb = mb[i].get("content", "") if i < len(mb) else "<missing>"
-        if ca != cb:
-            la, lb = ca.splitlines(), cb.splitlines()
-            for j in range(max(len(la), len(lb))):
-                xa = la[j] if j < len(la) else "<end>"
-                xb = lb[j] if j < len(lb) else "<end>"
-                if xa != xb:
-                    return f"messages[{i}] line {j + 1}: asked {xa[:120]!r}, recorded {xb[:120]!r}"
-            return f"messages[{i}] differs in whitespace"
-    for key in sorted(set(a) | set(b)):
-        if key != "messages" and a.get(key) != b.get(key):
-            return f"field {key!r}: asked {a.get(key)!r}, recorded {b.get(key)!r}"
-    return "bodies differ only in formatting"
-
-
 class CassetteBackend(BaseBackend):
     """An :class:`OpenAIBackend` whose HTTP traffic goes through a vcrpy cassette at ``path``.
 
@@ -147,6 +121,7 @@ class CassetteBackend(BaseBackend):
         send_tag: bool | None = None,
         retry: RetryPolicy | None = None,
         sleep: Sleep | None = None,
+        timeout_s: float | None = None,
     ):
         if mode not in MODES:
             raise ConfigError(f"cassette mode must be one of {MODES}, got {mode!r}")
@@ -160,10 +135,11 @@ class CassetteBackend(BaseBackend):
             cfg = OpenAIConfig.from_env(
                 model=model, base_url=base_url, api_key=api_key, send_tag=send_tag,
                 retry=retry if retry is not None else (RetryPolicy(max_attempts=1) if mode == "replay" else None),
-                require_key=mode != "replay",
+                require_key=mode != "replay", timeout_s=timeout_s,
             )
             inner = OpenAIBackend(cfg, sleep=sleep)
         self.inner = inner
+        self.remote = mode != "replay"  # concurrent stays False: vcrpy patches the HTTP client process-wide
         self.default_model = inner.default_model
         self._secrets = _secrets(inner.api_key)
         self._fresh = mode == "record"

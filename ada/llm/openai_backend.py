@@ -23,16 +23,29 @@ the same batch).
 ``send_tag=True`` adds ``"metadata": {"ada_kind", "ada_key", "ada_iteration", "ada_sample"}`` to the
 body (off by default; on for the simulated endpoint, which answers from the tag).
 
-Transient failures (HTTP 408/409/429/5xx, timeouts, connection errors) are retried with
-:class:`~ada.llm.retry.RetryPolicy`; after the last try an :class:`~ada.errors.LLMConnectionError`
-names the endpoint, the attempts and the last error (never the key). Other HTTP errors raise
-:class:`~ada.errors.LLMError` at once.
+Transient failures (HTTP 408/409/429/5xx, timeouts, dropped connections) are retried here, with
+:class:`~ada.llm.retry.RetryPolicy` (``Retry-After`` / ``retry-after-ms`` honoured up to the cap);
+the ``openai`` client's own retries are off (``max_retries=0``), so nothing is retried twice. After
+the last try an :class:`~ada.errors.LLMConnectionError` names the endpoint, the attempts and the last
+error (never the key). A prompt that does not fit the model's context raises
+:class:`~ada.llm.errors.ContextLengthExceeded` (prompt size and model named); other HTTP errors raise
+:class:`~ada.errors.LLMError` at once. ``timeout_s`` (``--llm-timeout``) bounds each HTTP request; a
+timeout is a retry trigger, then a failure of the step — never a planning result.
+
+Servers that cannot give ``n > 1`` choices (Ollama's OpenAI endpoint ignores ``n``; llama.cpp's
+server refuses it) are detected in ``sample_mode="batch"`` — fewer choices than asked, or an error
+about ``n`` — and the backend falls back, for the rest of its life, to one call per sample with
+``seed = seed_base + k`` (:attr:`OpenAIBackend.n_unsupported`).
+
+Provenance names the endpoint without port (:func:`~ada.llm.quirks.endpoint_label`), so run
+directories do not depend on the port a server happened to get.
 """
 
 from __future__ import annotations
 
 import logging
 import os
+import threading
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any, Mapping, Sequence
@@ -41,9 +54,12 @@ from urllib.parse import urlparse
 import openai
 
 from ada.errors import ConfigError, LLMConnectionError, LLMError
-from ada.llm.accounting import approx_tokens, approx_usage
+from ada.llm import quirks
+from ada.llm.accounting import approx_prompt_tokens, approx_tokens, approx_usage
 from ada.llm.backend import BaseBackend
+from ada.llm.errors import ContextLengthExceeded, describe_call
 from ada.llm.retry import RetryPolicy, Sleep, default_sleep
+from ada.llm.secrets import known_secrets, scrub
 from ada.llm.types import SIMULATED_FINGERPRINT, ChatRequest, Completion, Provenance, SampleReply, Usage
 
 log = logging.getLogger("ada.llm.openai")
@@ -91,11 +107,14 @@ class OpenAIConfig:
     def __post_init__(self) -> None:
         if self.sample_mode not in ("per_call", "batch"):
             raise ConfigError(f"sample_mode must be 'per_call' or 'batch', got {self.sample_mode!r}")
+        if not self.timeout_s > 0:
+            raise ConfigError(f"the LLM request timeout must be > 0 seconds, got {self.timeout_s!r}")
 
     def __repr__(self) -> str:
         return (
-            f"OpenAIConfig(model={self.model!r}, base_url={self.endpoint!r}, api_key={mask(self.api_key)}, "
-            f"send_tag={self.send_tag}, sample_mode={self.sample_mode!r}, retry={self.retry!r})"
+            f"OpenAIConfig(model={self.model!r}, base_url={quirks.safe_url(self.endpoint)!r}, api_key={mask(self.api_key)}, "
+            f"send_tag={self.send_tag}, sample_mode={self.sample_mode!r}, timeout_s={self.timeout_s}, "
+            f"retry={self.retry!r})"
         )
 
     @property
@@ -114,15 +133,20 @@ class OpenAIConfig:
 
 
 def _retry_after(err: BaseException) -> float | None:
+    """Seconds the server asked to wait (``retry-after-ms`` or ``retry-after`` in seconds), if any."""
     resp = getattr(err, "response", None)
     headers = getattr(resp, "headers", None)
     if not headers:
         return None
-    value = headers.get("retry-after")
-    try:
-        return float(value) if value is not None else None
-    except ValueError:
-        return None
+    for name, scale in (("retry-after-ms", 1000.0), ("retry-after", 1.0)):
+        value = headers.get(name)
+        if value is None:
+            continue
+        try:
+            return max(0.0, float(value) / scale)
+        except ValueError:
+            continue
+    return None
 
 
 class OpenAIBackend(BaseBackend):
@@ -132,22 +156,27 @@ class OpenAIBackend(BaseBackend):
     keyed_by_tag = False
     cache_namespace = "llm"
     simulated = False
+    concurrent = True
+    remote = True
 
     def __init__(self, config: OpenAIConfig | None = None, *, sleep: Sleep | None = None, http_client: Any = None):
         config = config or OpenAIConfig.from_env()
         if not config.api_key:
             if config.require_key and not is_local_url(config.base_url):
                 raise ConfigError(
-                    f"no API key for {config.endpoint}: set ADA_OPENAI_API_KEY or OPENAI_API_KEY "
+                    f"no API key for {quirks.safe_url(config.endpoint)}: set ADA_OPENAI_API_KEY or OPENAI_API_KEY "
                     "(or use a local endpoint / a cassette)"
                 )
             config = replace(config, api_key=PLACEHOLDER_KEY)
         self.config = config
         self.default_model = config.model
         self._sleep = sleep or default_sleep
+        self._lock = threading.Lock()
+        self._n_unsupported = False
+        self._warned_truncation = False
         self._client = openai.OpenAI(
             api_key=config.api_key,
-            base_url=config.endpoint,
+            base_url=config.endpoint,  # the real URL; messages and logs use self.where
             timeout=config.timeout_s,
             max_retries=0,  # retries are ours: deterministic, logged, typed
             http_client=http_client,
@@ -155,14 +184,29 @@ class OpenAIBackend(BaseBackend):
 
     @property
     def batches(self) -> bool:  # type: ignore[override]
-        return self.config.sample_mode == "batch"
+        return self.config.sample_mode == "batch" and not self._n_unsupported
+
+    @property
+    def n_unsupported(self) -> bool:
+        """True once the server was seen to ignore or refuse ``n > 1`` (one call per sample from then on)."""
+        return self._n_unsupported
+
+    @property
+    def endpoint_label(self) -> str:
+        """The endpoint without port or credentials (what provenance shows)."""
+        return quirks.endpoint_label(self.config.endpoint)
+
+    @property
+    def where(self) -> str:
+        """The endpoint as messages and logs show it (no credentials, no query)."""
+        return quirks.safe_url(self.config.endpoint)
 
     @property
     def api_key(self) -> str:
         return self.config.api_key or ""
 
     def describe(self) -> str:
-        return f"openai model={self.config.model} endpoint={self.config.endpoint}"
+        return f"openai model={self.config.model} endpoint={self.where}"
 
     def body(self, request: ChatRequest, ks: Sequence[int]) -> dict[str, Any]:
         """The keyword arguments sent to ``chat.completions.create`` for samples ``ks``."""
@@ -202,13 +246,38 @@ class OpenAIBackend(BaseBackend):
     # -- internals -------------------------------------------------------------------------------
 
     def _scrub(self, text: str) -> str:
-        key = self.config.api_key
-        return text.replace(key, "<REDACTED>") if key else text
+        return scrub(text, known_secrets(self.config.api_key))
+
+    def _remember_n_unsupported(self, why: str) -> None:
+        with self._lock:
+            first = not self._n_unsupported
+            self._n_unsupported = True
+        if first:
+            log.warning("%s does not give n > 1 choices (%s); asking one sample per call (seed = seed_base + k) "
+                        "from now on", self.where, why)
+
+    def _singles(self, request: ChatRequest, ks: Sequence[int]) -> list[SampleReply]:
+        return [self._call(request, [k])[0] for k in ks]
+
+    def _context_error(self, request: ChatRequest, ks: list[int], status: int, message: str) -> ContextLengthExceeded:
+        approx = approx_prompt_tokens(request)
+        mt = request.max_tokens
+        return ContextLengthExceeded(
+            f"{self.where} refused {describe_call(request, ks[0])} (HTTP {status}): the prompt "
+            f"(~{approx} tokens, len/4 estimate) plus max_tokens={mt if mt is not None else 'unset'} does not fit "
+            f"the context of model {request.model}. Shorten the prompt (fewer examples), lower max_tokens, or "
+            f"serve the model with a longer context (vLLM --max-model-len; llama.cpp -c, which --parallel "
+            f"divides among slots; Ollama num_ctx / OLLAMA_CONTEXT_LENGTH). Server said: {message[:400]}",
+            model=request.model, prompt_tokens=approx, max_tokens=mt,
+            endpoint=self.endpoint_label, server_message=message[:2000],
+        )
 
     def _call(self, request: ChatRequest, ks: list[int]) -> list[SampleReply]:
+        if len(ks) > 1 and self._n_unsupported:
+            return self._singles(request, ks)
         kwargs = self.body(request, ks)
         policy = self.config.retry
-        what = f"{request.tag.describe() if request.tag else 'request'} sample {ks[0]}"
+        what = describe_call(request, ks[0]) + (f" (+{len(ks) - 1} more samples, n={len(ks)})" if len(ks) > 1 else "")
         last: str = ""
         for attempt in range(policy.max_attempts):
             t0 = time.perf_counter()
@@ -216,42 +285,56 @@ class OpenAIBackend(BaseBackend):
                 resp = self._client.chat.completions.create(**kwargs)
             except openai.APIStatusError as err:
                 status = err.status_code
+                message = self._scrub(str(err))
+                if quirks.is_context_length_error(status, message):
+                    raise self._context_error(request, ks, status, message) from None
+                if len(ks) > 1 and quirks.refuses_n(status, message):
+                    self._remember_n_unsupported(f"HTTP {status}: {message[:200]}")
+                    return self._singles(request, ks)
                 if status not in RETRY_STATUS:
-                    raise LLMError(
-                        f"{self.config.endpoint} answered HTTP {status} for {what}: {self._scrub(str(err))}"
-                    ) from None
-                last = f"HTTP {status}: {self._scrub(str(err))}"
+                    raise LLMError(f"{self.where} answered HTTP {status} for {what}: {message}") from None
+                last = f"HTTP {status}: {message}"
                 retry_after = _retry_after(err)
             except (openai.APITimeoutError, openai.APIConnectionError) as err:
                 cause = err.__cause__
                 last = f"{type(err).__name__}: {self._scrub(str(err))}" + (
                     f" ({type(cause).__name__}: {self._scrub(str(cause))})" if cause else ""
                 )
+                if isinstance(err, openai.APITimeoutError):
+                    last += f" [timeout {self.config.timeout_s:g}s]"
                 retry_after = None
+            except openai.APIError as err:  # e.g. a response that is not a chat completion
+                raise LLMError(f"{self.where} gave an unusable answer for {what}: "
+                               f"{type(err).__name__}: {self._scrub(str(err))}") from None
             else:
                 latency = time.perf_counter() - t0
+                choices = list(resp.choices or [])
+                if len(ks) > 1 and 0 < len(choices) < len(ks):
+                    self._remember_n_unsupported(f"{len(choices)} choice(s) for n={len(ks)}")
+                    got = self._replies(request, ks[: len(choices)], resp, latency)
+                    return got + self._singles(request, ks[len(choices):])
                 return self._replies(request, ks, resp, latency)
             if attempt + 1 < policy.max_attempts:
                 delay = policy.delay(attempt, jitter_key=f"{request.model}|{ks[0]}", retry_after=retry_after)
                 log.warning(
                     "%s: attempt %d/%d for %s failed (%s); retrying in %.2fs",
-                    self.config.endpoint, attempt + 1, policy.max_attempts, what, last, delay,
+                    self.where, attempt + 1, policy.max_attempts, what, last, delay,
                 )
                 self._sleep(delay)
         raise LLMConnectionError(
-            f"{self.config.endpoint} failed {policy.max_attempts} attempt(s) for {what}; last error: {last}"
+            f"{self.where} failed {policy.max_attempts} attempt(s) for {what}; last error: {last}"
         )
 
     def _replies(self, request: ChatRequest, ks: list[int], resp: Any, latency: float) -> list[SampleReply]:
         choices = sorted(resp.choices or [], key=lambda c: c.index)
         if len(choices) < len(ks):
             raise LLMError(
-                f"{self.config.endpoint} returned {len(choices)} choice(s) for {len(ks)} requested sample(s)"
+                f"{self.where} returned {len(choices)} choice(s) for {len(ks)} requested sample(s)"
             )
         simulated = getattr(resp, "system_fingerprint", None) == SIMULATED_FINGERPRINT
         prov = Provenance(
             backend="simulated" if simulated else self.name,
-            source=f"{self.config.endpoint}" + (" (simulated endpoint)" if simulated else ""),
+            source=self.endpoint_label + (" (simulated endpoint)" if simulated else ""),
             simulated=simulated,
         )
         texts = [(c.message.content or "") if c.message is not None else "" for c in choices[: len(ks)]]
@@ -263,6 +346,7 @@ class OpenAIBackend(BaseBackend):
                 usages = [usages[0]] + [Usage(0, u.completion_tokens, True) for u in usages[1:]]
         elif len(ks) == 1:
             usages = [Usage(int(usage.prompt_tokens or 0), int(usage.completion_tokens or 0))]
+            self._check_truncation(request, usages[0].prompt_tokens)
         else:
             # one batch call: prompt tokens on the first sample, completion tokens split by length
             total_c = int(usage.completion_tokens or 0)
@@ -284,3 +368,13 @@ class OpenAIBackend(BaseBackend):
                 )
             )
         return out
+
+    def _check_truncation(self, request: ChatRequest, reported: int) -> None:
+        if self._warned_truncation or not quirks.looks_truncated(reported, approx_prompt_tokens(request)):
+            return
+        self._warned_truncation = True
+        log.warning(
+            "%s counted %d prompt tokens for a prompt of ~%d (len/4): the server may be cutting prompts to its "
+            "context silently (Ollama: raise num_ctx / OLLAMA_CONTEXT_LENGTH)", self.where, reported,
+            approx_prompt_tokens(request),
+        )

@@ -19,8 +19,13 @@ spec                                        backend
 =========================================  =====================================================
 
 Options after ``?`` (``&``-separated ``key=value``): openai/cassette: ``send_tag=1``,
-``sample_mode=batch``, ``seed_base=N``, ``attempts=N``; cassette: ``mode``, ``model``, ``url``;
-published: ``on_miss``, ``data_root``.
+``sample_mode=batch``, ``seed_base=N``, ``attempts=N``, ``timeout=SECONDS``; cassette: ``mode``,
+``model``, ``url``; published: ``on_miss``, ``data_root``; any backend: ``concurrency=N`` (calls in
+flight per batch), ``record=PATH`` and ``record_mode=fresh|append`` (write an ada cassette),
+``prices=PATH`` (a JSON/TOML price table).
+
+``cassette:PATH`` replays an *ada cassette* (written by ``record=``; :mod:`ada.llm.tape`) or a
+vcrpy cassette, whichever the file is.
 """
 
 from __future__ import annotations
@@ -28,14 +33,16 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 from urllib.parse import parse_qsl
 
 from ada.errors import ConfigError
-from ada.llm.accounting import Accountant, Budget, Price
+from ada.llm.accounting import Accountant, Budget
 from ada.llm.backend import Backend
 from ada.llm.cache import SqliteCache
-from ada.llm.client import LLM
+from ada.llm.client import DEFAULT_CONCURRENCY, LLM
+from ada.llm.prices import PricesArg, price_table
+from ada.llm.recorder import Recorder
 from ada.llm.retry import RetryPolicy, Sleep
 from ada.llm.simulated.oracle import GroundTruthOracle
 from ada.llm.simulated.rates import MODES, ErrorRates
@@ -92,6 +99,19 @@ def _bool(value: str | None) -> bool | None:
     return None if value is None else value.strip().lower() in _TRUE
 
 
+def _number(spec: BackendSpec, name: str, kind: type, given: Any = None) -> Any:
+    """``given`` if not None, else the spec option ``name`` as ``kind`` (None if absent)."""
+    if given is not None:
+        return given
+    raw = spec.option(name)
+    if raw is None or raw == "":
+        return None
+    try:
+        return kind(raw)
+    except ValueError:
+        raise ConfigError(f"spec option {name}={raw!r} is not a{'n integer' if kind is int else ' number'}") from None
+
+
 def _rates(spec: BackendSpec, rates: ErrorRates | None) -> ErrorRates:
     base = rates if rates is not None else ErrorRates()
     if spec.option("rates") == "none":
@@ -116,11 +136,16 @@ def make_backend(
     sleep: Sleep | None = None,
     cassette_mode: str | None = None,
     send_tag: bool | None = None,
+    timeout: float | None = None,
 ) -> Backend:
-    """Build the backend a spec names. Keyword arguments fill what a spec string cannot carry."""
+    """Build the backend a spec names. Keyword arguments fill what a spec string cannot carry.
+
+    ``timeout`` (``--llm-timeout``): seconds per HTTP request (openai and recording cassettes).
+    """
     s = parse_spec(spec) if isinstance(spec, str) else spec
-    attempts = s.option("attempts")
-    retry = RetryPolicy(max_attempts=int(attempts)) if attempts else None
+    attempts = _number(s, "attempts", int)
+    retry = RetryPolicy(max_attempts=attempts) if attempts else None
+    timeout_s = _number(s, "timeout", float, timeout)
     tag_opt = _bool(s.option("send_tag"))
     if s.kind == "openai":
         from ada.llm.openai_backend import OpenAIBackend, OpenAIConfig
@@ -131,22 +156,31 @@ def make_backend(
             api_key=api_key,
             send_tag=send_tag if send_tag is not None else tag_opt,
             sample_mode=s.option("sample_mode"),
-            seed_base=int(s.option("seed_base")) if s.option("seed_base") else None,
+            seed_base=_number(s, "seed_base", int),
             retry=retry,
+            timeout_s=timeout_s,
         )
         return OpenAIBackend(cfg, sleep=sleep)
     if s.kind == "cassette":
+        mode = cassette_mode or s.option("mode", "replay") or "replay"
+        from ada.llm.tape import is_tape
+
+        if mode == "replay" and is_tape(s.target):
+            from ada.llm.tape_backend import TapeBackend
+
+            return TapeBackend(Path(s.target))
         from ada.llm.cassette import CassetteBackend
 
         return CassetteBackend(
             Path(s.target),
-            cassette_mode or s.option("mode", "replay") or "replay",
+            mode,
             model=s.option("model"),
             base_url=s.option("url"),
             api_key=api_key,
             send_tag=send_tag if send_tag is not None else tag_opt,
             retry=retry,
             sleep=sleep,
+            timeout_s=timeout_s,
         )
     if s.kind == "published":
         from ada.llm.published import PublishedRunBackend
@@ -168,20 +202,44 @@ def make_llm(
     cache: SqliteCache | str | os.PathLike[str] | None = None,
     run_dir: str | os.PathLike[str] | None = None,
     budget: Budget | None = None,
-    prices: Mapping[str, Price] | None = None,
+    prices: PricesArg = None,
     accountant: Accountant | None = None,
+    concurrency: int | None = None,
+    record: str | os.PathLike[str] | None = None,
+    record_mode: str | None = None,
     **backend_options: Any,
 ) -> LLM:
     """``make_llm("published:mining", run_dir="runs/x")`` -> an :class:`LLM` over that backend.
 
     ``cache`` is a :class:`SqliteCache` or a file path; ``run_dir`` puts the cache at
-    ``<run_dir>/llm_cache.sqlite``. Other keywords go to :func:`make_backend`
-    (``oracle``, ``rates``, ``data_root``, ``api_key``, ``sleep``, ``cassette_mode``, ``send_tag``).
+    ``<run_dir>/llm_cache.sqlite``. ``prices`` is a price mapping (replaces the defaults) or a
+    JSON/TOML file (merged over them; :mod:`ada.llm.prices`). ``concurrency``: backend calls in
+    flight per batch (default :data:`~ada.llm.client.DEFAULT_CONCURRENCY`; network backends only).
+    ``record``: write every answer to this ada cassette (``record_mode`` ``"append"``, the default,
+    keeps what the file holds — for a resumed run; ``"fresh"`` starts it empty — for a new run).
+    Spec options ``concurrency``, ``record``, ``record_mode``, ``prices``, ``timeout`` do the same.
+    Other keywords go to :func:`make_backend` (``oracle``, ``rates``, ``data_root``, ``api_key``,
+    ``sleep``, ``cassette_mode``, ``send_tag``, ``timeout``).
     """
-    backend = make_backend(spec, **backend_options)
+    s = parse_spec(spec) if isinstance(spec, str) else spec
+    backend = make_backend(s, **backend_options)
     if cache is None and run_dir is not None:
         cache = SqliteCache.for_run_dir(run_dir)
     elif cache is not None and not isinstance(cache, SqliteCache):
         cache = SqliteCache(cache)
-    acct = accountant if accountant is not None else Accountant(prices)
-    return LLM(backend, cache=cache, budget=budget, accountant=acct)
+    if prices is None and s.option("prices"):
+        prices = s.option("prices")
+    acct = accountant if accountant is not None else Accountant(price_table(prices))
+    record = record if record is not None else s.option("record")
+    recorder = None
+    if record:
+        recorder = Recorder(
+            record,
+            namespace=getattr(backend, "cache_namespace", "llm"),
+            keyed_by_tag=bool(getattr(backend, "keyed_by_tag", False)),
+            secrets=[getattr(backend, "api_key", None) or ""],
+            mode=record_mode or s.option("record_mode", "append") or "append",
+        )
+    conc = _number(s, "concurrency", int, concurrency)
+    return LLM(backend, cache=cache, budget=budget, accountant=acct,
+               concurrency=conc if conc is not None else DEFAULT_CONCURRENCY, recorder=recorder)

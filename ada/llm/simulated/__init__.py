@@ -6,6 +6,7 @@ served over a local OpenAI-compatible endpoint (:class:`SimulatedServer`) so cas
 through the real HTTP path.
 """
 
+from ada.llm.simulated.behaviour import ServerBehaviour, request_id
 from ada.llm.simulated.model import SimAnswer, SimulatedBackend, stable_rng
 from ada.llm.simulated.oracle import DictOracle, GroundTruthOracle, siblings
 from ada.llm.simulated.rates import APPLIES, MODES, ErrorRates
@@ -17,9 +18,11 @@ __all__ = [
     "DictOracle",
     "ErrorRates",
     "GroundTruthOracle",
+    "ServerBehaviour",
     "SimAnswer",
     "SimulatedBackend",
     "SimulatedServer",
+    "request_id",
     "siblings",
     "stable_rng",
 ]

@@ -8,7 +8,12 @@ sample key) and labelled ``system_fingerprint="ada-simulated"`` plus an ``X-Ada-
 header, so recorded cassettes stay marked as simulated.
 
 ``failures`` makes the server answer the first requests with those HTTP status codes (e.g.
-``[429, 500]``) — for retry tests. Binds 127.0.0.1 only.
+``[429, 500]``) — for retry tests. ``behaviour`` (:class:`ServerBehaviour`, or its fields as keyword
+arguments) makes it behave like a real server under load: seeded latency and jitter, 429s with
+``Retry-After``, dropped connections, ``n > 1`` ignored or refused, a context limit. Counters for
+tests: :attr:`requests_seen`, :attr:`requests_by_key` / :attr:`answers_by_key` (by
+:func:`~ada.llm.simulated.behaviour.request_id`, e.g. ``goal:t-stick@0#2``), :attr:`statuses`,
+:attr:`max_in_flight`. Binds 127.0.0.1 only.
 """
 
 from __future__ import annotations
@@ -16,12 +21,24 @@ from __future__ import annotations
 import json
 import socket
 import threading
+import time
+from collections import Counter
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any, Sequence
 
 from ada.errors import AdaError
+from ada.llm.accounting import approx_prompt_tokens
+from ada.llm.simulated.behaviour import ServerBehaviour, request_id
 from ada.llm.simulated.model import SimulatedBackend
 from ada.llm.types import SIMULATED_FINGERPRINT, ChatRequest, RequestTag, sample_key
+
+DROP = None
+"""What :meth:`SimulatedServer.respond` returns for a connection to be closed without an answer."""
+
+
+class _Server(ThreadingHTTPServer):
+    daemon_threads = True
+    request_queue_size = 256  # listen backlog: many clients connect at once under concurrency
 
 
 def _tag_and_sample(body: dict[str, Any]) -> tuple[RequestTag | None, int]:
@@ -37,14 +54,27 @@ class SimulatedServer:
     """``with SimulatedServer(backend) as srv: OpenAIConfig(base_url=srv.base_url, send_tag=True)``."""
 
     def __init__(self, backend: SimulatedBackend, *, host: str = "127.0.0.1", port: int = 0,
-                 failures: Sequence[int] = ()):
+                 failures: Sequence[int] = (), behaviour: ServerBehaviour | None = None, **behaviour_fields: Any):
         self.backend = backend
         self.failures = list(failures)
-        self.requests_seen = 0
+        if behaviour is not None and behaviour_fields:
+            raise TypeError("pass either behaviour= or its fields, not both")
+        self.behaviour = behaviour if behaviour is not None else ServerBehaviour(**behaviour_fields)
         self._lock = threading.Lock()
-        self._httpd = ThreadingHTTPServer((host, port), self._handler())
-        self._httpd.daemon_threads = True
+        self.reset_counters()
+        self._httpd = _Server((host, port), self._handler())
         self._thread: threading.Thread | None = None
+
+    def reset_counters(self) -> None:
+        """Zero every counter (requests, answers, statuses, concurrency)."""
+        with self._lock:
+            self.requests_seen = 0
+            self.requests_by_key: Counter[str] = Counter()
+            self.answers_by_key: Counter[str] = Counter()
+            self.statuses: Counter[int | str] = Counter()
+            self._failed_by_key: Counter[str] = Counter()
+            self.in_flight = 0
+            self.max_in_flight = 0
 
     @property
     def base_url(self) -> str:
@@ -84,13 +114,45 @@ class SimulatedServer:
 
     # -- request handling ------------------------------------------------------------------------
 
-    def respond(self, body: dict[str, Any]) -> tuple[int, dict[str, Any]]:
-        """The (status, JSON) answer to one chat-completions body (pure apart from ``failures``)."""
+    def _count(self, status: int | str, rid: str | None = None) -> None:
+        with self._lock:
+            self.statuses[status] += 1
+            if status == 200 and rid is not None:
+                self.answers_by_key[rid] += 1
+
+    def respond(self, body: dict[str, Any]) -> tuple[int, dict[str, Any], dict[str, str]] | None:
+        """The (status, JSON, extra headers) answer to one chat-completions body, or :data:`DROP`
+        (close the connection without answering). Sleeps for the answer's seeded latency."""
+        b = self.behaviour
+        rid = request_id(body)
         with self._lock:
             self.requests_seen += 1
-            if self.failures:
-                status = self.failures.pop(0)
-                return status, {"error": {"message": f"simulated failure {status}", "type": "simulated"}}
+            attempt = self.requests_by_key[rid]
+            self.requests_by_key[rid] += 1
+            failed = self._failed_by_key[rid]
+            listed = self.failures.pop(0) if self.failures else None
+        if listed is not None:
+            self._count(listed)
+            return listed, {"error": {"message": f"simulated failure {listed}", "type": "simulated"}}, {}
+        fate = b.fate(rid, attempt, failed)
+        if fate.action in ("drop", "429"):
+            with self._lock:
+                self._failed_by_key[rid] += 1
+        if fate.action == "drop":
+            self._count("dropped")
+            return DROP
+        if fate.action == "429":
+            self._count(429)
+            headers = {} if b.retry_after_s is None else {"Retry-After": f"{b.retry_after_s:g}"}
+            return 429, {"error": {"message": "Rate limit reached for requests (simulated)", "type": "requests",
+                                   "code": "rate_limit_exceeded"}}, headers
+        n = int(body.get("n") or 1)
+        if n > 1 and b.n_mode == "reject":
+            self._count(b.n_reject_status)
+            return b.n_reject_status, {"error": {"code": b.n_reject_status, "message": "Only one completion choice is allowed",
+                                                 "type": "invalid_request_error"}}, {}
+        if b.n_mode == "ignore":
+            n = 1
         try:
             tag, k0 = _tag_and_sample(body)
             req = ChatRequest(
@@ -101,12 +163,25 @@ class SimulatedServer:
                 stop=tuple(body.get("stop") or ()) if not isinstance(body.get("stop"), str) else (body["stop"],),
                 tag=tag,
             )
-            n = int(body.get("n") or 1)
+            if b.context_tokens is not None:
+                asked = approx_prompt_tokens(req) + (req.max_tokens or 0)
+                if asked > b.context_tokens:
+                    self._count(400)
+                    return 400, {"error": {
+                        "message": (f"This model's maximum context length is {b.context_tokens} tokens. However, you "
+                                    f"requested {asked} tokens ({approx_prompt_tokens(req)} in the messages, "
+                                    f"{req.max_tokens or 0} in the completion). Please reduce the length of the "
+                                    "messages or completion."),
+                        "type": "BadRequestError", "param": None, "code": 400}}, {}
             replies = [self.backend.sample(req, k0 + i) for i in range(n)]
         except (AdaError, KeyError, TypeError, ValueError) as err:
-            return 400, {"error": {"message": f"simulated model: {err}", "type": "invalid_request_error"}}
+            self._count(400)
+            return 400, {"error": {"message": f"simulated model: {err}", "type": "invalid_request_error"}}, {}
+        if fate.latency_s > 0:
+            time.sleep(fate.latency_s)
         prompt_tokens = replies[0].usage.prompt_tokens
         completion_tokens = sum(r.usage.completion_tokens for r in replies)
+        self._count(200, rid)
         return 200, {
             "id": "chatcmpl-sim-" + sample_key(req, k0)[:24],
             "object": "chat.completion",
@@ -127,7 +202,16 @@ class SimulatedServer:
                 "completion_tokens": completion_tokens,
                 "total_tokens": prompt_tokens + completion_tokens,
             },
-        }
+        }, {}
+
+    def _enter(self) -> None:
+        with self._lock:
+            self.in_flight += 1
+            self.max_in_flight = max(self.max_in_flight, self.in_flight)
+
+    def _leave(self) -> None:
+        with self._lock:
+            self.in_flight -= 1
 
     def _handler(self) -> type[BaseHTTPRequestHandler]:
         server = self
@@ -143,14 +227,19 @@ class SimulatedServer:
             def log_message(self, format: str, *args: Any) -> None:  # quiet
                 return
 
-            def _send(self, status: int, payload: dict[str, Any]) -> None:
+            def _send(self, status: int, payload: dict[str, Any], headers: dict[str, str] | None = None) -> None:
                 data = json.dumps(payload, sort_keys=True).encode("utf-8")
                 self.send_response(status)
                 self.send_header("Content-Type", "application/json")
                 self.send_header("Content-Length", str(len(data)))
                 self.send_header("X-Ada-Simulated", "1")
-                self.end_headers()
-                self.wfile.write(data)
+                for name, value in (headers or {}).items():
+                    self.send_header(name, value)
+                try:
+                    self.end_headers()
+                    self.wfile.write(data)
+                except (BrokenPipeError, ConnectionResetError):  # the client gave up (its timeout)
+                    self.close_connection = True
 
             def do_POST(self) -> None:  # noqa: N802
                 length = int(self.headers.get("Content-Length") or 0)
@@ -163,8 +252,15 @@ class SimulatedServer:
                 except ValueError:
                     self._send(400, {"error": {"message": "body is not JSON", "type": "invalid_request_error"}})
                     return
-                status, payload = server.respond(body)
-                self._send(status, payload)
+                server._enter()
+                try:
+                    answer = server.respond(body)
+                finally:
+                    server._leave()
+                if answer is DROP:
+                    self.close_connection = True  # hang up without a response
+                    return
+                self._send(*answer)
 
             def do_GET(self) -> None:  # noqa: N802
                 if self.path.rstrip("/") in ("/v1/models", "/models"):

@@ -1,0 +1,119 @@
+"""Record once: every answer the LLM seam gives, written to an ada cassette (:mod:`ada.llm.tape`).
+
+:class:`Recorder` is attached to an :class:`~ada.llm.LLM` (``make_llm(spec, record=PATH)``). The
+facade hands it each sample it answers — live or from the run's cache, so a resumed run still
+yields a complete cassette — in its deterministic commit order; the file is sorted anyway, so its
+bytes depend only on the set of answers, not on concurrency or completion order. The first answer
+for a (request, sample) is kept.
+
+``mode="fresh"`` starts an empty cassette (the file is replaced at the first write);
+``mode="append"`` (default) keeps the answers already in the file — what a resumed run needs.
+Writes are atomic and throttled (at most every ``min_interval_s``, and always on :meth:`close`).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+from ada.errors import ConfigError
+from ada.llm.secrets import known_secrets, scrub
+from ada.llm.tape import Tape, TapeAnswer, is_tape, read_tape, write_tape
+from ada.llm.types import ChatRequest, Provenance, SampleReply, request_key
+
+MODES = ("fresh", "append")
+
+
+class Recorder:
+    """Collects answers and writes them to ``path`` (see the module docstring)."""
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        namespace: str = "llm",
+        keyed_by_tag: bool = False,
+        secrets: Iterable[str] = (),
+        mode: str = "append",
+        min_interval_s: float = 2.0,
+        clock: Callable[[], float] = time.monotonic,
+    ):
+        if mode not in MODES:
+            raise ConfigError(f"record mode must be one of {MODES}, got {mode!r}")
+        self.path = Path(path)
+        self.namespace = namespace
+        self.keyed_by_tag = keyed_by_tag
+        self._secrets = known_secrets(*secrets)
+        self._requests: dict[str, dict[str, Any]] = {}
+        self._answers: dict[tuple, TapeAnswer] = {}
+        self._lock = threading.Lock()
+        self._clock = clock
+        self._min_interval = min_interval_s
+        self._last_write: float | None = None
+        self._dirty = mode == "fresh"  # a fresh cassette is written even if nothing is recorded
+        if mode == "append" and self.path.exists():
+            if not is_tape(self.path):
+                raise ConfigError(f"cannot append to {self.path}: it is not an ada cassette")
+            tape = read_tape(self.path)
+            if (tape.namespace, tape.keyed_by_tag) != (namespace, keyed_by_tag):
+                raise ConfigError(
+                    f"cannot append to {self.path}: it was recorded from another kind of backend "
+                    f"(namespace {tape.namespace!r}, keyed_by_tag={tape.keyed_by_tag}; now {namespace!r}, {keyed_by_tag})"
+                )
+            self._requests.update({k: dict(v) for k, v in tape.requests.items()})
+            for a in tape.answers:
+                self._answers.setdefault(a.key(keyed_by_tag), a)
+
+    def __len__(self) -> int:
+        with self._lock:
+            return len(self._answers)
+
+    def _scrub(self, text: str) -> str:
+        return scrub(text, self._secrets)
+
+    def add(self, request: ChatRequest, k: int, reply: SampleReply) -> None:
+        """Record sample ``k`` of ``request`` (ignored if that sample is already recorded)."""
+        rkey = request_key(request)
+        p = reply.provenance
+        answer = TapeAnswer(
+            request_key=rkey, sample=int(k), tag=request.tag, text=self._scrub(reply.completion.text),
+            finish_reason=reply.completion.finish_reason, usage=reply.usage,
+            provenance=Provenance(p.backend, self._scrub(p.source), p.simulated),
+        )
+        key = answer.key(self.keyed_by_tag)
+        with self._lock:
+            if key in self._answers:
+                return
+            self._answers[key] = answer
+            if rkey not in self._requests:
+                content = request.content()
+                content["messages"] = [{"role": m["role"], "content": self._scrub(m["content"])} for m in content["messages"]]
+                content["stop"] = [self._scrub(s) for s in content["stop"]]
+                self._requests[rkey] = content
+            self._dirty = True
+
+    def tape(self) -> Tape:
+        with self._lock:
+            return Tape(self.namespace, self.keyed_by_tag, dict(self._requests), tuple(self._answers.values()))
+
+    def flush(self, force: bool = False) -> bool:
+        """Write the cassette if anything changed (and, unless ``force``, the last write is old enough)."""
+        with self._lock:
+            if not self._dirty:
+                return False
+            now = self._clock()
+            if not force and self._last_write is not None and now - self._last_write < self._min_interval:
+                return False
+            self._dirty = False
+            self._last_write = now
+        write_tape(self.path, self.tape())
+        return True
+
+    def close(self) -> None:
+        self.flush(force=True)
+
+    def __repr__(self) -> str:
+        return f"Recorder({str(self.path)!r}, answers={len(self)})"

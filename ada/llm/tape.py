@@ -1,0 +1,163 @@
+"""ada's own cassette format ("tape"): the answers of a run, one entry per (request, sample index).
+
+Recorded at the seam (:mod:`ada.llm.recorder`), not at the HTTP level, so a tape does not depend on
+how answers travelled (concurrency, retries, ``n`` fallbacks, a 429 in between) and replays through
+:class:`~ada.llm.tape_backend.TapeBackend` with no network. The file is JSON, written in a
+deterministic layout — the requests by key, then the answers ordered by (iteration, kind, key,
+request key, sample), one per line — so the same answers always give the same bytes::
+
+    {"format": "ada-cassette/1",
+     "namespace": "llm", "keyed_by_tag": false, "note": "...",
+     "requests": {
+      "<request_key>": {"max_tokens": null, "messages": [...], "model": "...", "stop": [], "temperature": 1.0},
+      ...},
+     "answers": [
+      {"finish_reason": "stop", "provenance": {...}, "request_key": "...", "sample": 0, "tag": {...}, "text": "...", "usage": {...}},
+      ...]}
+
+No HTTP headers, hosts or ports are stored. Texts are scrubbed of secrets before they are written
+(:mod:`ada.llm.secrets`); an answer is found by the *original* request's key, so a prompt that held
+a secret still replays. ``namespace`` and ``keyed_by_tag`` are the recording backend's, so a replay
+fills a run's cache under the same keys as the live run did.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+from ada.errors import ConfigError, DataNotFound
+from ada.llm.types import Provenance, RequestTag, Usage
+
+FORMAT = "ada-cassette/1"
+NOTE = ("answers recorded by ada's LLM seam; replay with --llm cassette:PATH (strict, no network). "
+        "Secrets are scrubbed; hosts and ports are not stored.")
+
+AnswerKey = tuple[str, int, tuple[str, str, int] | None]
+
+
+@dataclass(frozen=True, slots=True)
+class TapeAnswer:
+    """Sample ``sample`` of the request with key ``request_key`` (``tag``: what it was asked for)."""
+
+    request_key: str
+    sample: int
+    tag: RequestTag | None
+    text: str
+    finish_reason: str
+    usage: Usage
+    provenance: Provenance
+
+    def key(self, keyed_by_tag: bool) -> AnswerKey:
+        return answer_key(self.request_key, self.sample, self.tag, keyed_by_tag)
+
+    def order(self) -> tuple:
+        t = self.tag
+        return (t.iteration if t else -1, t.kind if t else "", t.key if t else "", self.request_key, self.sample)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "request_key": self.request_key,
+            "sample": self.sample,
+            "tag": self.tag.as_dict() if self.tag is not None else None,
+            "text": self.text,
+            "finish_reason": self.finish_reason,
+            "usage": {"prompt_tokens": self.usage.prompt_tokens, "completion_tokens": self.usage.completion_tokens,
+                      "estimated": self.usage.estimated},
+            "provenance": {"backend": self.provenance.backend, "source": self.provenance.source,
+                           "simulated": self.provenance.simulated},
+        }
+
+    @classmethod
+    def from_json(cls, d: Mapping[str, Any]) -> "TapeAnswer":
+        tag = d.get("tag")
+        u, p = d["usage"], d["provenance"]
+        return cls(
+            request_key=str(d["request_key"]),
+            sample=int(d["sample"]),
+            tag=RequestTag(str(tag["kind"]), str(tag["key"]), int(tag["iteration"])) if tag else None,
+            text=str(d["text"]),
+            finish_reason=str(d.get("finish_reason", "stop")),
+            usage=Usage(int(u["prompt_tokens"]), int(u["completion_tokens"]), bool(u.get("estimated", False))),
+            provenance=Provenance(str(p["backend"]), str(p["source"]), bool(p.get("simulated", False))),
+        )
+
+
+def answer_key(request_key: str, sample: int, tag: RequestTag | None, keyed_by_tag: bool) -> AnswerKey:
+    """How an answer is found: request content and sample, plus the tag for tag-keyed backends."""
+    t = (tag.kind, tag.key, tag.iteration) if (keyed_by_tag and tag is not None) else None
+    return (request_key, int(sample), t)
+
+
+@dataclass(frozen=True, slots=True)
+class Tape:
+    """A whole cassette: ``requests`` (key -> content, scrubbed) and ``answers`` (any order)."""
+
+    namespace: str
+    keyed_by_tag: bool
+    requests: Mapping[str, Mapping[str, Any]]
+    answers: tuple[TapeAnswer, ...]
+
+    @property
+    def simulated(self) -> bool:
+        return any(a.provenance.simulated for a in self.answers)
+
+    def text(self) -> str:
+        """The file's text: deterministic for the same set of answers."""
+        head = {"format": FORMAT, "namespace": self.namespace, "keyed_by_tag": self.keyed_by_tag, "note": NOTE}
+        lines = [json.dumps(head, ensure_ascii=False)[:-1] + ","]
+        lines.append(' "requests": {')
+        req_items = sorted(self.requests.items())
+        for i, (key, content) in enumerate(req_items):
+            sep = "," if i + 1 < len(req_items) else ""
+            lines.append(f"  {json.dumps(key)}: {json.dumps(content, ensure_ascii=False, sort_keys=True)}{sep}")
+        lines.append(" },")
+        lines.append(' "answers": [')
+        answers = sorted(self.answers, key=TapeAnswer.order)
+        for i, a in enumerate(answers):
+            sep = "," if i + 1 < len(answers) else ""
+            lines.append("  " + json.dumps(a.to_json(), ensure_ascii=False, sort_keys=True) + sep)
+        lines.append(" ]}")
+        return "\n".join(lines) + "\n"
+
+
+def is_tape(path: str | os.PathLike[str]) -> bool:
+    """True if ``path`` is an ada cassette (as opposed to a vcrpy cassette)."""
+    p = Path(path)
+    if not p.is_file():
+        return False
+    with p.open("rb") as f:
+        head = f.read(256)
+    return b'"format": "ada-cassette/' in head or b'"format":"ada-cassette/' in head
+
+
+def read_tape(path: str | os.PathLike[str]) -> Tape:
+    p = Path(path)
+    if not p.exists():
+        raise DataNotFound(f"cassette not found: {p}")
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except ValueError as err:
+        raise ConfigError(f"cassette {p} is not valid JSON: {err}") from None
+    if not isinstance(data, dict) or not str(data.get("format", "")).startswith("ada-cassette/"):
+        raise ConfigError(f"{p} is not an ada cassette (no \"format\": \"{FORMAT}\")")
+    if data["format"] != FORMAT:
+        raise ConfigError(f"cassette {p} has format {data['format']!r}; this ada reads {FORMAT!r}")
+    try:
+        answers = tuple(TapeAnswer.from_json(a) for a in data.get("answers", []))
+    except (KeyError, TypeError, ValueError) as err:
+        raise ConfigError(f"cassette {p} has a malformed answer: {err}") from None
+    return Tape(str(data.get("namespace", "llm")), bool(data.get("keyed_by_tag", False)),
+                dict(data.get("requests", {})), answers)
+
+
+def write_tape(path: str | os.PathLike[str], tape: Tape) -> None:
+    """Write atomically (a temporary file, then rename): a reader never sees half a cassette."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = p.with_name(p.name + ".tmp")
+    tmp.write_text(tape.text(), encoding="utf-8")
+    os.replace(tmp, p)
