@@ -1,0 +1,118 @@
+"""The audit's entry points: ground truth against itself, a learner state, run directories."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from ada.audit import AUDIT_FILE, LibraryAudit, audit_library, audit_operator, audit_state, write_iteration_audit
+from ada.audit.api import read_iteration_audits
+from ada.audit.truth import ground_truth, reference_domain
+from ada.core import Library
+from ada.environments import environment_for
+from ada.loop import Candidate, initial_state
+
+
+@pytest.mark.parametrize("benchmark", ["mining", "alfred"])
+def test_ground_truth_against_itself_is_perfect(benchmark):
+    truth = ground_truth(benchmark)
+    audit = audit_library(truth.library, truth)
+    s = audit.library_summary
+    assert s.n == len(truth.library) == s.n_aligned == s.n_exact == s.n_as_written
+    assert not s.errors
+    for section in ("pre", "add", "del"):
+        sc = s.micro.section(section)
+        assert sc.precision == sc.recall == 1.0 and sc.matched == sc.truth == sc.learned
+        assert s.macro.p(section) == s.macro.r(section) == 1.0
+    for a in audit.library:
+        assert a.truth == a.name and a.exact and not a.errors
+        assert a.mapping == tuple((p, p) for p, _ in a.mapping)
+
+
+def test_alfred_reference_domain_against_itself_is_perfect():
+    truth = reference_domain("alfred")
+    audit = audit_library(truth.library, truth)
+    assert audit.library_summary.n_exact == len(truth.library) and not audit.library_summary.errors
+
+
+def test_renamed_operator_aligns_by_effects_not_name():
+    truth = ground_truth("mining")
+    wool2 = truth.library.get("mine-wool2")  # the sword rule, proposed under the shears rule's name
+    a = audit_operator(wool2.renamed("mine-wool1_0"), truth.library, truth.vocabulary)
+    assert a.truth == "mine-wool2" and a.exact and a.base == "mine-wool1"
+
+
+def test_audit_state_scores_learned_operators_and_candidates():
+    env = environment_for("mining")
+    truth = ground_truth("mining")
+    state = initial_state(env)
+    wood = truth.library.get("mine-wood").renamed("mine-wood_0")
+    station_less = truth.library.get("mine-coal")
+    from ada.core import And, conjuncts
+
+    pre = And(tuple(c for c in conjuncts(station_less.precondition) if "Pickaxe" not in c.to_pddl()))
+    bad = type(station_less)("mine-coal_0", station_less.parameters, pre, station_less.effects)
+    cands = (
+        Candidate("mine-wood_0", "mine-wood", 0, wood, "accepted", "accepted: subgoal achieved 2 of 2 times", 2, 2),
+        Candidate("mine-coal_0", "mine-coal", 0, bad, "rejected", "failing: subgoal achieved 0 of 1 times", 1, 0),
+        Candidate("mine-coal#it0.def1", "mine-coal", 0, None, "rejected", "repair: no-valid-effect"),
+    )
+    from dataclasses import replace
+
+    state = replace(state, iteration=1, library=state.library.with_operators([wood]), candidates=cands)
+    audit = audit_state(state, env, subject="test")
+    assert [a.name for a in audit.learned] == ["mine-wood_0"] and audit.learned[0].exact
+    assert set(audit.given) == set(env.initial_library.names())
+    assert audit.iteration == 0
+    by = {a.name: a for a in audit.candidates}
+    assert by["mine-coal_0"].kinds() == ("missing-precondition",)
+    assert by["mine-coal_0"].scores.pre.recall < 1.0 and by["mine-coal_0"].scores.pre.precision == 1.0
+    assert audit.unaudited == (("mine-coal#it0.def1", "repair: no-valid-effect"),)
+    verdicts = dict(audit.by_verdict())
+    assert verdicts["accepted"].n_exact == 1 and verdicts["failing"].n_exact == 0
+    comp = {c.truth: c for c in audit.by_truth()}
+    assert comp["mine-wood"].exact_accepted and comp["mine-coal"].failing == ("mine-coal_0",)
+    # JSON round trip, deterministic text
+    d = audit.to_json()
+    assert LibraryAudit.from_json(json.loads(json.dumps(d))) == audit
+    assert json.dumps(d, sort_keys=True) == json.dumps(audit_state(state, env, subject="test").to_json(), sort_keys=True)
+
+
+def test_write_iteration_audit_next_to_state(tmp_path):
+    env = environment_for("mining")
+    from dataclasses import replace
+
+    state = replace(initial_state(env), iteration=1)
+    (tmp_path / "iterations" / "0").mkdir(parents=True)
+    path = write_iteration_audit(tmp_path, state, env)
+    assert path == tmp_path / "iterations" / "0" / AUDIT_FILE
+    back = LibraryAudit.from_json(json.loads(path.read_text()))
+    assert back.iteration == 0 and back.library_summary.n == 0 and len(back.library) == len(env.initial_library)
+
+
+def test_unknown_against_is_a_typed_error():
+    from ada.errors import ConfigError
+
+    env = environment_for("mining")
+    with pytest.raises(ConfigError):
+        audit_state(initial_state(env), env, against="nope")  # type: ignore[arg-type]
+
+
+def test_against_a_bare_library():
+    env = environment_for("mining")
+    truth = ground_truth("mining")
+    only_move = Library((truth.library.get("move-to"),))
+    audit = audit_state(initial_state(env), env, against=only_move)
+    by = {a.name: a for a in audit.library}
+    assert by["move-to"].exact
+    assert by["mine-iron-ore"].truth is None and by["mine-iron-ore"].kinds() == ("no-counterpart",)
+
+
+def test_read_iteration_audits_computes_missing_files(tmp_path):
+    from ada.learning import learn_benchmark
+
+    learn_benchmark("mining", tmp_path / "r", llm="simulated:0", limit=3, iterations=1, source="generated")
+    audits = read_iteration_audits(tmp_path / "r")
+    assert len(audits) == 1 and audits[0].iteration == 0
+    assert not (tmp_path / "r" / "iterations" / "0" / AUDIT_FILE).exists()
