@@ -26,7 +26,10 @@ def test_plain_skill_program_passes():
 
 @pytest.mark.parametrize("src", ["import os", "import subprocess", "import socket", "import sys", "import time",
                                  "from os import path", "from . import x", "import os.path", "from math import *",
-                                 "import importlib", "import ctypes", "from shutil import rmtree"])
+                                 "import importlib", "import ctypes", "from shutil import rmtree", "import signal",
+                                 "from signal import SIGKILL", "import posix", "import resource",
+                                 "import collections.abc", "from functools import wraps",
+                                 "from functools import update_wrapper as u", "from collections import UserString"])
 def test_forbidden_imports(src):
     assert "forbidden-import" in kinds(src)
 
@@ -56,6 +59,72 @@ def test_forbidden_attributes(src):
 ])
 def test_other_violations(src, kind):
     assert kind in kinds(src)
+
+
+@pytest.mark.parametrize("src", [
+    # the example: module globals and the real builtins through a format field
+    "print('{0.__func__.__globals__}'.format(move_to))",
+    "'{0.__class__.__mro__}'.format(1)",
+    "'{0.__class__.__base__.__subclasses__}'.format(())",
+    "'{x.__self__.__class__}'.format_map({'x': move_to})",
+    "import collections\n'{a.__class__}'.format_map(collections.defaultdict(str))",
+    "'{0[__builtins__]}'.format(d)",
+    "'{0[0].__globals__}'.format([move_to])",
+    "'{0:{1.__class__}}'.format(1, 2)",          # a field inside a format spec
+    "'{0:{1:{2.__globals__}}}'.format(1, 2, 3)",
+    "f = '{0.__globals__}'.format\nf(move_to)",  # the bound method, called later
+    "'{0.real}'.format(1)",                        # any attribute, even a harmless one
+    "'{' '0.__globals__}'.format(move_to)",        # implicit concatenation is one literal
+])
+def test_format_fields_that_traverse_are_rejected(src):
+    assert "forbidden-attribute" in kinds(src), check_program(src, API)
+
+
+@pytest.mark.parametrize("src", [
+    "fmt = '{0.__globals__}'\nfmt.format(move_to)",           # not a literal: unknown fields
+    "('{0.' + '__globals__}').format(move_to)",
+    "name = '__globals__'\nf'{{0.{name}}}'.format(move_to)",
+    "str.format('{0.__globals__}', move_to)",                 # the unbound method
+    "str.format_map('{x.__globals__}', {'x': move_to})",
+    "g = str.format",
+    "m = {'f': '{0.__globals__}'}\nm['f'].format(move_to)",
+    "import collections\ncollections.UserString('{0.x}').format(1)",
+])
+def test_format_on_anything_but_a_literal_is_rejected(src):
+    assert kinds(src) & {"forbidden-call", "forbidden-attribute"}, check_program(src, API)
+
+
+@pytest.mark.parametrize("src", [
+    "vars(move_to)", "getattr(move_to, '__self__')", "'{}'.format(vars())", "type(move_to).__mro__",
+    "f'{move_to.__self__}'", "f'{1:{move_to.__self__}}'", "f'{move_to!r:>{move_to.__self__}}'",
+])
+def test_other_traversals_next_to_format_are_rejected(src):
+    assert kinds(src) & {"forbidden-call", "forbidden-name", "forbidden-attribute"}, check_program(src, API)
+
+
+@pytest.mark.parametrize("src", [
+    "print('{} and {}'.format(1, 2))", "'{0!r:>10}'.format('x')", "'{name}: {n:03d}'.format(name='a', n=3)",
+    "'{x}'.format_map({'x': 1})", "'{0:{1}}'.format(3.14159, '.2f')", "'{{0.x}}'.format()",
+    "format(3.5, '.2f')", "'%s and %(k)s' % {'k': 1}", "print(f'{agent_location()}: {len(tiles()):>4}')",
+])
+def test_plain_formatting_passes(src):
+    assert check_program(src, API) == ()
+
+
+@pytest.mark.parametrize("src,ok", [
+    ("import functools\nfunctools.reduce(max, [1, 2])", True),
+    ("import functools\nfunctools.lru_cache(maxsize=None)", True),
+    ("from collections import deque, Counter, defaultdict, namedtuple", True),
+    ("import heapq, itertools, math\nheapq.heappush([], 1)\nitertools.chain([1])\nmath.sqrt(2)", True),
+    ("import functools\nfunctools.update_wrapper", False),
+    ("import functools\nfunctools.singledispatch", False),
+    ("import functools as ft\nft.wraps", False),
+    ("def f():\n    return ft.WRAPPER_UPDATES\nimport functools as ft", False),  # import after the use
+    ("import collections\ncollections.abc", False),
+])
+def test_module_names_outside_the_allow_list_are_rejected(src, ok):
+    got = kinds(src)
+    assert (got == set()) if ok else ("forbidden-attribute" in got), check_program(src, API)
 
 
 def test_violations_carry_lines():

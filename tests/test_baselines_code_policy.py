@@ -6,6 +6,7 @@ import pytest
 
 from ada.baselines import BaselineConfig, CodeErrorRates, SandboxLimits, run_baseline, simulated_llm
 from ada.baselines.simulated import code_answer, minecraft_baseline_oracle
+from ada.core.work import NON_REPRODUCIBLE
 from ada.environments import environment_for
 from ada.envs.minecraft import generate_benchmark
 from ada.llm import LLM
@@ -13,7 +14,7 @@ from ada.llm.backend import BaseBackend
 from ada.llm.types import Completion, Provenance, SampleReply, Usage
 
 MINING = generate_benchmark("mining", seed=51)[:6]
-LIMITS = SandboxLimits(cpu_seconds=1, memory_mb=256, wall_seconds=10, max_actions=200)
+LIMITS = SandboxLimits(max_actions=200)
 
 
 class Scripted(BaseBackend):
@@ -37,7 +38,7 @@ def _true_program(task):
 def test_misbehaving_programs_are_recorded_and_the_run_goes_on():
     env = environment_for("mining")
     bad = {
-        MINING[0].id: ("cpu-timeout", "```python\ndef spin():\n    while True:\n        pass\n\nspin()\n```"),
+        MINING[0].id: ("step-limit", "```python\ndef spin():\n    while True:\n        pass\n\nspin()\n```"),
         MINING[1].id: ("memory", "a = []\nwhile True:\n    a.append([0] * 100000)\n"),
         MINING[2].id: ("forbidden-import", "import os\nos.system('echo hi')\n"),
         MINING[3].id: ("forbidden-call", "print(open('/etc/passwd').read())\n"),
@@ -51,12 +52,36 @@ def test_misbehaving_programs_are_recorded_and_the_run_goes_on():
     assert set(recs) == {t.id for t in MINING}
     for tid, (kind, _) in bad.items():
         assert not recs[tid].solved and recs[tid].attempts[0].failure == kind, recs[tid].attempts[0]
-    assert recs[MINING[0].id].attempts[0].message.startswith("cpu-timeout")
+    assert recs[MINING[0].id].attempts[0].message.startswith("step-limit")
     assert recs[MINING[5].id].solved and r.solved_ids == {MINING[5].id}
     assert {s.name for s in r.skills} >= {"go_to"} and r.iterations[0].summary.library_size == len(r.skills)
     assert "spin" not in {s.name for s in r.skills}
-    # the looping skill was called and raised (the CPU limit interrupted it): not kept
+    # the looping skill was called and did not return (the step budget stopped it): not kept
     assert dict(r.iterations[0].summary.rejected_by_reason).get("raised") == 1
+
+
+def test_a_program_stopped_by_a_safety_net_is_non_reproducible_not_failed():
+    """The same solving program followed by an endless loop: stopped by the step budget it is judged on
+    its trace (solved); stopped by the CPU clock it is never judged, and none of its skills is kept."""
+    env = environment_for("mining")
+    t = MINING[5]
+    text = _true_program(t).replace("\n```\n<END>", "\nwhile True:\n    pass\n```\n<END>")
+    assert text.count("while True") == 1
+    llm = LLM(Scripted({f"code:{t.id}": [text]}))
+    counted = run_baseline("code-policy", [t], env, llm, BaselineConfig(iterations=1, n_code_samples=1, limits=LIMITS))
+    rec = counted.iterations[0].tasks[0]
+    assert rec.solved and rec.attempts[0].success and counted.skills
+    assert rec.attempts[0].message.startswith("solved, then step-limit")
+    net = SandboxLimits(max_actions=200, max_steps=10**12, cpu_seconds=1)
+    clocked = run_baseline("code-policy", [t], env, llm, BaselineConfig(iterations=1, n_code_samples=1, limits=net))
+    rec = clocked.iterations[0].tasks[0]
+    assert not rec.solved and rec.attempts[0].failure == f"{NON_REPRODUCIBLE}: cpu-timeout", rec.attempts[0]
+    assert rec.attempts[0].message.startswith(NON_REPRODUCIBLE) and rec.attempts[0].plan  # the cut trace, for reading
+    assert clocked.skills == ()
+    assert dict(clocked.iterations[0].summary.rejected_by_reason) == {f"program-{NON_REPRODUCIBLE}": len(counted.skills)}
+    assert dict(clocked.iterations[0].failures_by_reason) == {f"{NON_REPRODUCIBLE}: cpu-timeout": 1}
+    # the limits identify the run
+    assert dict(clocked.config)["limits"]["cpu_seconds"] == 1 and dict(counted.config)["limits"]["max_steps"] == LIMITS.max_steps
 
 
 def test_end_to_end_with_the_simulated_model_keeps_verified_skills():

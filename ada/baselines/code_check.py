@@ -6,7 +6,9 @@
 kind                     what
 =======================  ======================================================================
 ``forbidden-import``     ``import X`` / ``from X import ...`` for X not in :data:`ALLOWED_MODULES`
-                         (``os``, ``subprocess``, ``socket``, ``sys``, ``time``, ...), relative imports
+                         (``os``, ``signal``, ``subprocess``, ``socket``, ``sys``, ``time``, ...),
+                         relative imports, ``from X import name`` for a name not in
+                         :data:`MODULE_ATTRIBUTES` (e.g. ``functools.wraps``)
 ``forbidden-call``       a call of ``open``, ``eval``, ``exec``, ``compile``, ``__import__``,
                          ``getattr``/``setattr``/``delattr``, ``globals``/``locals``/``vars``,
                          ``input``, ``breakpoint``, ``help``, ``dir``, ``type``, ``object``,
@@ -14,10 +16,28 @@ kind                     what
 ``forbidden-name``       any use of a name starting with ``__`` (``__builtins__``, ``__import__``,
                          ``__class__``...) or of a forbidden callable without calling it
 ``forbidden-attribute``  ``x._anything`` (dunders included) and the frame / code attributes
-                         (``gi_frame``, ``f_globals``, ``f_back``, ``tb_frame``, ``co_code``, ...)
+                         (``gi_frame``, ``f_globals``, ``f_back``, ``tb_frame``, ``co_code``, ...);
+                         ``module.name`` of an allowed module for a name not in
+                         :data:`MODULE_ATTRIBUTES`; a literal format string whose field reaches
+                         an attribute or item (``'{0.__globals__}'.format(f)``, ``'{0[k]}'``)
+``forbidden-call``       (also) ``.format`` / ``.format_map`` on anything but a string literal
 ``forbidden-construct``  ``class`` definitions, ``async`` code, decorators, ``global`` of an API name
 ``shadows-api``          a skill, assignment or parameter that rebinds an API function
 =======================  ======================================================================
+
+Format strings: ``str.format`` and ``str.format_map`` resolve ``{0.attr}`` and ``{0[key]}`` inside
+C code, so a literal string would carry an attribute chain past the attribute rules above. Every
+way to reach these two methods in a program passes through an attribute named ``format`` or
+``format_map`` (``getattr``, ``vars``, dunders and ``type`` are refused), so the check refuses
+that attribute unless its receiver is a string literal whose fields — nested format specs
+included — are plain names or numbers. f-strings need no rule: their fields are expressions in the
+syntax tree and are checked like any other code. ``format(value, spec)`` and ``%`` formatting do
+not traverse attributes.
+
+Allowed modules: only the names in :data:`MODULE_ATTRIBUTES` (``functools.update_wrapper`` copies
+attributes named by strings and ``functools.singledispatch`` evaluates string annotations, so both
+would bypass the rules above). The child imports proxy modules that hold only these names, so the
+restriction also holds at run time when a module is reached through another name.
 
 The check is conservative and syntactic; it is not the only defence: the child process also runs
 with restricted builtins (no ``open``; ``__import__`` limited to the allow-list) and resource limits
@@ -28,10 +48,31 @@ violation of kind ``syntax-error``.
 from __future__ import annotations
 
 import ast
+import importlib
+import string
+import types
 from dataclasses import dataclass
-from typing import Iterable
+from typing import Iterable, Mapping
 
 ALLOWED_MODULES: tuple[str, ...] = ("collections", "functools", "heapq", "itertools", "math")
+
+
+def _public(module: str) -> frozenset[str]:
+    m = importlib.import_module(module)
+    return frozenset(n for n in dir(m) if not n.startswith("_") and not isinstance(getattr(m, n), types.ModuleType))
+
+
+MODULE_ATTRIBUTES: Mapping[str, frozenset[str]] = types.MappingProxyType({
+    "collections": frozenset({"ChainMap", "Counter", "OrderedDict", "defaultdict", "deque", "namedtuple"}),
+    "functools": frozenset({"cache", "cmp_to_key", "lru_cache", "partial", "reduce"}),
+    "heapq": frozenset({"heapify", "heappop", "heappush", "heappushpop", "heapreplace", "merge", "nlargest",
+                        "nsmallest"}),
+    "itertools": _public("itertools"),  # C functions and iterator types only
+    "math": _public("math"),            # C functions and float constants only
+})
+"""The names a program may use of each allowed module (the child's proxy modules hold only these)."""
+
+FORMAT_METHODS: frozenset[str] = frozenset({"format", "format_map"})
 
 FORBIDDEN_CALLS: frozenset[str] = frozenset({
     "open", "eval", "exec", "compile", "__import__", "getattr", "setattr", "delattr", "hasattr",
@@ -56,9 +97,28 @@ class Violation:
         return f"{self.kind}: line {self.line}: {self.detail}" if self.line else f"{self.kind}: {self.detail}"
 
 
+def format_problem(fmt: str) -> str | None:
+    """Why the literal format string ``fmt`` may not be used with ``.format`` / ``.format_map``: a
+    replacement field (nested format specs included) that reaches an attribute or an item
+    (``{0.x}``, ``{a[k]}``), or a malformed string; None if every field is a plain name or number."""
+    try:
+        parts = list(string.Formatter().parse(fmt))
+    except ValueError as e:
+        return f"malformed format string ({e})"
+    for _, name, spec, _ in parts:
+        if name is not None and ("." in name or "[" in name):
+            return f"format field {{{name}}} reaches an attribute or item"
+        if spec:
+            nested = format_problem(spec)
+            if nested is not None:
+                return nested
+    return None
+
+
 class _Checker(ast.NodeVisitor):
-    def __init__(self, api_names: frozenset[str]):
+    def __init__(self, api_names: frozenset[str], modules: Mapping[str, str]):
         self.api = api_names
+        self.modules = modules  # local name -> allowed module it was imported as
         self.out: list[Violation] = []
 
     def add(self, kind: str, detail: str, node: ast.AST) -> None:
@@ -80,6 +140,8 @@ class _Checker(ast.NodeVisitor):
                 self.add("forbidden-import", f"from {mod} import *", node)
             elif alias.name.startswith("_"):
                 self.add("forbidden-name", f"imports private name {alias.name}", node)
+            elif mod in MODULE_ATTRIBUTES and alias.name not in MODULE_ATTRIBUTES[mod]:
+                self.add("forbidden-import", f"from {mod} import {alias.name}", node)
             self._bind(alias.asname or alias.name, node)
 
     # names, attributes, calls
@@ -97,7 +159,22 @@ class _Checker(ast.NodeVisitor):
             self.add("forbidden-attribute", f".{node.attr}", node)
         elif node.attr in FORBIDDEN_ATTRIBUTES:
             self.add("forbidden-attribute", f".{node.attr}", node)
+        elif node.attr in FORMAT_METHODS:
+            self._format_method(node)
+        if isinstance(node.value, ast.Name) and node.value.id in self.modules:
+            mod = self.modules[node.value.id]
+            if node.attr not in MODULE_ATTRIBUTES[mod]:
+                self.add("forbidden-attribute", f"{mod}.{node.attr} (not among the module's allowed names)", node)
         self.generic_visit(node)
+
+    def _format_method(self, node: ast.Attribute) -> None:
+        receiver = node.value
+        if not (isinstance(receiver, ast.Constant) and isinstance(receiver.value, str)):
+            self.add("forbidden-call", f".{node.attr} of something other than a string literal", node)
+            return
+        problem = format_problem(receiver.value)
+        if problem is not None:
+            self.add("forbidden-attribute", problem, node)
 
     def visit_Call(self, node: ast.Call) -> None:
         if isinstance(node.func, ast.Name):
@@ -156,6 +233,17 @@ class _Checker(ast.NodeVisitor):
         self.generic_visit(node)
 
 
+def _module_names(tree: ast.AST) -> dict[str, str]:
+    """Local names bound to allowed modules by ``import`` anywhere in the program."""
+    out: dict[str, str] = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name in MODULE_ATTRIBUTES:
+                    out[alias.asname or alias.name] = alias.name
+    return out
+
+
 def check_program(source: str, api_names: Iterable[str] = ()) -> tuple[Violation, ...]:
     """Every violation in ``source`` (empty tuple: the program may run), in line order."""
     try:
@@ -164,8 +252,8 @@ def check_program(source: str, api_names: Iterable[str] = ()) -> tuple[Violation
         return (Violation("syntax-error", e.msg or "invalid syntax", e.lineno or 0),)
     except (ValueError, RecursionError, MemoryError) as e:
         return (Violation("syntax-error", str(e)[:200]),)
-    checker = _Checker(frozenset(api_names))
     try:
+        checker = _Checker(frozenset(api_names), _module_names(tree))
         checker.visit(tree)
     except RecursionError:
         return (Violation("forbidden-construct", "nesting too deep to check"),)
@@ -179,4 +267,5 @@ def check_program(source: str, api_names: Iterable[str] = ()) -> tuple[Violation
     return tuple(out)
 
 
-__all__ = ["ALLOWED_MODULES", "FORBIDDEN_ATTRIBUTES", "FORBIDDEN_CALLS", "Violation", "check_program"]
+__all__ = ["ALLOWED_MODULES", "FORBIDDEN_ATTRIBUTES", "FORBIDDEN_CALLS", "FORMAT_METHODS", "MODULE_ATTRIBUTES",
+           "Violation", "check_program", "format_problem"]

@@ -13,22 +13,27 @@ Per round, for every task not yet solved:
    written as programs; ALFRED's on the toy kitchen), the goal in language and the initial state. Request
    kind ``other`` keyed ``code:<task id>``, ``n_code_samples`` completions (one program each);
 2. **parse** — the tolerant parser (``parse_code_completion``); no code -> a recorded rejection;
-3. **run** — in the sandbox (``ada.baselines.sandbox``: static check, separate process with CPU,
-   memory, wall-clock, file-descriptor limits and restricted builtins), with the whole library
-   defined first (the program may redefine a skill); the child owns a copy of the simulator and
-   returns the trace of primitive actions;
+3. **run** — in the sandbox (``ada.baselines.sandbox``: static check, separate process with a
+   step budget, memory, action and file-descriptor limits, restricted builtins, CPU / wall-clock
+   safety nets), with the whole library defined first (the program may redefine a skill); the
+   child owns a copy of the simulator and returns the trace of primitive actions;
 4. **verify and judge** — the trace is replayed in the real simulator (a step it rejects:
    ``invalid-trace``); the *hidden* goal is checked on the state after the trace (also when the
-   program raised after its last action); best-of over the programs;
+   program raised after its last action); best-of over the programs. A program stopped by a
+   safety net (``cpu-timeout`` / ``wall-timeout``) is never judged — where the clock cut its trace
+   depends on the machine —: its attempt fails with ``non-reproducible: <status>``
+   (``ada.core.work.NON_REPRODUCIBLE``) and none of its skills is kept;
 5. **keep skills** — a new or changed skill (top-level function) joins the library (replacing a
    skill of the same name) when it was called, never raised, and the program's trace replayed
    (``keep_rule="ran"``, the default), or only when the program also solved its task
    (``keep_rule="solved"``). Others are recorded as rejected with the reason (``not-called``,
    ``raised``, ``program-<status>``, ``task-not-solved``).
 
-``Attempt``: ``goal`` the program text, ``failure`` the sandbox status (``cpu-timeout``, ``memory``,
-``forbidden-import``, ``exception``, ...) or ``hidden-goal-not-reached`` / ``invalid-trace``,
-``message`` the sandbox's message and traceback excerpt, ``plan`` the primitive actions.
+``Attempt``: ``goal`` the program text, ``failure`` the sandbox status (``step-limit``, ``memory``,
+``forbidden-import``, ``exception``, ...), ``hidden-goal-not-reached`` / ``invalid-trace``, or
+``non-reproducible: cpu-timeout`` / ``non-reproducible: wall-timeout`` (counted apart from the
+failures in ``failures_by_reason``), ``message`` the sandbox's message and traceback excerpt,
+``plan`` the primitive actions.
 """
 
 from __future__ import annotations
@@ -43,6 +48,7 @@ from ada.baselines.results import (
 from ada.baselines.sandbox import SandboxResult, run_program
 from ada.baselines.search import goal_holds
 from ada.core.env import Task
+from ada.core.work import NON_REPRODUCIBLE
 from ada.environments import LearningEnvironment
 from ada.llm import LLM, RequestTag
 from ada.loop import Attempt, TaskRecord
@@ -144,7 +150,8 @@ def run_code_policy(
                                      tuple(SkillSource(s.name, s.source) for s in library.values()), config.limits,
                                      api_names=api_names)
                 replayed, final, why = _replay(sim, result.actions)
-                success = replayed and goal_holds(sim, final, t.problem.goal, env.vocabulary)
+                # a trace cut by a clock is not judged: its length depends on the machine
+                success = result.reproducible and replayed and goal_holds(sim, final, t.problem.goal, env.vocabulary)
                 attempts.append(_attempt(parsed, result, replayed, why, success))
                 new_skills = [s for s in parsed.skills if s.name not in library or library[s.name].source != s.source]
                 proposed.extend(s.name for s in new_skills)
@@ -174,7 +181,9 @@ def run_code_policy(
 
 def _attempt(parsed: CodeParse, result: SandboxResult, replayed: bool, why: str, success: bool) -> Attempt:
     plan = tuple(a.to_pddl() for a in result.actions)
-    if success:
+    if not result.reproducible:
+        failure, message = f"{NON_REPRODUCIBLE}: {result.status}", result.describe()
+    elif success:
         failure, message = "", ("" if result.ok else f"solved, then {result.describe()}")
     elif not replayed:
         failure, message = "invalid-trace", why
@@ -188,6 +197,8 @@ def _attempt(parsed: CodeParse, result: SandboxResult, replayed: bool, why: str,
 def _keep(skill: SkillSource, result: SandboxResult, replayed: bool, success: bool, rule: str) -> str | None:
     """None if the skill joins the library, else the rejection reason."""
     run = result.skill(skill.name)
+    if not result.reproducible:
+        return f"program-{NON_REPRODUCIBLE}: {skill.name} ({result.status})"
     if not result.skill_runs and not result.ok:
         return f"program-{result.status}: {skill.name}"
     if not replayed:

@@ -43,6 +43,9 @@ class BaselineConfig:
     n_code_samples: int = 4
     """Completions per task (one program each; best-of over them)."""
     limits: SandboxLimits = field(default_factory=SandboxLimits)
+    """The sandbox's limits — the deterministic ones (step budget, call depth, memory, actions,
+    output) and the CPU / wall-clock safety nets; all are in ``to_dict()`` and so identify the run.
+    Their defaults are defined once, in ``SandboxLimits``."""
     max_prompt_skills: int = 30
     """At most this many library skills are shown in a prompt (most recently verified first)."""
     keep_rule: str = "ran"

@@ -2,22 +2,31 @@
 
 Three layers, each enough to stop the usual failures on its own:
 
-1. **static check** (``ada.baselines.code_check``): forbidden imports (``os``, ``subprocess``,
-   ``socket``, ...), calls (``open``, ``eval``, ``__import__``, ...), dunder / private / frame
-   attributes, classes — the program is rejected before any process starts;
+1. **static check** (``ada.baselines.code_check``): forbidden imports (``os``, ``signal``,
+   ``subprocess``, ...), calls (``open``, ``eval``, ``__import__``, ...), dunder / private / frame
+   attributes, attribute chains inside ``.format`` strings, module names outside an allow-list,
+   classes — the program is rejected before any process starts;
 2. **restricted execution** in the child (``ada.baselines.sandbox_child``): allow-listed builtins,
-   an import hook limited to ``math``, ``itertools``, ``functools``, ``collections``, ``heapq``;
-3. **operating-system limits** in the child: CPU seconds (``RLIMIT_CPU``), address space
+   an import hook returning proxy modules of ``math``, ``itertools``, ``functools``,
+   ``collections``, ``heapq`` with allow-listed names only;
+3. **operating-system limits** in the child: its own session and process group, address space
    (``RLIMIT_AS``), no new file descriptors (``RLIMIT_NOFILE=0``: no file, socket or pipe can be
-   opened), no file writes (``RLIMIT_FSIZE=0``), no core dumps, no new processes; plus a wall-clock
-   limit enforced here (the child is killed).
+   opened), no file writes (``RLIMIT_FSIZE=0``), no core dumps, no new processes; as root the child
+   becomes ``nobody``; on Linux x86_64 a seccomp filter refuses signals to / tracing of other
+   processes.
+
+**Results are decided by counted work, never by the clock.** The limits that can end a program —
+the step budget (``max_steps``: lines the program executes and calls it makes, counted by a trace
+function), ``max_call_depth``, ``max_actions``, the address space, the report size — depend only
+on the program and its inputs. CPU seconds (``RLIMIT_CPU``) and wall seconds (enforced by the
+runner) remain as generous **safety nets**: a program that reaches one gets status ``cpu-timeout``
+/ ``wall-timeout``, and :attr:`SandboxResult.reproducible` is False — its outcome depends on the
+machine, so callers record it as ``ada.core.work.NON_REPRODUCIBLE``, not as a failure.
 
 Design choice: **the child owns a copy of the simulator** (rebuilt from a picklable
 ``WorldSpec``) and returns the trace of primitive actions it executed; the caller replays that trace
 in the real simulator (``ada.baselines.code_policy``), so a child that lied would gain nothing. The
-report comes back as JSON bytes (bounded size), never as a pickle. The child is started from a
-``multiprocessing`` *forkserver* (fork-safe, ~20 ms per program once the server runs; the server
-preloads this package and the simulators).
+report comes back as JSON bytes (bounded size), never as a pickle.
 
 :func:`run_program` never raises for anything the program does: every outcome is a
 :class:`SandboxResult` whose ``status`` is ``ok`` or a failure kind:
@@ -26,19 +35,20 @@ preloads this package and the simulators).
 ``forbidden-import``        static check, or an import outside the allow-list at run time
 ``forbidden-call``          static check (``open``, ``eval``, ...), or such a name at run time
 ``forbidden-name``          static check: ``__builtins__``, ``__class__``, ...
-``forbidden-attribute``     static check: ``x._private``, ``gen.gi_frame``, ...
+``forbidden-attribute``     static check: ``x._private``, ``gen.gi_frame``, ``'{0.x}'.format``, ...
 ``forbidden-construct``     static check: ``class``, ``async``, decorators
 ``shadows-api``             static check: a skill or variable rebinds an API function
 ``syntax-error``            the program does not compile
-``cpu-timeout``             the CPU limit was reached (soft limit reported by the child, or killed)
-``wall-timeout``            the wall-clock limit was reached: the child was killed
+``step-limit``              the step budget (``max_steps``) was exhausted
 ``memory``                  ``MemoryError`` under the address-space limit (or killed by it)
 ``action-limit``            more primitive actions than ``max_actions``
 ``action-failed``           an API action the simulator rejected (``ActionError``) was not caught
-``recursion``               ``RecursionError``
+``recursion``               more than ``max_call_depth`` nested program calls (or ``RecursionError``)
 ``exception``               any other exception (type, message and traceback excerpt recorded)
-``crashed``                 the child died without a report (signal or exit code recorded)
-``bad-report``              the report was missing, too large or not JSON
+``crashed``                 the child (or the runner) died without a report (signal or exit code)
+``bad-report``              the report was too large or not JSON
+``cpu-timeout``             safety net: the CPU-time limit was reached (not reproducible)
+``wall-timeout``            safety net: the wall-clock limit was reached (not reproducible)
 ==========================  ====================================================================
 """
 
@@ -59,20 +69,36 @@ from typing import Any, Sequence
 
 from ada.baselines.code_api import WorldSpec
 from ada.baselines.code_check import Violation, check_program
+from ada.baselines.sandbox_child import MAX_DEPTH
 from ada.core.problem import PlanStep
+from ada.core.work import NON_REPRODUCIBLE
+from ada.errors import ConfigError
 from ada.prompts.baseline_code import SkillSource
 
 STATIC_KINDS = ("forbidden-import", "forbidden-call", "forbidden-name", "forbidden-attribute",
                 "forbidden-construct", "shadows-api", "syntax-error")
+SAFETY_NET_STATUSES = ("cpu-timeout", "wall-timeout")
+"""Statuses of a program stopped by a clock: their outcome depends on the machine (non-reproducible)."""
 
 
 @dataclass(frozen=True, slots=True)
 class SandboxLimits:
-    """Per-program limits. ``cpu_seconds`` is rounded up to whole seconds (``RLIMIT_CPU``)."""
+    """Per-program limits (all part of ``BaselineConfig``, hence of a run's identity).
 
-    cpu_seconds: float = 2.0
+    Deterministic limits (same program and inputs -> same outcome on any machine, idle or loaded):
+    ``max_steps``, ``max_call_depth``, ``memory_mb``, ``max_actions``, ``max_output_chars``,
+    ``max_report_bytes``. Safety nets (never reached by a program that respects the others on an
+    idle machine; a hit is reported as non-reproducible): ``cpu_seconds`` (rounded up to whole
+    seconds, ``RLIMIT_CPU``), ``wall_seconds``."""
+
+    cpu_seconds: float = 60.0
+    """Safety net: CPU seconds of the child (a program stopped by the step budget at the default uses
+    0.15-10 s; the net is there for work the budget does not see, e.g. one huge C-level loop)."""
     memory_mb: int = 256
-    wall_seconds: float = 10.0
+    """Address space the program may add to the child's size when it starts (``RLIMIT_AS``); a
+    limit on the allocation pattern, so deterministic for a fixed program."""
+    wall_seconds: float = 180.0
+    """Safety net: wall-clock seconds from fork to report (the runner kills the child's group)."""
     max_actions: int = 1000
     max_output_chars: int = 2000
     max_report_bytes: int = 2_000_000
@@ -80,6 +106,29 @@ class SandboxLimits:
     """``RLIMIT_NOFILE`` in the child. 0: no new descriptor at all (the result pipe is already open)."""
     drop_privileges: bool = True
     """When the runner runs as root, the child switches to user/group ``nobody`` before the program."""
+    max_steps: int = 200_000
+    """The step budget: lines executed in the program's own code plus calls it makes (into its own
+    functions, the skill wrappers, the API, ``print``); the program is stopped (``step-limit``) when
+    it is exhausted. Default: the simulated model's successful programs need at most 265 steps on
+    Mining, Crafting-exists, Compositional and ALFRED (docs/baselines.md), so 200 000 leaves a margin
+    of 750x for real programs' loops, while a runaway program costs at most ~10 CPU seconds even
+    when every step is an expensive API query (measured: 0.7-50 µs per step)."""
+    max_call_depth: int = 200
+    """More nested calls of the program's own functions stop it (``recursion``), before the
+    interpreter's own recursion limit (which the skill wrappers halve) can be reached; at most
+    ``MAX_DEPTH`` (256: the counter must stay a cached small int, see ``sandbox_child.step_tracer``)."""
+    block_signals: bool = True
+    """Install the child's seccomp filter (Linux x86_64): no signal, trace or re-limit of another process."""
+
+    def __post_init__(self) -> None:
+        for name in ("max_steps", "max_call_depth", "memory_mb", "max_actions", "max_report_bytes"):
+            if int(getattr(self, name)) < 1:
+                raise ConfigError(f"SandboxLimits.{name} must be at least 1, got {getattr(self, name)!r}")
+        if self.max_call_depth > MAX_DEPTH:
+            raise ConfigError(f"SandboxLimits.max_call_depth must be at most {MAX_DEPTH}, got {self.max_call_depth}")
+        for name in ("cpu_seconds", "wall_seconds"):
+            if not float(getattr(self, name)) > 0:
+                raise ConfigError(f"SandboxLimits.{name} must be positive, got {getattr(self, name)!r}")
 
     def as_dict(self) -> dict[str, Any]:
         return {f: getattr(self, f) for f in self.__dataclass_fields__}
@@ -111,11 +160,19 @@ class SandboxResult:
     rejected_actions: tuple[str, ...] = ()
     violations: tuple[Violation, ...] = ()
     exit_code: int | None = None
+    steps: int = 0
+    """Steps the program used (deterministic; 0 when no process ran or none reported)."""
     wall_s: float = field(default=0.0, compare=False)
+    cpu_s: float = field(default=0.0, compare=False)
 
     @property
     def ok(self) -> bool:
         return self.status == "ok"
+
+    @property
+    def reproducible(self) -> bool:
+        """False when a safety net (CPU or wall clock) ended the program: the outcome depends on the machine."""
+        return self.status not in SAFETY_NET_STATUSES
 
     def skill(self, name: str) -> SkillRun | None:
         for s in self.skill_runs:
@@ -125,8 +182,10 @@ class SandboxResult:
 
     def describe(self) -> str:
         if self.ok:
-            return f"ok: {len(self.actions)} actions"
+            return f"ok: {len(self.actions)} actions, {self.steps} steps"
         text = f"{self.status}: {self.message}".strip()
+        if not self.reproducible:
+            text = f"{NON_REPRODUCIBLE}: {text}"
         if self.traceback:
             text += "\n" + self.traceback.strip()
         return text
@@ -153,7 +212,7 @@ class _Runner:
             [sys.executable, "-m", "ada.baselines.sandbox_child"],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, bufsize=0,
             env=env, cwd=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-            close_fds=True,
+            close_fds=True, start_new_session=True,  # no signal to our process group reaches it, and back
         )
         self._proc = proc
         self._pid = os.getpid()
@@ -186,6 +245,9 @@ class _Runner:
                     pass
 
     def ask(self, request: dict[str, Any], wait_s: float) -> dict[str, Any]:
+        """Send ``request``, return the runner's answer. A runner found dead before the request was
+        sent is restarted (once); one that dies while serving it (e.g. a program killed it) is
+        reported (``note``) and restarted at the next request — the request is not sent again."""
         payload = pickle.dumps(request, protocol=pickle.HIGHEST_PROTOCOL)
         with self._lock:
             if self._pid != os.getpid():  # a forked copy of the parent: never share the runner's pipes
@@ -194,6 +256,12 @@ class _Runner:
                 proc = self._proc if self._proc is not None and self._proc.poll() is None else self._start()
                 try:
                     _write_all(proc.stdin.fileno(), len(payload).to_bytes(4, "big") + payload)  # type: ignore[union-attr]
+                except OSError:
+                    self._kill()
+                    if attempt:
+                        raise
+                    continue
+                try:
                     fd = proc.stdout.fileno()  # type: ignore[union-attr]
                     deadline = time.monotonic() + wait_s
                     head = _read_exact(fd, 4, deadline)
@@ -204,10 +272,9 @@ class _Runner:
                     if body is None:
                         raise BrokenPipeError("runner answer cut short")
                     return json.loads(body.decode("utf-8"))
-                except (BrokenPipeError, OSError, ValueError):
+                except (OSError, ValueError) as e:
                     self._kill()
-                    if attempt:
-                        raise
+                    return {"report": None, "exit": None, "note": f"runner died: {type(e).__name__}", "wall": 0.0}
         raise RuntimeError("unreachable")  # pragma: no cover
 
 
@@ -238,23 +305,29 @@ _RUNNER = _Runner()
 atexit.register(_RUNNER.stop)
 
 
-def _run_request(request: dict[str, Any], limits: SandboxLimits) -> tuple[bytes | None, int | None, str, float]:
+def _run_request(request: dict[str, Any], limits: SandboxLimits) -> tuple[bytes | None, int | None, str, float, float]:
     answer = _RUNNER.ask(request, limits.wall_seconds + 30.0)
     report = answer.get("report")
     data = report.encode("utf-8") if isinstance(report, str) else None
-    return data, answer.get("exit"), str(answer.get("note") or ""), float(answer.get("wall") or 0.0)
+    return (data, answer.get("exit"), str(answer.get("note") or ""), float(answer.get("wall") or 0.0),
+            float(answer.get("cpu") or 0.0))
 
 
-def _crash_status(code: int | None, note: str) -> tuple[str, str]:
+def _crash_status(code: int | None, note: str, cpu: float, limits: SandboxLimits) -> tuple[str, str]:
+    """Status of a child that left no report."""
     if note == "wall-timeout":
-        return "wall-timeout", "the wall-clock limit was reached; the process was killed"
-    if note.startswith(("report too large", "runner")):
+        return "wall-timeout", f"the wall-clock safety net ({limits.wall_seconds} s) was reached; the child was killed"
+    if note == "runner did not answer":
+        return "wall-timeout", f"the sandbox runner did not answer within {limits.wall_seconds + 30.0} s"
+    if note.startswith("runner died"):
+        return "crashed", f"the sandbox runner died while running the program ({note}); it is restarted"
+    if note:
         return "bad-report", note
     if code is not None and code < 0:
         sig = -code
         name = signal.Signals(sig).name if sig in signal.Signals._value2member_map_ else str(sig)
-        if sig == signal.SIGXCPU or sig == signal.SIGKILL:
-            return "cpu-timeout", f"killed by {name} (CPU limit)"
+        if sig in (signal.SIGXCPU, signal.SIGKILL) and cpu >= limits.cpu_seconds:
+            return "cpu-timeout", f"killed by {name} after {cpu:.1f} CPU seconds (the CPU safety net)"
         if sig == signal.SIGSEGV:
             return "memory", f"killed by {name} (likely the address-space limit)"
         return "crashed", f"killed by {name}"
@@ -296,10 +369,10 @@ def run_program(
         "main": main,
         "limits": limits.as_dict(),
     }
-    data, code, note, wall = _run_request(request, limits)
+    data, code, note, wall, cpu = _run_request(request, limits)
     if data is None:
-        status, message = _crash_status(code, note)
-        return SandboxResult(status, message, exit_code=code, wall_s=wall)
+        status, message = _crash_status(code, note, cpu, limits)
+        return SandboxResult(status, message, exit_code=code, wall_s=wall, cpu_s=cpu)
     try:
         report = json.loads(data.decode("utf-8"))
         actions = tuple(PlanStep(str(a), tuple(str(x) for x in args)) for a, args in report.get("trace", []))
@@ -315,19 +388,24 @@ def run_program(
             output=str(report.get("output", ""))[: limits.max_output_chars],
             rejected_actions=rejected,
             exit_code=code,
+            steps=int(report.get("steps", 0) or 0),
             wall_s=wall,
+            cpu_s=cpu,
         )
     except (ValueError, TypeError, KeyError, IndexError) as e:
-        return SandboxResult("bad-report", f"unreadable report: {type(e).__name__}: {e}"[:300], exit_code=code, wall_s=wall)
+        return SandboxResult("bad-report", f"unreadable report: {type(e).__name__}: {e}"[:300], exit_code=code,
+                             wall_s=wall, cpu_s=cpu)
 
 
 def probe_os_limits(limits: SandboxLimits = SandboxLimits()) -> dict[str, str]:
     """Apply the OS limits in a child and report whether trusted code could still open a file, a
-    socket, or allocate twice the memory limit (for tests and ``ada``'s self-check)."""
-    data, code, note, _ = _run_request({"probe": True, "api": "minecraft", "limits": limits.as_dict()}, limits)
+    socket, allocate twice the memory limit or signal the runner, whether the child has its own
+    session, and the seccomp outcome (for tests and ``ada``'s self-check)."""
+    data, code, note, _, cpu = _run_request({"probe": True, "api": "minecraft", "limits": limits.as_dict()}, limits)
     if data is None:
-        return {"error": _crash_status(code, note)[1]}
+        return {"error": _crash_status(code, note, cpu, limits)[1]}
     return json.loads(data.decode("utf-8"))
 
 
-__all__ = ["STATIC_KINDS", "SandboxLimits", "SandboxResult", "SkillRun", "probe_os_limits", "run_program"]
+__all__ = ["SAFETY_NET_STATUSES", "STATIC_KINDS", "SandboxLimits", "SandboxResult", "SkillRun", "probe_os_limits",
+           "run_program"]
