@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 
 from ada.learning import default_cassette, learn_benchmark, resolve_setup
-from ada.environments import minecraft_oracle
+from ada.environments import oracle_for
 
 
 def record_cassette(benchmark: str = "mining", source: str = "generated", *, seed: int = 0,
@@ -25,7 +25,7 @@ def record_cassette(benchmark: str = "mining", source: str = "generated", *, see
     if path.exists():
         path.unlink()
     setup = resolve_setup(benchmark, llm="simulated", source=source, seed=seed, iterations=iterations)
-    backend = SimulatedBackend(minecraft_oracle(setup.tasks, setup.check_station), seed=seed)
+    backend = SimulatedBackend(oracle_for(setup.benchmark, setup.tasks, setup.check_station), seed=seed)
     with SimulatedServer(backend) as srv, tempfile.TemporaryDirectory() as tmp:
         spec = f"cassette:{path}?mode=record&url={srv.base_url}&send_tag=1"
         learn_benchmark(benchmark, Path(tmp) / "run", llm=spec, source=source, seed=seed, iterations=iterations)

@@ -40,33 +40,22 @@ def example_paths() -> tuple[Path, Path]:
 
 
 def _read(path: Path, what: str) -> str:
-    """File text; ``DATASET.json#ID`` reads record ``problem_id == ID``'s ``problem_pddl``."""
+    """File text; ``DATASET.json#ID`` reads record ``problem_id == ID``'s ``problem_pddl``. Every
+    failure (missing, unreadable, not UTF-8, not JSON, no such record) is an ``AdaError`` naming the file."""
+    from ada.errors import DataNotFound
+    from ada.io import read_json, read_text
+
     name = str(path)
     if "#" in name and name.split("#", 1)[0].endswith(".json"):
         file, pid = name.split("#", 1)
-        records = _json_records(Path(file), what)
+        data = read_json(file, f"{what} dataset")
+        records = [r for v in data.values() if isinstance(v, list) for r in v] if isinstance(data, dict) else \
+            (data if isinstance(data, list) else [])
         for r in records:
             if isinstance(r, dict) and r.get("problem_id") == pid and "problem_pddl" in r:
                 return r["problem_pddl"]
-        raise typer.BadParameter(f"no record with problem_id {pid!r} in {file}")
-    try:
-        return path.read_text()
-    except FileNotFoundError:
-        raise typer.BadParameter(f"{what} file not found: {path}") from None
-    except OSError as e:
-        raise typer.BadParameter(f"cannot read {what} file {path}: {e}") from None
-
-
-def _json_records(file: Path, what: str) -> list:
-    try:
-        data = json.loads(file.read_text())
-    except FileNotFoundError:
-        raise typer.BadParameter(f"{what} dataset not found: {file}") from None
-    except ValueError as e:
-        raise typer.BadParameter(f"{file} is not valid JSON: {e}") from None
-    if isinstance(data, dict):
-        return [r for v in data.values() if isinstance(v, list) for r in v]
-    return data if isinstance(data, list) else []
+        raise DataNotFound(f"no record with problem_id {pid!r} in {file}")
+    return read_text(path, f"{what} file")
 
 
 @app.command("plan")
@@ -89,11 +78,14 @@ def plan_cmd(
     elif domain is None or problem is None:
         raise typer.BadParameter("give both DOMAIN and PROBLEM, or --example")
     try:
+        from ada.pddl.check import require_valid_problem
+
         dom = parse_domain(_read(domain, "domain"), source=str(domain))
         prob = parse_problem(_read(problem, "problem"), source=str(problem))
+        require_valid_problem(dom, prob, source=str(problem))  # the same check for every planner
         from ada.planning.budget import PlanningBudget
 
-        budget = PlanningBudget(max_evaluations, max_grounding, timeout)
+        budget = PlanningBudget(max_evaluations=max_evaluations, max_grounding=max_grounding, safety_seconds=timeout)
         result = make_planner(planner, budget).plan(dom, prob, timeout)
     except AdaError as e:
         typer.echo(f"error: {e}", err=True)
@@ -125,90 +117,49 @@ def plan_cmd(
         raise typer.Exit(1)
 
 
+LEARN_DEFAULTS = {"benchmark": "mining", "iterations": 2, "seed": 0, "source": "generated", "strict_replay": False}
+"""What ``ada learn`` uses for an option not given (a resumed run uses its stored settings instead)."""
+
+
 @app.command("learn")
 def learn_cmd(
-    benchmark: str = typer.Argument("mining", help="mining | crafting | crafting-exists | compositional | alfred (= alfred-223) | alfred-clean | alfred-cot-250"),
+    benchmark: Optional[str] = typer.Argument(None, help="mining (default) | crafting | crafting-exists | compositional | alfred (= alfred-223) | alfred-clean | alfred-cot-250 | any registered benchmark (ada learn --list)."),
     llm: Optional[str] = typer.Option(None, "--llm", help="LLM source: published | simulated[:SEED] | openai:MODEL[@URL] | cassette:PATH. Default: the project's cassette (simulated model)."),
-    iterations: int = typer.Option(2, "--iterations", "-m", help="Learning iterations."),
-    seed: int = typer.Option(0, "--seed", "-s"),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Run directory (default runs/BENCHMARK-LLM-sSEED)."),
-    resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
-    source: str = typer.Option("generated", "--source", help="Tasks: generated (ours, no data needed) | reference (the authors' datasets)."),
+    iterations: Optional[int] = typer.Option(None, "--iterations", "-m", min=1, help="Learning iterations (default 2; with --resume: the run's own, or more to extend it)."),
+    seed: Optional[int] = typer.Option(None, "--seed", "-s", min=0, help="Seed (default 0)."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Run directory (default runs/BENCHMARK-LLM-SOURCE-sSEED)."),
+    resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory with its stored settings; re-asks nothing."),
+    source: Optional[str] = typer.Option(None, "--source", help="Tasks: generated (ours, no data needed; default) | reference (the authors' datasets)."),
     check_station: Optional[bool] = typer.Option(None, "--check-station/--no-check-station", help="Whether crafting checks the station type (default: yes; the published crafting replay: no)."),
-    planner: Optional[str] = typer.Option(None, "--planner", help="High-level planner: lifted | fd | up[:ENGINE] (default: lifted for Mini Minecraft, fd for ALFRED)."),
-    limit: Optional[int] = typer.Option(None, "--limit", help="Use only the first N tasks."),
-    strict_replay: bool = typer.Option(False, "--strict-replay", help="Published replay: answer only from the asked iteration's files."),
+    planner: Optional[str] = typer.Option(None, "--planner", help="High-level planner: lifted (default, work-budgeted) | fd | up[:ENGINE]."),
+    limit: Optional[int] = typer.Option(None, "--limit", min=1, help="Use only the first N tasks."),
+    strict_replay: Optional[bool] = typer.Option(None, "--strict-replay", help="Published replay: answer only from the asked iteration's files."),
     data: Optional[Path] = typer.Option(None, "--data", help="Benchmark data root (default ../shared/data or $ADA_DATA)."),
-    learning_budget: Optional[int] = typer.Option(None, "--learning-budget", help="Low-level search nodes per step while learning (default: 1 = direct execution for Mini Minecraft, as the authors' runs; the environment's search budget for ALFRED)."),
+    learning_budget: Optional[int] = typer.Option(None, "--learning-budget", min=1, help="Low-level search nodes per step while learning (default: 1 = direct execution for Mini Minecraft, as the authors' runs; the environment's search budget for ALFRED)."),
     max_evaluations: Optional[int] = typer.Option(None, "--max-evaluations", min=1, help=f"Work budget: states the lifted planner may evaluate per call (default {DEFAULT_MAX_EVALUATIONS:,})."),
     max_grounding: Optional[int] = typer.Option(None, "--max-grounding", min=1, help=f"Work budget: lifted grounding steps per call (default {DEFAULT_MAX_GROUNDING:,})."),
     safety_seconds: Optional[float] = typer.Option(None, "--safety-seconds", min=0.001, help=f"Wall-clock safety net per planner call (default {DEFAULT_SAFETY_SECONDS:g} s); a hit is recorded as non-reproducible, never as unsolved."),
+    llm_concurrency: Optional[int] = typer.Option(None, "--llm-concurrency", min=1, help="LLM requests in flight per step (default 8; results are identical at any value)."),
+    llm_timeout: Optional[float] = typer.Option(None, "--llm-timeout", min=0.001, help="Seconds per HTTP request to the LLM (default 120); a timeout is retried, then fails the step."),
+    record: Optional[Path] = typer.Option(None, "--record", help="Record every answer to this ada cassette (replay it later with --llm cassette:PATH)."),
+    domain: Optional[Path] = typer.Option(None, "--domain", help="Learn on your own PDDL domain (its actions are the primitive actions); with --problems."),
+    problems: Optional[str] = typer.Option(None, "--problems", help="With --domain: a folder or glob of problem files."),
+    given: Optional[list[str]] = typer.Option(None, "--given", help="With --domain: an operator the learner is given (repeatable); the others are learned."),
+    language: Optional[Path] = typer.Option(None, "--language", help="With --domain: a TOML file of predicate templates for the task descriptions."),
 ) -> None:
     """Learn an operator library for BENCHMARK from natural-language tasks (Ada)."""
-    import time
+    from ada.cli_learn import LearnRequest, run_learn
 
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
-
-    from ada.learning import learn_benchmark
-
-    console = Console()
-    if llm == "published":
-        source = "reference"
-    run_dir = resume or out or Path("runs") / f"{benchmark}-{(llm or 'cassette').split(':')[0].split('?')[0]}-s{seed}"
-    kwargs = dict(llm=llm, source=source, seed=seed, iterations=iterations, check_station=check_station,
-                  planner=planner, limit=limit, strict_replay=strict_replay,
-                  data_root=str(data) if data else None)
-    if learning_budget is not None:
-        kwargs["learning_budget"] = learning_budget
-    for key, value in (("max_evaluations", max_evaluations), ("max_grounding", max_grounding),
-                       ("safety_seconds", safety_seconds)):
-        if value is not None:
-            kwargs[key] = value
-    t0 = time.perf_counter()
-    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TextColumn("{task.fields[info]}"), console=console, transient=True) as progress:
-        bar = progress.add_task("starting", total=1, info="")
-
-        def on_event(kind, iteration, done, total, **info):
-            extra = f"solved {info['solved']}" if "solved" in info else info.get("name", "")
-            progress.update(bar, description=f"iteration {iteration}: {kind}", completed=done, total=total, info=extra)
-
-        def on_iteration(state, report):
-            s = report.summary
-            rej = ", ".join(f"{k} {v}" for k, v in s.rejected_by_reason) or "none"
-            progress.console.print(
-                f"iteration {s.iteration}: solved {s.solved_after}/{s.n_tasks} (+{s.solved_after - s.solved_before})"
-                f" | operators accepted {len(s.accepted)}, rejected: {rej} | library {s.library_size}"
-                f" | LLM calls {s.llm_calls}, tokens {s.prompt_tokens}+{s.completion_tokens}"
-                f" | work: {s.work.evaluations:,} planner evaluations, {s.work.lowlevel_nodes:,} low-level nodes"
-                + (f" | NON-REPRODUCIBLE: {len(s.non_reproducible)} task(s)" if s.non_reproducible else ""))
-
-        try:
-            if resume:
-                state, setup = learn_benchmark(benchmark, resume, resume=True, on_event=on_event,
-                                               on_iteration=on_iteration, iterations=iterations)
-            else:
-                state, setup = learn_benchmark(benchmark, run_dir, on_event=on_event, on_iteration=on_iteration, **kwargs)
-        except AdaError as e:
-            console.print(f"[red]error:[/red] {e}")
-            from ada.errors import ReplayMiss
-
-            if llm is None and not resume and isinstance(e, ReplayMiss):
-                console.print("hint: the project cassette records the default run (every task, the default "
-                              "iterations and seed); other options ask other prompts. For such a run use "
-                              "--llm simulated: the same test double, answering live.")
-            raise typer.Exit(2) from None
-    console.print(f"LLM source: {setup.llm_label}")
-    console.print(f"{setup.benchmark}: solved {len(state.solved)}/{len(setup.tasks)} training tasks in "
-                  f"{state.iteration} iteration(s); library of {len(state.library)} operators -> {run_dir}/library.pddl "
-                  f"({time.perf_counter() - t0:.1f}s)")
-    nonrep = sorted({t for h in state.history for t in h.non_reproducible})
-    if nonrep:
-        console.print(f"[yellow]NON-REPRODUCIBLE:[/yellow] {len(nonrep)} task(s) had a planner call that hit the "
-                      f"{setup.config.planning.safety_seconds:g} s wall-clock safety net; their records depend on this "
-                      f"machine: {', '.join(nonrep[:20])}{' ...' if len(nonrep) > 20 else ''} "
-                      f"(listed in {run_dir}/summary.json). Rerun with a larger --safety-seconds.")
+    asked = {k: v for k, v in dict(
+        benchmark=benchmark, llm=llm, iterations=iterations, seed=seed, source=source, check_station=check_station,
+        planner=planner, limit=limit, strict_replay=strict_replay, data_root=str(data) if data else None,
+        learning_budget=learning_budget, max_evaluations=max_evaluations, max_grounding=max_grounding,
+        safety_seconds=safety_seconds, domain=str(domain) if domain else None, problems=problems,
+        given=list(given) if given else None, language=str(language) if language else None).items() if v is not None}
+    code = run_learn(LearnRequest(asked, out=out, resume=resume, llm_concurrency=llm_concurrency,
+                                  llm_timeout=llm_timeout, record=record))
+    if code:
+        raise typer.Exit(code)
 
 
 @app.command("evaluate")
@@ -242,7 +193,7 @@ def evaluate_cmd(
         if library:
             extra = load_libraries(library)
             lib = extra if lib is None else lib.with_operators(o for o in extra if o.name not in lib)
-        budget = PlanningBudget(max_evaluations, max_grounding, safety_seconds)
+        budget = PlanningBudget(max_evaluations=max_evaluations, max_grounding=max_grounding, safety_seconds=safety_seconds)
         res = evaluate_library(lib, benchmark, source=source, splits=split, check_station=check_station,
                                planner=planner, data_root=str(data) if data else None, limit=limit, policy=policy,
                                config=AdaConfig(operator_retries=retries, planning=budget),
@@ -296,32 +247,18 @@ def cassettes_record(
 
 
 def _register_subcommands() -> None:
-    """Sub-apps of other packages, registered when present."""
-    try:
-        from ada.experiments.cli import experiment_app, report_command
-    except ImportError:
-        pass
-    else:
-        app.add_typer(experiment_app, name="experiment", help="Declarative experiments (Table 1): cached, parallel runner.")
-        app.command("report")(report_command)
-    try:
-        from ada.llm.cli import llm_app
-    except ImportError:
-        pass
-    else:
-        app.add_typer(llm_app, name="llm", help="Check and use LLM backends.")
-    try:
-        from ada.baselines.cli import baseline_app
-    except ImportError:
-        pass
-    else:
-        app.add_typer(baseline_app, name="baseline", help="The paper's comparison systems.")
-    try:
-        from ada.audit.cli import audit_command
-    except ImportError:
-        pass
-    else:
-        app.command("audit")(audit_command)
+    """The sub-commands that live in other packages. They are part of ada: a broken import is a bug
+    and fails here (and in CI), never a silently missing command."""
+    from ada.audit.cli import audit_command
+    from ada.baselines.cli import baseline_app
+    from ada.experiments.cli import experiment_app, report_command
+    from ada.llm.cli import llm_app
+
+    app.add_typer(experiment_app, name="experiment", help="Declarative experiments (Table 1): cached, parallel runner.")
+    app.command("report")(report_command)
+    app.add_typer(llm_app, name="llm", help="Check and use LLM backends.")
+    app.add_typer(baseline_app, name="baseline", help="The paper's comparison systems.")
+    app.command("audit")(audit_command)
 
 
 _register_subcommands()

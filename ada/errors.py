@@ -29,6 +29,11 @@ class UnsupportedPDDL(ParseError):
     """Valid PDDL that uses a construct ada does not support in this position (e.g. ``forall`` in an effect)."""
 
 
+class StrictPDDLError(ParseError):
+    """A standard PDDL reader (tarski, unified-planning) rejected text that ada's tolerant parser may
+    accept; ``line``/``column`` as the reader reported them (0 when it gave none)."""
+
+
 class VocabularyError(AdaError):
     """A reference to a predicate, type or constant that the vocabulary does not declare."""
 
@@ -75,3 +80,14 @@ class DataNotFound(AdaError):
 
 class ConfigError(AdaError):
     """A configuration value is invalid."""
+
+
+class FileFormatError(AdaError):
+    """A file ada reads cannot be decoded or does not match its schema (truncated, corrupt, foreign,
+    or from another format version). Names the file and the field or line; nothing is overwritten."""
+
+    def __init__(self, path, message: str, *, key: str = ""):
+        self.path = str(path)
+        self.key = key
+        self.message = message
+        super().__init__(f"{self.path}: {key + ': ' if key else ''}{message}")

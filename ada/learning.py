@@ -21,7 +21,8 @@ from typing import Callable, Sequence
 from ada.core.domain import Library
 from ada.core.env import Task
 from ada.core.work import NON_REPRODUCIBLE, Work, total_work
-from ada.environments import ALFRED_BENCHMARKS, LearningEnvironment, environment_for, load_tasks, oracle_for
+from ada.environments import LearningEnvironment, environment_for, load_tasks, oracle_for
+from ada.envs.registry import benchmark as benchmark_spec
 from ada.errors import ConfigError, DataNotFound
 from ada.lowlevel.policy import Policy, PolicyRecord
 from ada.llm import LLM, make_llm
@@ -51,14 +52,12 @@ class LearnSetup:
     check_station: bool
 
 
-def _env_kwargs(benchmark: str, check_station: bool, planner: str | None, data_root) -> dict:
-    """Keywords for ``environment_for``: the planner only when asked (None: the benchmark's default —
-    the lifted planner for Mini Minecraft, Fast Downward for ALFRED), the data root for ALFRED."""
-    kw: dict = {"check_station": check_station}
+def _env_kwargs(check_station: bool, planner: str | None, data_root) -> dict:
+    """Keywords for ``environment_for``: the planner only when asked (None: the benchmark's default,
+    the work-budgeted lifted planner), the data root."""
+    kw: dict = {"check_station": check_station, "data_root": data_root}
     if planner is not None:
         kw["planner"] = planner
-    if benchmark in ALFRED_BENCHMARKS and data_root is not None:
-        kw["data_root"] = data_root
     return kw
 
 
@@ -67,34 +66,38 @@ def resolve_setup(
     iterations: int = 2, check_station: bool | None = None, planner: str | None = None,
     data_root: str | os.PathLike | None = None, config: AdaConfig | None = None, limit: int | None = None,
     strict_replay: bool = False, learning_budget: int | None = None, max_evaluations: int | None = None,
-    max_grounding: int | None = None, safety_seconds: float | None = None,
+    max_grounding: int | None = None, safety_seconds: float | None = None, domain: str | None = None,
+    problems: str | None = None, given: Sequence[str] | None = None, language: str | None = None,
 ) -> LearnSetup:
-    """Everything a learning run needs, from the user's choices. ALFRED repairs operators with
-    ``balance="off"`` unless a ``config`` is given (its reference operators delete atoms their
-    preconditions do not require, e.g. ``holdsAny``; a slice deletes ``isHot``).
+    """Everything a learning run needs, from the user's choices. Unless a ``config`` is given, the
+    benchmark's own setting defaults apply (``BenchmarkSpec.config_defaults``: ALFRED repairs with
+    ``balance="off"``, its reference operators delete atoms their preconditions do not require).
     ``learning_budget``: the low-level node budget per step while learning (default: the
     environment's — direct execution, 1, for Mini Minecraft; ``AdaConfig.learning_budget``).
     ``max_evaluations`` / ``max_grounding`` / ``safety_seconds``: the planner's work budget and
-    safety net (``ada.planning.budget``; default: ``PlanningBudget()``)."""
-    base = replace(config if config is not None else AdaConfig(), iterations=iterations, seed=seed)
-    if (max_evaluations, max_grounding, safety_seconds) != (None, None, None):
-        pb = base.planning
-        base = replace(base, planning=PlanningBudget(
-            pb.max_evaluations if max_evaluations is None else max_evaluations,
-            pb.max_grounding if max_grounding is None else max_grounding,
-            pb.safety_seconds if safety_seconds is None else safety_seconds))
+    safety net (``ada.planning.budget``; default: ``PlanningBudget()``). ``domain`` / ``problems`` /
+    ``given`` / ``language``: learn on a PDDL world built from these files (``ada.envs.pddl``)."""
+    if domain is not None:  # the user's own PDDL world (registered again on resume from these files)
+        from ada.envs.pddl import world_from_files
+
+        benchmark = world_from_files(domain, problems, given=tuple(given or ()), language=language).name
+    base = (config if config is not None else AdaConfig()).updated(iterations=iterations, seed=seed)
+    budget = {k: v for k, v in (("max_evaluations", max_evaluations), ("max_grounding", max_grounding),
+                                ("safety_seconds", safety_seconds)) if v is not None}
+    if budget:
+        base = base.updated(planning=base.planning.updated(**budget))
     if learning_budget is not None:
         if learning_budget < 1:
             raise ConfigError(f"learning budget must be at least 1 node, got {learning_budget}")
-        base = replace(base, learning_budget=learning_budget)
-    if config is None and benchmark in ALFRED_BENCHMARKS:
-        base = replace(base, balance="off")
+        base = base.updated(learning_budget=learning_budget)
+    if config is None:
+        base = base.updated(**benchmark_spec(benchmark).config_defaults)
     if llm == "published" or (llm or "").startswith("published-strict"):
         bench = "crafting-exists" if benchmark == "crafting" else benchmark
         tasks = load_tasks(bench, source="reference", data_root=data_root)[:limit]
         rs = replay_setting(bench, tasks, strict=strict_replay or llm == "published-strict",
                             check_station=check_station, config=base, data_root=data_root)
-        env = environment_for(bench, **_env_kwargs(bench, rs.check_station, planner, data_root))
+        env = environment_for(bench, **_env_kwargs(rs.check_station, planner, data_root))
         if rs.notes:
             env = replace(env, notes=tuple(env.notes) + tuple(rs.notes))
         if rs.run == "alfred-dev":
@@ -104,10 +107,11 @@ def resolve_setup(
             label = f"published GPT-3.5 outputs ({rs.run} run, {'strict' if strict_replay else 'nearest'} iterations)"
         return LearnSetup(bench, "reference", tasks, env, rs.llm_spec, label, False, rs.config, rs.check_station)
     station = True if check_station is None else check_station
-    if benchmark in ALFRED_BENCHMARKS:
-        source = "reference"  # ALFRED has only the authors' task lists (on the real scenes)
+    sources = benchmark_spec(benchmark).sources
+    if source not in sources:  # e.g. ALFRED has only the authors' task lists (on the real scenes)
+        source = sources[0]
     tasks = load_tasks(benchmark, source=source, data_root=data_root, seed=seed)[:limit]
-    env = environment_for(benchmark, **_env_kwargs(benchmark, station, planner, data_root))
+    env = environment_for(benchmark, **_env_kwargs(station, planner, data_root))
     if llm is None:
         path = default_cassette(benchmark, source)
         if not path.exists():
@@ -115,9 +119,23 @@ def resolve_setup(
         spec = f"cassette:{path}?send_tag=1"
         label = f"project cassette {path.name} (SIMULATED model, a test double — not an LLM)"
         return LearnSetup(benchmark, source, tasks, env, spec, label, True, base, station)
-    simulated = llm.startswith("simulated")
+    simulated = spec_is_simulated(llm)
     label = f"{llm} (SIMULATED model, a test double — not an LLM)" if simulated else llm
     return LearnSetup(benchmark, source, tasks, env, llm, label, simulated, base, station)
+
+
+def spec_is_simulated(spec: str) -> bool:
+    """True when the answers of ``spec`` come from the simulated model (a test double): the
+    in-process model, or an ada cassette recorded from it. (An HTTP endpoint is known only once it
+    answers: ``learn_benchmark`` labels the run from the answers' provenance then.)"""
+    if spec.startswith("simulated"):
+        return True
+    if spec.startswith("cassette:"):
+        from ada.llm.tape import is_tape, read_tape
+
+        path = spec[len("cassette:"):].split("?", 1)[0]
+        return is_tape(path) and read_tape(path).simulated
+    return False
 
 
 def _covered(notes: Sequence[str]) -> str:
@@ -128,29 +146,54 @@ def _covered(notes: Sequence[str]) -> str:
     return ""
 
 
-def make_setup_llm(setup: LearnSetup, cache_path: Path | None = None) -> LLM:
+@dataclass(frozen=True)
+class LLMOptions:
+    """How the LLM is reached — never part of a run's results, so not stored in ``config.json``:
+    ``concurrency`` (requests in flight per batch; None: 8), ``timeout`` (seconds per HTTP request),
+    ``record`` (write an ada cassette of every answer)."""
+
+    concurrency: int | None = None
+    timeout: float | None = None
+    record: str | os.PathLike | None = None
+
+
+def make_setup_llm(setup: LearnSetup, cache_path: Path | None = None, options: LLMOptions = LLMOptions(),
+                   *, resume: bool = False) -> LLM:
     kwargs = {}
-    if setup.simulated or setup.llm_spec.startswith("cassette:"):
+    if setup.llm_spec.startswith("simulated"):  # the in-process test double answers from the oracle
         kwargs["oracle"] = oracle_for(setup.benchmark, setup.tasks, setup.check_station)
+    elif setup.llm_spec.startswith("cassette:") and not _is_tape_spec(setup.llm_spec):
+        kwargs["oracle"] = oracle_for(setup.benchmark, setup.tasks, setup.check_station)  # a vcrpy cassette
     cache = None
     if cache_path is not None:
         from ada.llm import SqliteCache
 
         cache = SqliteCache(cache_path)
-    return make_llm(setup.llm_spec, cache=cache, **kwargs)
+    return make_llm(setup.llm_spec, cache=cache, concurrency=options.concurrency, timeout=options.timeout,
+                    record=options.record, record_mode="append" if resume else "fresh", **kwargs)
+
+
+def _is_tape_spec(spec: str) -> bool:
+    from ada.llm.tape import is_tape
+
+    return is_tape(spec[len("cassette:"):].split("?", 1)[0])
 
 
 def learn_benchmark(
     benchmark: str, out: str | os.PathLike, *, resume: bool = False, on_event: Callable = lambda *a, **k: None,
-    on_iteration: Callable[[LearnerState, IterationReport], None] | None = None, **setup_kwargs,
+    on_iteration: Callable[[LearnerState, IterationReport], None] | None = None,
+    llm_options: LLMOptions = LLMOptions(), **setup_kwargs,
 ) -> tuple[LearnerState, LearnSetup]:
-    """Run (or resume) Ada on ``benchmark``, writing the run directory ``out``."""
+    """Run (or resume) Ada on ``benchmark``, writing the run directory ``out``. A resumed run
+    continues with its stored settings (``iterations`` may extend it). A run that fails before its
+    first answer leaves no run directory behind (the same command can simply be retried)."""
     run = RunDirectory(out)
     if resume:
+        run.check()  # every file readable and valid, before anything is overwritten
         cfg = run.config()
         setup = resolve_setup(cfg["benchmark_asked"], **cfg["setup"])
         if "iterations" in setup_kwargs:  # allow extending a finished run
-            setup = replace(setup, config=replace(setup.config, iterations=setup_kwargs["iterations"]))
+            setup = replace(setup, config=setup.config.updated(iterations=setup_kwargs["iterations"]))
         state = run.last_state() or initial_state(setup.env)
     else:
         setup = resolve_setup(benchmark, **setup_kwargs)
@@ -161,16 +204,34 @@ def learn_benchmark(
             "setup": {k: (str(v) if isinstance(v, Path) else v) for k, v in setup_kwargs.items() if k != "config"},
         })
         state = initial_state(setup.env)
-    llm = make_setup_llm(setup, run.cache_path)
-    labels = {"source": setup.llm_label, "simulated": setup.simulated}
+    fresh = not resume
+    try:
+        llm = make_setup_llm(setup, run.cache_path, llm_options, resume=resume)
+    except BaseException:
+        if fresh:
+            run.remove_if_unstarted()
+        raise
     try:
         while state.iteration < setup.config.iterations and len(state.solved_ids) < len(setup.tasks):
             state, report = run_iteration(state, setup.tasks, setup.env, llm, setup.config, on_event)
+            # the answers themselves say whether a test double gave them (e.g. a local HTTP endpoint)
+            simulated = setup.simulated or llm.usage().simulated
+            labels = {"source": setup.llm_label + ("" if setup.simulated or not simulated else
+                                                   " (answers from the SIMULATED model, a test double)"),
+                      "simulated": simulated}
             run.write_iteration(state, report, setup.env.vocabulary, labels)
+            if llm.cache is not None:  # its bytes then depend only on its rows (resume, concurrency)
+                llm.cache.canonicalize()
+            fresh = False
             if on_iteration is not None:
                 on_iteration(state, report)
-    finally:
+    except BaseException:
+        unanswered = fresh and (llm.cache is None or len(llm.cache) == 0)
         llm.close()
+        if unanswered:
+            run.remove_if_unstarted()  # nothing was answered: leave no half-made run behind
+        raise
+    llm.close()
     return state, setup
 
 
@@ -283,7 +344,7 @@ def evaluate_library(
         tasks = tuple(t for t in tasks if t.id in wanted)
     tasks = tasks[:limit]
     env = environment_for(benchmark, distinct_parameters=distinct_parameters,
-                          **_env_kwargs(benchmark, check_station, planner, data_root))
+                          **_env_kwargs(check_station, planner, data_root))
     env = replace(env, initial_library=Library(tuple(o for o in library if o.name in env.initial_library)))
     planner_ = env.planner(config.planning)
     policy = policy if policy is not None else initial_state(env).policy

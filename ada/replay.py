@@ -69,7 +69,7 @@ def replay_setting(
         return _alfred_dev_setting(benchmark, tasks, config, data_root)
     spec = f"published:{run}?on_miss=empty" + ("" if strict else "&iterations=nearest")
     base = config if config is not None else AdaConfig()
-    cfg = replace(base, **PUBLISHED_REPLAY, supervised_ids=published_supervised_ids(run, tasks, data_root))
+    cfg = base.updated(**PUBLISHED_REPLAY, supervised_ids=published_supervised_ids(run, tasks, data_root))
     station = PUBLISHED_CHECK_STATION[run] if check_station is None else check_station
     return ReplaySetting(run, benchmark, spec, station, cfg)
 
@@ -80,8 +80,8 @@ def _alfred_dev_setting(benchmark: str, tasks: Sequence[Task], config: AdaConfig
     r = PublishedRun("alfred-dev", data_root)
     covered = alfred_dev_coverage(tasks, data_root)
     base = config if config is not None else AdaConfig()
-    cfg = replace(base, **PUBLISHED_REPLAY)
-    cfg = replace(cfg, **ALFRED_DEV_REPLAY, supervised_ids=alfred_dev_supervised_ids(tasks, data_root))
+    cfg = base.updated(**PUBLISHED_REPLAY)
+    cfg = cfg.updated(**ALFRED_DEV_REPLAY, supervised_ids=alfred_dev_supervised_ids(tasks, data_root))
     n_keys = len(r.keys("goal", 0))
     notes = (
         "published alfred-dev run: ONE development iteration of GPT-3.5 (not the paper's final ALFRED run); "

@@ -30,7 +30,17 @@ from ada import __version__
 from ada.core.domain import Domain, Library
 from ada.core.problem import PlanStep
 from ada.core.work import Work
-from ada.errors import ConfigError, DataNotFound
+from ada.errors import AdaError, ConfigError, DataNotFound, FileFormatError
+from ada.io import read_json, read_model, read_text, validate, write_json, write_text
+from ada.run_schema import (
+    RUN_FORMAT,
+    CandidateRecord,
+    RunConfigRecord,
+    RunSummaryRecord,
+    StateRecord,
+    SummaryRecord,
+    TaskRecordFile,
+)
 from ada.loop import (
     AdaConfig,
     Candidate,
@@ -47,18 +57,8 @@ CONFIG = "config.json"
 CACHE = "llm-cache.sqlite"
 
 
-def _dump(path: Path, data: Any) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False) + "\n")
-    os.replace(tmp, path)
-
-
-def _write_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+_dump = write_json
+_write_text = write_text
 
 
 # ----------------------------------------------------------------------------- (de)serialisation
@@ -72,10 +72,10 @@ def candidate_to_json(c: Candidate) -> dict:
     }
 
 
-def candidate_from_json(d: dict) -> Candidate:
-    op = None if d["pddl"] is None else parse_operator(d["pddl"])
-    return Candidate(d["name"], d["base"], d["iteration"], op, d["status"], d["reason"], d["b"], d["s"],
-                     tuple(d["repairs"]), d["source"])
+def candidate_from_json(d: dict | CandidateRecord) -> Candidate:
+    r = d if isinstance(d, CandidateRecord) else CandidateRecord.model_validate(d)
+    op = None if r.pddl is None else parse_operator(r.pddl)
+    return Candidate(r.name, r.base, r.iteration, op, r.status, r.reason, r.b, r.s, tuple(r.repairs), r.source)
 
 
 def summary_to_json(s: IterationSummary) -> dict:
@@ -111,18 +111,35 @@ def state_to_json(st: LearnerState) -> dict:
     }
 
 
-def state_from_json(d: dict) -> LearnerState:
+def state_from_json(d: dict | StateRecord, source: str = "state.json") -> LearnerState:
+    """The learner state of a ``state.json`` (validated; a bad value names the file and field)."""
+    r = d if isinstance(d, StateRecord) else validate(d, StateRecord, source, "learner state")
+
+    def parsed(key: str, fn, text: str):
+        try:
+            return fn(text)
+        except AdaError as e:
+            raise FileFormatError(source, f"unreadable PDDL: {e}", key=key) from None
+
+    try:
+        policy = Policy.from_dict(r.policy)
+    except (KeyError, TypeError, ValueError, AdaError) as e:
+        raise FileFormatError(source, f"not a learned policy: {type(e).__name__}: {e}", key="policy") from None
     return LearnerState(
-        iteration=d["iteration"],
-        library=Library(tuple(parse_operator(t) for t in d["library"])),
-        candidates=tuple(candidate_from_json(c) for c in d["candidates"]),
-        policy=Policy.from_dict(d["policy"]),
+        iteration=r.iteration,
+        library=Library(tuple(parsed(f"library[{i}]", parse_operator, t) for i, t in enumerate(r.library))),
+        candidates=tuple(
+            Candidate(c.name, c.base, c.iteration,
+                      None if c.pddl is None else parsed(f"candidates[{i}].pddl", parse_operator, c.pddl),
+                      c.status, c.reason, c.b, c.s, tuple(c.repairs), c.source)
+            for i, c in enumerate(r.candidates)),
+        policy=policy,
         solved=tuple(
-            SolvedTask(s["task_id"], s["iteration"], s["language"], parse_formula(s["goal"]),
-                       tuple(PlanStep(p[0], tuple(p[1:])) for p in s["plan"]))
-            for s in d["solved"]
+            SolvedTask(s.task_id, s.iteration, s.language, parsed(f"solved[{i}].goal", parse_formula, s.goal),
+                       tuple(PlanStep(p[0], tuple(p[1:])) for p in s.plan if p))
+            for i, s in enumerate(r.solved)
         ),
-        history=tuple(summary_from_json(h) for h in d["history"]),
+        history=tuple(summary_from_json(h.model_dump()) for h in r.history),
     )
 
 
@@ -164,14 +181,54 @@ class RunDirectory:
         _dump(self.path / CONFIG, {**config, "ada_version": __version__})
         return self
 
+    def remove_if_unstarted(self) -> bool:
+        """Delete a run directory that holds only what ``create`` and an empty cache wrote (a start
+        that failed before any answer); anything else is left alone. True if it was removed."""
+        if not self.path.is_dir():
+            return False
+        allowed = {CONFIG, CACHE, CACHE + "-journal", CACHE + ".pending.jsonl"}
+        names = {p.name for p in self.path.iterdir()}
+        if not names <= allowed:
+            return False
+        for n in names:
+            (self.path / n).unlink()
+        self.path.rmdir()
+        return True
+
     def config(self) -> dict:
+        """``config.json``, validated (a truncated or foreign file is a ``FileFormatError`` naming it)."""
         f = self.path / CONFIG
         if not f.exists():
             raise DataNotFound(f"no run at {self.path} (missing {CONFIG})")
-        return json.loads(f.read_text())
+        rec = read_model(f, RunConfigRecord, "run configuration")
+        if rec.format != RUN_FORMAT:
+            raise FileFormatError(f, f"run format {rec.format}, this ada reads format {RUN_FORMAT}", key="format")
+        return rec.model_dump()
 
     def ada_config(self) -> AdaConfig:
-        return AdaConfig.from_dict(self.config()["ada"])
+        return AdaConfig.from_dict(self.config()["ada"], source=str(self.path / CONFIG))
+
+    def check(self) -> None:
+        """Validate every file of the run (config, each iteration's files, the top-level summary) —
+        what ``--resume`` does before it continues, so a corrupt file stops it with the file's name
+        before anything is overwritten."""
+        cfg = self.path / CONFIG
+        self.ada_config()
+        root = self.path / "iterations"
+        done = sorted(int(p.name) for p in root.iterdir() if p.name.isdigit()) if root.exists() else []
+        for i in done:
+            d = self.iteration_dir(i)
+            if not (d / "state.json").exists():
+                continue  # an iteration that never completed: it is redone
+            for name, model, what in (("candidates.json", list[CandidateRecord], "candidate list"),
+                                      ("tasks.json", list[TaskRecordFile], "task records"),
+                                      ("summary.json", SummaryRecord, "iteration summary")):
+                read_model(d / name, model, what)
+            state_from_json(read_json(d / "state.json", "learner state"), str(d / "state.json"))
+            read_text(d / "library.pddl", "library")
+        if done and (self.path / "summary.json").exists():
+            read_model(self.path / "summary.json", RunSummaryRecord, "run summary")
+        del cfg
 
     def iteration_dir(self, i: int) -> Path:
         return self.path / "iterations" / str(i)
@@ -200,4 +257,5 @@ class RunDirectory:
         done = sorted((int(p.name) for p in root.iterdir() if p.name.isdigit() and (p / "state.json").exists()))
         if not done:
             return None
-        return state_from_json(json.loads((root / str(done[-1]) / "state.json").read_text()))
+        f = root / str(done[-1]) / "state.json"
+        return state_from_json(read_json(f, "learner state"), str(f))

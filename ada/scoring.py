@@ -12,11 +12,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable
 
+from pydantic import Field
 
-@dataclass(frozen=True, slots=True)
-class ScoringConfig:
-    tau_b: int = 0
-    tau_r: float = 0.5
+from ada.settings import Settings
+
+
+class ScoringConfig(Settings):
+    """The paper's acceptance rule: keep a candidate if ``b > tau_b`` and ``s / b > tau_r``."""
+
+    tau_b: int = Field(0, ge=0)
+    tau_r: float = Field(0.5, ge=0.0, le=1.0)
 
 
 @dataclass(frozen=True, slots=True)

@@ -6,7 +6,8 @@ from ada.baselines import BaselineConfig, run_baseline, simulated_llm
 from ada.baselines.goals import repaired_goals
 from ada.environments import environment_for, load_tasks
 from ada.llm import RequestTag, make_llm
-from ada.loop import AdaConfig, _goals
+from ada.loop import AdaConfig
+from ada.steps.goals import repaired_goals as ada_repaired_goals
 from ada.envs.minecraft import generate_benchmark
 
 MINING = generate_benchmark("mining", seed=31)[:5]
@@ -67,7 +68,7 @@ def test_published_goals_replay_as_for_ada(mining_published):
     for rec in r.iterations[0].tasks:
         task = next(t for t in picked if t.id == rec.task_id)
         resp = llm.complete(llm.request("x", tag=RequestTag("goal", task.id, 0), n=4))
-        ada_goals, _ = _goals([c.text for c in resp.completions], task, env, ada_cfg)
+        ada_goals, _ = ada_repaired_goals([c.text for c in resp.completions], task, env, ada_cfg.n_goals)
         assert rec.goals == tuple(g.to_pddl() for g in ada_goals)
         assert rec.goals == tuple(g.to_pddl() for g in repaired_goals([c.text for c in resp.completions], task, env, 4)[0])
     assert r.solved_count >= 1

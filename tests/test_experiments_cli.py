@@ -53,12 +53,24 @@ def test_bad_config_exits_with_the_key(tmp_path):
     assert "experiment.systems[0]" in r.output and "unknown system 'sayken'" in r.output
 
 
-def test_main_cli_mounts_the_commands_when_registered():
+def test_main_cli_mounts_every_sub_command():
+    # a broken import of a sub-command's package must fail here, not hide the command
     from ada.cli import app
 
     names = {c.name for c in app.registered_commands} | {g.name for g in app.registered_groups}
-    if "experiment" not in names:  # the main CLI registers the sub-app in _register_subcommands
-        import pytest
+    assert {"experiment", "report", "llm", "baseline", "audit", "learn", "evaluate", "plan", "cassettes"} <= names
 
-        pytest.skip("ada.cli does not mount the experiment sub-app yet")
-    assert "report" in names
+
+def test_a_broken_sub_command_import_is_an_error(monkeypatch):
+    import importlib
+    import sys
+
+    import pytest
+
+    import ada.cli
+
+    monkeypatch.setitem(sys.modules, "ada.audit.cli", None)  # importing it now raises ImportError
+    with pytest.raises(ImportError):
+        importlib.reload(ada.cli)
+    monkeypatch.undo()
+    importlib.reload(ada.cli)

@@ -84,14 +84,14 @@ def test_resume_after_a_crash_asks_nothing_again(tmp_path):
 
     seen = {"n": 0}
 
-    def crash_while_proposing_goals(kind, iteration, done, total, **_):
-        if iteration == 0 and kind == "goals":
+    def crash_after_defining_operators(kind, iteration, done, total, **_):
+        # after the operator batch, before the goals are asked: some answers cached, others never asked
+        if iteration == 0 and kind == "define":
             seen["n"] += 1
-            if seen["n"] == 3:
-                raise Crash()
+            raise Crash()
 
     with pytest.raises(Crash):
-        learn_benchmark("mining", tmp_path / "cut", on_event=crash_while_proposing_goals, **kw)
+        learn_benchmark("mining", tmp_path / "cut", on_event=crash_after_defining_operators, **kw)
     assert not (tmp_path / "cut/iterations/0/state.json").exists()
 
     from ada.llm import SqliteCache
@@ -105,8 +105,8 @@ def test_resume_after_a_crash_asks_nothing_again(tmp_path):
     n_after = len(SqliteCache(tmp_path / "cut/llm-cache.sqlite"))
     n_full = len(SqliteCache(tmp_path / "full/llm-cache.sqlite"))
     assert n_after == n_full and n_before < n_full
-    for name in ("library.pddl", "iterations/0/tasks.json", "iterations/0/candidates.json"):
-        assert (tmp_path / "cut" / name).read_bytes() == (tmp_path / "full" / name).read_bytes()
+    # resumed as if never stopped: every file byte-identical, the token counts and the cache included
+    assert _tree(tmp_path / "cut") == _tree(tmp_path / "full")
 
 
 def test_run_directory_contents(tmp_path):

@@ -10,6 +10,10 @@
   (closed receptacles must be opened, a mug is heated inside the closed microwave). The reference
   domain's own Heat/Cool/Clean/Toggle/Slice (the object held at the appliance) are
   ``reference_skill_library()``: ``--against reference-domain`` audits against them;
+- a PDDL world (``ada.envs.pddl``: the built-in ``blocksworld``, ``gripper``, ``logistics`` or a
+  user's ``pddl:<domain>``): the actions of its ground-truth domain file (its
+  ``LearningEnvironment.ground_truth_library``), injective when the world plans with injective
+  parameters (the default);
 - any other environment: its ``LearningEnvironment.ground_truth_library``.
 
 A file is read with ``ada.pddl.parse_operators`` (a domain or bare ``(:action ...)`` blocks).
@@ -69,7 +73,35 @@ def ground_truth(benchmark: str) -> Truth:
 
         return Truth(ground_truth_library(), alfred_vocabulary(),
                      "ground truth (ALFRED, ada's simulator-refined operators)", fam, False)
+    world = _pddl_world(benchmark)
+    if world is not None:
+        return _pddl_truth(world)
     raise ConfigError(f"no ground truth known for benchmark {benchmark!r}")
+
+
+def _pddl_world(name: str | None):
+    """The PDDL world registered as ``name`` (or as the environment name ``pddl:NAME``), else None."""
+    from ada.envs.registry import benchmark as spec_of
+
+    if not name:
+        return None
+    for n in (name, name.split(":", 1)[1] if name.startswith("pddl:") else None):
+        if n is None:
+            continue
+        try:
+            spec = spec_of(n)
+        except ConfigError:
+            continue
+        if spec.family == "pddl":
+            from ada.envs.pddl import pddl_world
+
+            return pddl_world(spec.name)
+    return None
+
+
+def _pddl_truth(world) -> Truth:
+    return Truth(world.ground_truth, world.vocabulary, f"ground truth (PDDL world {world.name}: its domain's actions)",
+                 "generic", world.distinct_parameters)
 
 
 def truth_for_environment(env) -> Truth:
@@ -78,6 +110,10 @@ def truth_for_environment(env) -> Truth:
     if fam in ("minecraft", "alfred"):
         t = ground_truth(env.name)
         return Truth(t.library, env.vocabulary, t.label, fam, t.injective)
+    world = _pddl_world(env.name)
+    if world is not None and env.ground_truth_library == world.ground_truth:
+        t = _pddl_truth(world)
+        return Truth(t.library, env.vocabulary, t.label, t.family, t.injective)
     if env.ground_truth_library is None:
         raise ConfigError(f"environment {env.name!r} has no ground-truth library; pass one")
     return Truth(env.ground_truth_library, env.vocabulary, f"ground truth of {env.name}", fam, True)

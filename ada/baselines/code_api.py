@@ -12,7 +12,9 @@ picklable :class:`WorldSpec`); the parent replays the returned trace in its own 
 the child reports is trusted without that check. The API text the model sees (:func:`api_doc`) is
 rendered from the methods' signatures and docstrings, so documentation and behaviour cannot drift.
 
-Registered worlds: ``minecraft`` (:class:`MinecraftWorld`) and ``alfred`` (:class:`AlfredWorld`).
+Registered worlds: ``minecraft`` (:class:`MinecraftWorld`) and ``alfred`` (:class:`AlfredWorld`); a
+PDDL world's API (``pddl:<domain>``, one function per primitive action) is built from its domain by
+``ada.baselines.pddl_code`` and registered when its first ``WorldSpec`` is made.
 """
 
 from __future__ import annotations
@@ -298,6 +300,10 @@ WORLDS: dict[str, type[World]] = {"minecraft": MinecraftWorld, "alfred": AlfredW
 
 def make_world(spec: WorldSpec, max_actions: int = 1000) -> World:
     cls = WORLDS.get(spec.api)
+    if cls is None and spec.api.startswith("pddl:"):  # a PDDL world's API is built from its domain
+        from ada.baselines.pddl_code import class_for_spec
+
+        cls = class_for_spec(spec)
     if cls is None:
         raise KeyError(f"no code API named {spec.api!r} (known: {', '.join(sorted(WORLDS))})")
     return cls(**spec.kwargs(), max_actions=max_actions)
@@ -319,6 +325,12 @@ def world_spec_for(simulator: Any) -> WorldSpec:
         if getattr(simulator, "macros", False):
             payload += (("macros", True),)
         return WorldSpec("alfred", payload)
+    from ada.envs.pddl.simulator import PDDLSimulator
+
+    if isinstance(simulator, PDDLSimulator):
+        from ada.baselines.pddl_code import world_spec
+
+        return world_spec(simulator)
     raise TypeError(f"no code API for simulator {type(simulator).__name__}")
 
 

@@ -143,8 +143,8 @@ def summary(
         rejected_by_reason=reason_counts(rejected),
         goals_rejected_by_reason=reason_counts(output_rejections),
         llm_calls=usage1.calls - usage0.calls,
-        prompt_tokens=usage1.prompt_tokens - usage0.prompt_tokens,
-        completion_tokens=usage1.completion_tokens - usage0.completion_tokens,
+        prompt_tokens=usage1.used_prompt_tokens - usage0.used_prompt_tokens,
+        completion_tokens=usage1.used_completion_tokens - usage0.used_completion_tokens,
         library_size=library_size,
     )
 

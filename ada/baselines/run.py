@@ -13,6 +13,8 @@ from ada.core.env import Task
 from ada.environments import LearningEnvironment
 from ada.errors import ConfigError
 from ada.llm import LLM
+from ada.systems import ALIASES as SYSTEM_ALIASES
+from ada.systems import BASELINE_NAMES, baseline_id
 
 BASELINES: dict[str, Callable[..., BaselineResult]] = {
     "lowlevel-only": run_lowlevel_only,
@@ -20,11 +22,9 @@ BASELINES: dict[str, Callable[..., BaselineResult]] = {
     "code-policy": run_code_policy,
 }
 
-ALIASES = {
-    "low-level-planning-only": "lowlevel-only", "llm+p": "lowlevel-only", "llmp": "lowlevel-only",
-    "subgoal-prediction": "subgoals", "saycan": "subgoals",
-    "code-policy-prediction": "code-policy", "voyager": "code-policy", "code": "code-policy",
-}
+ALIASES = {alias: BASELINE_NAMES[sid] for alias, sid in SYSTEM_ALIASES.items()} | {
+    sid: name for sid, name in BASELINE_NAMES.items()}
+"""Every spelling of a baseline (from the one table, ``ada.systems``) -> its name here."""
 
 PAPER_RESULTS = {
     # the paper's Table 1 (percent of tasks solved): Mining, Crafting, Compositional, ALFRED
@@ -35,11 +35,12 @@ PAPER_RESULTS = {
 
 
 def baseline_name(name: str) -> str:
-    key = name.strip().lower().replace("_", "-").replace(" ", "-")
-    key = ALIASES.get(key, key)
-    if key not in BASELINES:
-        raise ConfigError(f"unknown baseline {name!r} (known: {', '.join(BASELINES)}; aliases: {', '.join(sorted(ALIASES))})")
-    return key
+    """``lowlevel``, ``lowlevel-only``, ``llm+p``, ``codepolicy``, ``voyager``, ... -> the baseline's name."""
+    try:
+        return baseline_id(name)
+    except ValueError:
+        raise ConfigError(f"unknown baseline {name!r} (known: {', '.join(BASELINES)}; aliases: "
+                          f"{', '.join(sorted(set(ALIASES) - set(BASELINES)))})") from None
 
 
 def run_baseline(

@@ -67,11 +67,14 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
+from pydantic import Field
+
 from ada.baselines.code_api import WorldSpec
 from ada.baselines.code_check import Violation, check_program
 from ada.baselines.sandbox_child import MAX_DEPTH
 from ada.core.problem import PlanStep
 from ada.core.work import NON_REPRODUCIBLE
+from ada.settings import Settings
 from ada.errors import ConfigError
 from ada.prompts.baseline_code import SkillSource
 
@@ -81,8 +84,7 @@ SAFETY_NET_STATUSES = ("cpu-timeout", "wall-timeout")
 """Statuses of a program stopped by a clock: their outcome depends on the machine (non-reproducible)."""
 
 
-@dataclass(frozen=True, slots=True)
-class SandboxLimits:
+class SandboxLimits(Settings):
     """Per-program limits (all part of ``BaselineConfig``, hence of a run's identity).
 
     Deterministic limits (same program and inputs -> same outcome on any machine, idle or loaded):
@@ -91,47 +93,37 @@ class SandboxLimits:
     idle machine; a hit is reported as non-reproducible): ``cpu_seconds`` (rounded up to whole
     seconds, ``RLIMIT_CPU``), ``wall_seconds``."""
 
-    cpu_seconds: float = 60.0
+    cpu_seconds: float = Field(60.0, gt=0)
     """Safety net: CPU seconds of the child (a program stopped by the step budget at the default uses
     0.15-10 s; the net is there for work the budget does not see, e.g. one huge C-level loop)."""
-    memory_mb: int = 256
+    memory_mb: int = Field(256, ge=1)
     """Address space the program may add to the child's size when it starts (``RLIMIT_AS``); a
     limit on the allocation pattern, so deterministic for a fixed program."""
-    wall_seconds: float = 180.0
+    wall_seconds: float = Field(180.0, gt=0)
     """Safety net: wall-clock seconds from fork to report (the runner kills the child's group)."""
-    max_actions: int = 1000
-    max_output_chars: int = 2000
-    max_report_bytes: int = 2_000_000
-    max_open_files: int = 0
+    max_actions: int = Field(1000, ge=1)
+    max_output_chars: int = Field(2000, ge=0)
+    max_report_bytes: int = Field(2_000_000, ge=1)
+    max_open_files: int = Field(0, ge=0)
     """``RLIMIT_NOFILE`` in the child. 0: no new descriptor at all (the result pipe is already open)."""
     drop_privileges: bool = True
     """When the runner runs as root, the child switches to user/group ``nobody`` before the program."""
-    max_steps: int = 200_000
+    max_steps: int = Field(200_000, ge=1)
     """The step budget: lines executed in the program's own code plus calls it makes (into its own
     functions, the skill wrappers, the API, ``print``); the program is stopped (``step-limit``) when
     it is exhausted. Default: the simulated model's successful programs need at most 265 steps on
     Mining, Crafting-exists, Compositional and ALFRED (docs/baselines.md), so 200 000 leaves a margin
     of 750x for real programs' loops, while a runaway program costs at most ~10 CPU seconds even
     when every step is an expensive API query (measured: 0.7-50 µs per step)."""
-    max_call_depth: int = 200
+    max_call_depth: int = Field(200, ge=1, le=MAX_DEPTH)
     """More nested calls of the program's own functions stop it (``recursion``), before the
     interpreter's own recursion limit (which the skill wrappers halve) can be reached; at most
     ``MAX_DEPTH`` (256: the counter must stay a cached small int, see ``sandbox_child.step_tracer``)."""
     block_signals: bool = True
     """Install the child's seccomp filter (Linux x86_64): no signal, trace or re-limit of another process."""
 
-    def __post_init__(self) -> None:
-        for name in ("max_steps", "max_call_depth", "memory_mb", "max_actions", "max_report_bytes"):
-            if int(getattr(self, name)) < 1:
-                raise ConfigError(f"SandboxLimits.{name} must be at least 1, got {getattr(self, name)!r}")
-        if self.max_call_depth > MAX_DEPTH:
-            raise ConfigError(f"SandboxLimits.max_call_depth must be at most {MAX_DEPTH}, got {self.max_call_depth}")
-        for name in ("cpu_seconds", "wall_seconds"):
-            if not float(getattr(self, name)) > 0:
-                raise ConfigError(f"SandboxLimits.{name} must be positive, got {getattr(self, name)!r}")
-
     def as_dict(self) -> dict[str, Any]:
-        return {f: getattr(self, f) for f in self.__dataclass_fields__}
+        return self.model_dump()
 
 
 @dataclass(frozen=True, slots=True)

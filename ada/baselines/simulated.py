@@ -10,13 +10,16 @@ and ``describe()`` says TEST DOUBLE.
 
 Ground truth (:class:`BaselineOracle`): per task its problem and a true high-level plan over the
 ground-truth library (Mini Minecraft: ``ada.envs.minecraft.ground_truth().plan(task)``; ALFRED:
-``alfred_baseline_oracle``, plans over ``ada.envs.alfred.ground_truth_library()``).
+``alfred_baseline_oracle``, plans over ``ada.envs.alfred.ground_truth_library()``; a PDDL world:
+``pddl_baseline_oracle``, plans over the world's ground-truth domain).
 
 - ``subgoals:<id>`` — the true answer is one subgoal per plan step: the step's positive effects,
   grounded (``ada.prompts.baseline_subgoals.subgoals_from_plan``);
 - ``code:<id>`` — the true answer is the plan as a skill program (``ada.baselines.minecraft_code``;
-  ALFRED: ``ada.baselines.alfred_code``). On ALFRED ``wrong_tool_or_station`` finds nothing to change
-  (it rewrites mine/craft calls only), so it never applies there.
+  ALFRED: ``ada.baselines.alfred_code``; a PDDL world: ``ada.baselines.pddl_code``). On ALFRED and
+  the PDDL worlds ``wrong_tool_or_station`` finds nothing to change (it rewrites mine/craft calls
+  only), so it never applies there; nor, on a PDDL world, do the modes that rewrite a skill
+  (``infinite_loop``, ``forbidden_import``, ``syntax_error``): its true programs define none.
 
 Error modes, each drawn once per completion (``rng.random() < rate``, in the table's order) and
 applied if it finds something to change; the provenance lists those applied. Rates are guesses,
@@ -119,7 +122,7 @@ class BaselineOracle:
     movement: tuple[str, ...] = ("move-to", "pick-up", "place-down")
     name: str = "baseline-oracle"
     code_api: str = "minecraft"
-    """Which code API the true programs are written for (``minecraft`` or ``alfred``)."""
+    """Which code API the true programs are written for (``minecraft``, ``alfred`` or ``pddl``)."""
 
     def plan(self, task_id: str) -> tuple[PlanStep, ...] | None:
         return self.plans.get(task_id)
@@ -183,6 +186,37 @@ def alfred_baseline_oracle(tasks: Sequence[Task]) -> BaselineOracle:
     )
 
 
+def pddl_baseline_oracle(tasks: Sequence[Task]) -> BaselineOracle:
+    """A PDDL world's ground truth for ``tasks`` (``ada.envs.pddl``): plans over the world's
+    ground-truth library for the hidden goals (``ada.envs.pddl.ground_truth_plans``; tasks without a
+    plan are left out). "Movement" (what a ``coarse`` subgoal answer leaves to the low-level search):
+    the world's given operators. Programs are written for the world's generated API
+    (``ada.baselines.pddl_code``)."""
+    from ada.envs.pddl import ground_truth_plans, pddl_world
+
+    world = pddl_world(pddl_world_of(tasks) or "")
+    vocab = world.vocabulary
+    plans = ground_truth_plans(world, tasks)
+    return BaselineOracle(
+        problems={t.id: t.problem for t in tasks},
+        plans={k: v for k, v in plans.items() if v is not None},
+        library=world.ground_truth,
+        constants={c.name: c.type for c in vocab.constants},
+        predicates={p.name: p.types for p in vocab.predicates},
+        movement=tuple(world.given),
+        name=f"pddl-baseline:{world.name}",
+        code_api="pddl",
+    )
+
+
+def pddl_world_of(tasks: Sequence[Task]) -> str | None:
+    """The PDDL world ``tasks`` belong to (their metadata names it), or None."""
+    worlds = {dict(t.metadata).get("world") for t in tasks}
+    if len(worlds) == 1 and None not in worlds and tasks:
+        return worlds.pop()
+    return None
+
+
 def is_alfred_tasks(tasks: Sequence[Task]) -> bool:
     """True if ``tasks`` are ALFRED tasks (their metadata names the ALFRED trial)."""
     return bool(tasks) and all("file_name" in dict(t.metadata) for t in tasks)
@@ -190,6 +224,11 @@ def is_alfred_tasks(tasks: Sequence[Task]) -> bool:
 
 def _oracles(tasks: Sequence[Task], check_station: bool):
     """(the simulated model's TaskOracle, the BaselineOracle) for ``tasks``' environment."""
+    world = pddl_world_of(tasks)
+    if world is not None:
+        from ada.envs.pddl import pddl_oracle, pddl_world
+
+        return pddl_oracle(pddl_world(world), tasks), pddl_baseline_oracle(tasks)
     if is_alfred_tasks(tasks):
         from ada.environments import alfred_oracle
 
@@ -200,6 +239,10 @@ def _oracles(tasks: Sequence[Task], check_station: bool):
 
 
 def _program(oracle: BaselineOracle, plan) -> Program:
+    if oracle.code_api == "pddl":
+        from ada.baselines.pddl_code import program_from_plan as pddl_program
+
+        return pddl_program(plan, oracle.library)
     if oracle.code_api == "alfred":
         from ada.baselines.alfred_code import program_from_plan as alfred_program
 
@@ -421,5 +464,5 @@ def make_baseline_llm(spec: str, tasks: Sequence[Task], *, check_station: bool =
 
 __all__ = [
     "BaselineAnswer", "BaselineOracle", "BaselineSimulatedBackend", "CodeErrorRates", "SubgoalErrorRates",
-    "alfred_baseline_oracle", "code_answer", "is_alfred_tasks", "make_baseline_llm", "minecraft_baseline_oracle", "simulated_llm", "subgoal_answer",
+    "alfred_baseline_oracle", "code_answer", "is_alfred_tasks", "pddl_baseline_oracle", "pddl_world_of", "make_baseline_llm", "minecraft_baseline_oracle", "simulated_llm", "subgoal_answer",
 ]

@@ -16,7 +16,7 @@ import re
 from dataclasses import dataclass, field, replace
 from typing import Mapping, Sequence
 
-from ada.experiments.config import DATASETS, ExperimentConfig, ExperimentConfigError
+from ada.experiments.config import ExperimentConfig, ExperimentConfigError, datasets_for
 from ada.planning.budget import DEFAULT_MAX_EVALUATIONS, DEFAULT_MAX_GROUNDING, DEFAULT_SAFETY_SECONDS, PlanningBudget
 
 PUBLISHED_CELLS = {
@@ -57,7 +57,7 @@ class CellSpec:
 
     @property
     def planning(self) -> PlanningBudget:
-        return PlanningBudget(self.max_evaluations, self.max_grounding, self.safety_seconds)
+        return PlanningBudget(max_evaluations=self.max_evaluations, max_grounding=self.max_grounding, safety_seconds=self.safety_seconds)
 
     @property
     def id(self) -> str:
@@ -168,7 +168,7 @@ def _order(config: ExperimentConfig, c: CellSpec) -> tuple:
 
 def _settings(config: ExperimentConfig, system: str, bench: str) -> dict:
     s = {"llm": config.llm, "seeds": config.seeds, "iterations": config.iterations, "limit": config.limit,
-         "dataset": DATASETS[bench][0], "check_station": None, "skip": False}
+         "dataset": datasets_for(bench)[0], "check_station": None, "skip": False}
     for o in config.cells:
         if not o.matches(system, bench):
             continue

@@ -36,21 +36,19 @@ from __future__ import annotations
 import os
 import re
 import tomllib
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Annotated, Any, Mapping
 
-from ada.errors import ConfigError
-from ada.planning.budget import DEFAULT_MAX_EVALUATIONS, DEFAULT_MAX_GROUNDING, DEFAULT_SAFETY_SECONDS, PlanningBudget
+from pydantic import BeforeValidator, ValidationError, model_validator
 
-SYSTEMS = ("ada", "lowlevel", "subgoals", "codepolicy")
-"""Table 1's rows, in the paper's order."""
+from ada.errors import DataNotFound, FileFormatError
+from ada.io import read_text
+from ada.planning.budget import PlanningBudget
+from ada.settings import Settings, SettingsError, settings_error
+from ada.systems import ALIASES, SYSTEMS, system_id
 
-SYSTEM_ALIASES = {
-    "lowlevel-only": "lowlevel", "low-level-planning-only": "lowlevel", "llm+p": "lowlevel", "llmp": "lowlevel",
-    "subgoal-prediction": "subgoals", "saycan": "subgoals",
-    "code-policy": "codepolicy", "code-policy-prediction": "codepolicy", "voyager": "codepolicy", "code": "codepolicy",
-}
+SYSTEM_ALIASES = ALIASES
+"""(The one table of system names: ``ada.systems``.)"""
 
 BENCHMARKS = ("mining", "crafting", "compositional", "alfred")
 """Table 1's columns, in the paper's order."""
@@ -70,56 +68,177 @@ SOURCES = ("reference", "generated")
 _NAME = re.compile(r"^[A-Za-z0-9._-]+$")
 
 
-class ExperimentConfigError(ConfigError):
+class ExperimentConfigError(SettingsError):
     """An invalid experiment file; ``key`` is the dotted path of the offending value."""
 
-    def __init__(self, key: str, message: str, *, source: str = ""):
-        self.key = key
-        self.message = message
-        self.source = source
-        where = f"{source}: " if source else ""
-        super().__init__(f"{where}{key}: {message}")
+
+def _fail(message: str, key: str = "") -> SettingsError:
+    """A keyed error from inside a validator (``key`` relative to the field: ``[1]``)."""
+    return ExperimentConfigError(key, message) if key else ValueError(message)
 
 
-@dataclass(frozen=True, slots=True)
-class CellOverride:
+def _names(canonical):
+    def check(value: Any) -> tuple[str, ...]:
+        if not isinstance(value, list) or not value:
+            raise ValueError(f"must be a non-empty list of strings, got {value!r}")
+        out: list[str] = []
+        for i, item in enumerate(value):
+            if not isinstance(item, str):
+                raise _fail(f"must be a string, got {type(item).__name__} {item!r}", f"[{i}]")
+            try:
+                n = canonical(item)
+            except ValueError as e:
+                raise _fail(str(e), f"[{i}]") from None
+            if n in out:
+                raise _fail(f"{n!r} is listed twice", f"[{i}]")
+            out.append(n)
+        return tuple(out)
+    return check
+
+
+def _seeds(value: Any) -> tuple[int, ...]:
+    if not isinstance(value, list) or not value:
+        raise ValueError(f"must be a non-empty list of integers, got {value!r}")
+    out: list[int] = []
+    for i, x in enumerate(value):
+        if isinstance(x, bool) or not isinstance(x, int) or x < 0:
+            raise _fail(f"a seed must be a non-negative integer, got {x!r}", f"[{i}]")
+        if x in out:
+            raise _fail(f"seed {x} is listed twice", f"[{i}]")
+        out.append(x)
+    return tuple(out)
+
+
+def _llms(value: Any) -> tuple[str, ...]:
+    items = [value] if isinstance(value, str) else value
+    if not isinstance(items, list) or not items:
+        raise ValueError(f"must be an LLM spec or a non-empty list of them, got {value!r}")
+    out: list[str] = []
+    for i, x in enumerate(items):
+        key = "" if isinstance(value, str) else f"[{i}]"
+        if not isinstance(x, str):
+            raise _fail(f"must be a string, got {type(x).__name__} {x!r}", key)
+        x = x.strip()
+        if not x:
+            raise _fail("an LLM spec must not be empty", key)
+        if x in out:
+            raise _fail(f"{x!r} is listed twice", key)
+        out.append(x)
+    return tuple(out)
+
+
+def _positive(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"must be an integer, got {type(value).__name__} {value!r}")
+    if value < 1:
+        raise ValueError(f"must be at least 1, got {value}")
+    return value
+
+
+def _boolean(value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise ValueError(f"must be true or false, got {value!r}")
+    return value
+
+
+def _string(value: Any) -> str:
+    if not isinstance(value, str):
+        raise ValueError(f"must be a string, got {type(value).__name__} {value!r}")
+    return value
+
+
+def _choice(allowed: tuple[str, ...]):
+    def check(value: Any) -> str:
+        s = _string(value)
+        if s not in allowed:
+            raise ValueError(f"{s!r} is not one of {', '.join(allowed)}")
+        return s
+    return check
+
+
+def _seconds(value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+        raise ValueError(f"must be a positive number of seconds, got {value!r}")
+    return float(value)
+
+
+def _one(canonical):
+    def check(value: Any) -> str:
+        s = _string(value)
+        if s == "*":
+            return s
+        return canonical(s)
+    return check
+
+
+Positive = Annotated[int, BeforeValidator(_positive)]
+Bool = Annotated[bool, BeforeValidator(_boolean)]
+Text = Annotated[str, BeforeValidator(_string)]
+
+
+class CellOverride(Settings):
     """One ``[[cell]]`` table: settings for the cells it matches (``*`` matches all)."""
 
-    system: str = "*"
-    benchmark: str = "*"
-    llm: tuple[str, ...] | None = None
-    seeds: tuple[int, ...] | None = None
-    iterations: int | None = None
-    limit: int | None = None
-    dataset: str | None = None
-    check_station: bool | None = None
-    skip: bool | None = None
+    system: Annotated[str, BeforeValidator(_one(lambda s: system_name(s)))] = "*"
+    benchmark: Annotated[str, BeforeValidator(_one(lambda s: benchmark_name(s)))] = "*"
+    llm: Annotated[tuple[str, ...], BeforeValidator(_llms)] | None = None
+    seeds: Annotated[tuple[int, ...], BeforeValidator(_seeds)] | None = None
+    iterations: Positive | None = None
+    limit: Positive | None = None
+    dataset: Text | None = None
+    check_station: Bool | None = None
+    skip: Bool | None = None
 
     def matches(self, system: str, benchmark: str) -> bool:
         return self.system in ("*", system) and self.benchmark in ("*", benchmark)
 
+    @model_validator(mode="after")
+    def _dataset_fits(self) -> "CellOverride":
+        if self.dataset is not None:
+            if self.benchmark == "*":
+                raise ExperimentConfigError("dataset", "a dataset override needs a specific benchmark")
+            allowed = datasets_for(self.benchmark)
+            if self.dataset not in allowed:
+                raise ExperimentConfigError("dataset", f"{self.dataset!r} cannot fill the {self.benchmark} column "
+                                                       f"(allowed: {', '.join(allowed)})")
+        return self
 
-@dataclass(frozen=True, slots=True)
-class ExperimentConfig:
-    name: str
-    systems: tuple[str, ...]
-    benchmarks: tuple[str, ...]
-    seeds: tuple[int, ...] = (0,)
-    iterations: int = 2
-    llm: tuple[str, ...] = ("simulated",)
-    limit: int | None = None
-    source: str = "reference"
-    engine: str = "local"
-    workers: int = 2
-    scheduler: str | None = None
-    description: str = ""
-    cells: tuple[CellOverride, ...] = field(default=())
+
+class ExperimentConfig(Settings):
+    """The ``[experiment]`` table and the ``[[cell]]`` overrides of an experiment file."""
+
+    name: Text
+    systems: Annotated[tuple[str, ...], BeforeValidator(_names(lambda s: system_name(s)))]
+    benchmarks: Annotated[tuple[str, ...], BeforeValidator(_names(lambda s: benchmark_name(s)))]
+    seeds: Annotated[tuple[int, ...], BeforeValidator(_seeds)] = (0,)
+    iterations: Positive = 2
+    llm: Annotated[tuple[str, ...], BeforeValidator(_llms)] = ("simulated",)
+    limit: Positive | None = None
+    source: Annotated[str, BeforeValidator(_choice(SOURCES))] = "reference"
+    engine: Annotated[str, BeforeValidator(_choice(ENGINES))] = "local"
+    workers: Positive = 2
+    scheduler: Text | None = None
+    description: Text = ""
+    cells: tuple[CellOverride, ...] = ()
     planning: PlanningBudget = PlanningBudget()
     """The high-level planner's work budget and safety net for every cell (``ada.planning.budget``)."""
 
+    @model_validator(mode="after")
+    def _consistent(self) -> "ExperimentConfig":
+        if not _NAME.match(self.name):
+            raise ExperimentConfigError("name", f"{self.name!r} may hold only letters, digits, '.', '_' and '-'")
+        for i, c in enumerate(self.cells):
+            if c.system != "*" and c.system not in self.systems:
+                raise ExperimentConfigError(f"cell[{i}].system", f"{c.system!r} is not in experiment.systems "
+                                                                f"({', '.join(self.systems)})")
+            if c.benchmark != "*" and c.benchmark not in self.benchmarks:
+                raise ExperimentConfigError(f"cell[{i}].benchmark", f"{c.benchmark!r} is not in experiment.benchmarks "
+                                                                   f"({', '.join(self.benchmarks)})")
+        return self
+
     def to_dict(self) -> dict:
         def ov(c: CellOverride) -> dict:
-            return {k: (list(v) if isinstance(v, tuple) else v) for k in CellOverride.__slots__
+            return {k: (list(v) if isinstance(v, tuple) else v) for k in CellOverride.model_fields
                     if (v := getattr(c, k)) is not None}
 
         return {
@@ -139,9 +258,11 @@ def load_config(path: str | os.PathLike) -> ExperimentConfig:
     """Read and validate an experiment TOML file."""
     p = Path(path)
     try:
-        text = p.read_text()
-    except FileNotFoundError:
+        text = read_text(p, "experiment file")
+    except DataNotFound:
         raise ExperimentConfigError("<file>", f"experiment file not found: {p}") from None
+    except FileFormatError as e:
+        raise ExperimentConfigError("<file>", e.message, source=str(p)) from None
     return parse_config_text(text, source=str(p))
 
 
@@ -153,185 +274,89 @@ def parse_config_text(text: str, *, source: str = "") -> ExperimentConfig:
     return parse_config(data, source=source)
 
 
+_PLANNING_KEYS = ("max_evaluations", "max_grounding", "safety_seconds")
+
+
 def parse_config(data: Mapping[str, Any], *, source: str = "") -> ExperimentConfig:
     """Validate the parsed TOML (a dict with ``experiment`` and optional ``cell``)."""
-    v = _Validator(source)
-    v.keys("", data, {"experiment", "cell"})
+    def err(key: str, message: str) -> ExperimentConfigError:
+        return ExperimentConfigError(key, message, source=source)
+
+    for k in data:
+        if k not in ("experiment", "cell"):
+            raise err(k, "unknown key (allowed here: cell, experiment)")
     exp = data.get("experiment")
     if exp is None:
-        raise v.error("experiment", "missing [experiment] table")
+        raise err("experiment", "missing [experiment] table")
     if not isinstance(exp, Mapping):
-        raise v.error("experiment", "must be a table ([experiment])")
-    v.keys("experiment", exp, {"name", "description", "systems", "benchmarks", "seeds", "iterations", "llm",
-                               "limit", "source", "engine", "workers", "scheduler", "max_evaluations",
-                               "max_grounding", "safety_seconds"})
-    name = v.string("experiment.name", exp.get("name"), required=True)
-    if not _NAME.match(name):
-        raise v.error("experiment.name", f"{name!r} may hold only letters, digits, '.', '_' and '-'")
-    systems = v.names("experiment.systems", exp.get("systems"), system_name, required=True)
-    benchmarks = v.names("experiment.benchmarks", exp.get("benchmarks"), benchmark_name, required=True)
-    seeds = v.seeds("experiment.seeds", exp.get("seeds", [0]))
-    iterations = v.positive("experiment.iterations", exp.get("iterations", 2))
-    llm = v.llms("experiment.llm", exp.get("llm", "simulated"))
-    limit = None if exp.get("limit") is None else v.positive("experiment.limit", exp["limit"])
-    src = v.choice("experiment.source", exp.get("source", "reference"), SOURCES)
-    engine = v.choice("experiment.engine", exp.get("engine", "local"), ENGINES)
-    workers = v.positive("experiment.workers", exp.get("workers", 2))
-    scheduler = None if exp.get("scheduler") is None else v.string("experiment.scheduler", exp["scheduler"])
-    description = v.string("experiment.description", exp.get("description", ""))
-    planning = PlanningBudget(
-        v.positive("experiment.max_evaluations", exp.get("max_evaluations", DEFAULT_MAX_EVALUATIONS)),
-        v.positive("experiment.max_grounding", exp.get("max_grounding", DEFAULT_MAX_GROUNDING)),
-        v.seconds("experiment.safety_seconds", exp.get("safety_seconds", DEFAULT_SAFETY_SECONDS)))
-
+        raise err("experiment", "must be a table ([experiment])")
     raw_cells = data.get("cell", [])
     if isinstance(raw_cells, Mapping):  # [cell] instead of [[cell]]
-        raise v.error("cell", "write per-cell overrides as [[cell]] (an array of tables)")
+        raise err("cell", "write per-cell overrides as [[cell]] (an array of tables)")
     if not isinstance(raw_cells, list):
-        raise v.error("cell", "must be an array of tables ([[cell]])")
-    cells = []
+        raise err("cell", "must be an array of tables ([[cell]])")
     for i, c in enumerate(raw_cells):
-        k = f"cell[{i}]"
         if not isinstance(c, Mapping):
-            raise v.error(k, "must be a table")
-        v.keys(k, c, set(CellOverride.__slots__))
-        sys_ = c.get("system", "*")
-        sys_ = "*" if sys_ == "*" else v.name(f"{k}.system", sys_, system_name)
-        bench = c.get("benchmark", "*")
-        bench = "*" if bench == "*" else v.name(f"{k}.benchmark", bench, benchmark_name)
-        if sys_ != "*" and sys_ not in systems:
-            raise v.error(f"{k}.system", f"{sys_!r} is not in experiment.systems ({', '.join(systems)})")
-        if bench != "*" and bench not in benchmarks:
-            raise v.error(f"{k}.benchmark", f"{bench!r} is not in experiment.benchmarks ({', '.join(benchmarks)})")
-        dataset = None
-        if c.get("dataset") is not None:
-            dataset = v.string(f"{k}.dataset", c["dataset"])
-            allowed = DATASETS.get(bench, ()) if bench != "*" else ()
-            if bench == "*":
-                raise v.error(f"{k}.dataset", "a dataset override needs a specific benchmark")
-            if dataset not in allowed:
-                raise v.error(f"{k}.dataset", f"{dataset!r} cannot fill the {bench} column (allowed: {', '.join(allowed)})")
-        cells.append(CellOverride(
-            system=sys_, benchmark=bench,
-            llm=None if c.get("llm") is None else v.llms(f"{k}.llm", c["llm"]),
-            seeds=None if c.get("seeds") is None else v.seeds(f"{k}.seeds", c["seeds"]),
-            iterations=None if c.get("iterations") is None else v.positive(f"{k}.iterations", c["iterations"]),
-            limit=None if c.get("limit") is None else v.positive(f"{k}.limit", c["limit"]),
-            dataset=dataset,
-            check_station=None if c.get("check_station") is None else v.boolean(f"{k}.check_station", c["check_station"]),
-            skip=None if c.get("skip") is None else v.boolean(f"{k}.skip", c["skip"]),
-        ))
-    return ExperimentConfig(name, systems, benchmarks, seeds, iterations, llm, limit, src, engine, workers,
-                            scheduler, description, tuple(cells), planning)
+            raise err(f"cell[{i}]", "must be a table")
+    table = {k: v for k, v in exp.items() if k not in _PLANNING_KEYS}
+    planning: dict[str, Any] = {}
+    for k in _PLANNING_KEYS:
+        if k in exp:
+            try:
+                planning[k] = _seconds(exp[k]) if k == "safety_seconds" else _positive(exp[k])
+            except ValueError as e:
+                raise err(f"experiment.{k}", str(e)) from None
+    table["planning"] = PlanningBudget(**planning)
+    table["cells"] = list(raw_cells)
+    try:
+        return ExperimentConfig.model_validate(table)
+    except ValidationError as e:
+        raise _keyed(e, source) from None
+
+
+def _keyed(e: ValidationError, source: str) -> ExperimentConfigError:
+    err = settings_error(e, cls=ExperimentConfigError)
+    key = err.key
+    if key.startswith("cells["):  # the TOML spells the overrides [[cell]]
+        key = "cell" + key[len("cells"):]
+    elif not key.startswith("cell["):
+        key = "experiment" if key == "<root>" else f"experiment.{key}"
+    msg = err.message
+    if msg.startswith("Field required"):
+        msg = "missing (required)"
+    elif msg == "unknown key":
+        where = CellOverride.model_fields if key.startswith("cell[") else (*ExperimentConfig.model_fields, *_PLANNING_KEYS)
+        allowed = sorted(k for k in where if k not in ("cells", "planning"))
+        msg = f"unknown key (allowed here: {', '.join(allowed)})"
+    msg = re.sub(r" \(got .*\)$", "", msg) if "(got" in msg and "must" in msg else msg
+    return ExperimentConfigError(key, msg, source=source)
 
 
 def system_name(name: str) -> str:
-    key = name.strip().lower().replace("_", "-").replace(" ", "-")
-    key = SYSTEM_ALIASES.get(key, key)
-    if key not in SYSTEMS:
-        raise ValueError(f"unknown system {name!r} (known: {', '.join(SYSTEMS)}; aliases: {', '.join(sorted(SYSTEM_ALIASES))})")
-    return key
+    return system_id(name)
 
 
 def benchmark_name(name: str) -> str:
+    """A Table 1 column (``mining`` ... ``alfred``), or any other registered benchmark (its own column)."""
     key = name.strip().lower()
-    if key not in BENCHMARKS:
-        raise ValueError(f"unknown benchmark {name!r} (known: {', '.join(BENCHMARKS)})")
-    return key
+    if key in BENCHMARKS:
+        return key
+    from ada.envs.registry import names
+
+    if key in names() and key not in {d for ds in DATASETS.values() for d in ds}:
+        return key
+    raise ValueError(f"unknown benchmark {name!r} (known: {', '.join(BENCHMARKS)}, or a registered benchmark: "
+                     f"{', '.join(n for n in names() if n not in {d for ds in DATASETS.values() for d in ds})})")
 
 
-class _Validator:
-    def __init__(self, source: str):
-        self.source = source
-
-    def error(self, key: str, message: str) -> ExperimentConfigError:
-        return ExperimentConfigError(key, message, source=self.source)
-
-    def keys(self, where: str, table: Mapping, allowed: set[str]) -> None:
-        for k in table:
-            if k not in allowed:
-                key = f"{where}.{k}" if where else k
-                raise self.error(key, f"unknown key (allowed here: {', '.join(sorted(allowed))})")
-
-    def string(self, key: str, value: Any, *, required: bool = False) -> str:
-        if value is None and required:
-            raise self.error(key, "missing (required)")
-        if not isinstance(value, str):
-            raise self.error(key, f"must be a string, got {type(value).__name__} {value!r}")
-        return value
-
-    def boolean(self, key: str, value: Any) -> bool:
-        if not isinstance(value, bool):
-            raise self.error(key, f"must be true or false, got {value!r}")
-        return value
-
-    def positive(self, key: str, value: Any) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(key, f"must be an integer, got {type(value).__name__} {value!r}")
-        if value < 1:
-            raise self.error(key, f"must be at least 1, got {value}")
-        return value
-
-    def seconds(self, key: str, value: Any) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-            raise self.error(key, f"must be a positive number of seconds, got {value!r}")
-        return float(value)
-
-    def choice(self, key: str, value: Any, allowed: tuple[str, ...]) -> str:
-        s = self.string(key, value)
-        if s not in allowed:
-            raise self.error(key, f"{s!r} is not one of {', '.join(allowed)}")
-        return s
-
-    def name(self, key: str, value: Any, canonical) -> str:
-        s = self.string(key, value)
-        try:
-            return canonical(s)
-        except ValueError as e:
-            raise self.error(key, str(e)) from None
-
-    def names(self, key: str, value: Any, canonical, *, required: bool = False) -> tuple[str, ...]:
-        if value is None and required:
-            raise self.error(key, "missing (required)")
-        if not isinstance(value, list) or not value:
-            raise self.error(key, f"must be a non-empty list of strings, got {value!r}")
-        out = []
-        for i, item in enumerate(value):
-            n = self.name(f"{key}[{i}]", item, canonical)
-            if n in out:
-                raise self.error(f"{key}[{i}]", f"{n!r} is listed twice")
-            out.append(n)
-        return tuple(out)
-
-    def seeds(self, key: str, value: Any) -> tuple[int, ...]:
-        if not isinstance(value, list) or not value:
-            raise self.error(key, f"must be a non-empty list of integers, got {value!r}")
-        out = []
-        for i, s in enumerate(value):
-            if isinstance(s, bool) or not isinstance(s, int) or s < 0:
-                raise self.error(f"{key}[{i}]", f"a seed must be a non-negative integer, got {s!r}")
-            if s in out:
-                raise self.error(f"{key}[{i}]", f"seed {s} is listed twice")
-            out.append(s)
-        return tuple(out)
-
-    def llms(self, key: str, value: Any) -> tuple[str, ...]:
-        items = [value] if isinstance(value, str) else value
-        if not isinstance(items, list) or not items:
-            raise self.error(key, f"must be an LLM spec or a non-empty list of them, got {value!r}")
-        out = []
-        for i, s in enumerate(items):
-            k = key if isinstance(value, str) else f"{key}[{i}]"
-            s = self.string(k, s).strip()
-            if not s:
-                raise self.error(k, "an LLM spec must not be empty")
-            if s in out:
-                raise self.error(k, f"{s!r} is listed twice")
-            out.append(s)
-        return tuple(out)
+def datasets_for(benchmark: str) -> tuple[str, ...]:
+    """The task sets that may fill a column (the first is the default); another registered
+    benchmark fills its own column."""
+    return DATASETS.get(benchmark, (benchmark,))
 
 
 __all__ = [
     "BENCHMARKS", "CellOverride", "DATASETS", "ENGINES", "ExperimentConfig", "ExperimentConfigError", "SOURCES",
-    "SYSTEMS", "SYSTEM_ALIASES", "benchmark_name", "load_config", "parse_config", "parse_config_text", "system_name",
+    "SYSTEMS", "SYSTEM_ALIASES", "benchmark_name", "datasets_for", "load_config", "parse_config",
+    "parse_config_text", "system_name",
 ]

@@ -31,19 +31,17 @@ from ada.experiments.cells import CellSpec
 from ada.experiments.results import CellResult, IterationPoint, point_from_summary
 from ada.experiments.store import RESULT, ExperimentDir, dump_json
 
-BASELINE_NAMES = {"lowlevel": "lowlevel-only", "subgoals": "subgoals", "codepolicy": "code-policy"}
+from ada.systems import BASELINE_NAMES  # noqa: E402  (the one table of system names)
 
 NO_ENVIRONMENT = "not run (no {bench} learning environment yet: ada.environments has none for {dataset!r})"
 
 
 def environment_available(dataset: str) -> str | None:
-    """None if ``ada.environments`` can build ``dataset``; else the reason it cannot."""
-    from ada.environments import MINECRAFT_BENCHMARKS, environment_for
+    """None if a learning environment for ``dataset`` is registered (``ada.envs.registry``); else why not."""
+    from ada.envs.registry import benchmark
 
-    if dataset in MINECRAFT_BENCHMARKS:  # known without building it (building one takes ~1 s)
-        return None
     try:
-        environment_for(dataset)
+        benchmark(dataset)
     except ConfigError as e:
         return str(e)
     return None
@@ -164,22 +162,33 @@ def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | o
     )
 
 
+def baseline_config(cell: CellSpec, replay_config=None):
+    """A baseline cell's settings: Ada's for the same cell (``BaselineConfig.from_ada``: the same
+    iterations, seed, goal samples and supervision — like for like), from the published replay's
+    setting when the cell replays published outputs."""
+    from ada.baselines import BaselineConfig
+    from ada.config import AdaConfig
+
+    ada = replay_config if replay_config is not None else AdaConfig()
+    return BaselineConfig.from_ada(ada, iterations=cell.iterations, seed=cell.seed)
+
+
 def _run_baseline(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
-    from ada.baselines import BaselineConfig, make_baseline_llm, run_baseline
+    from ada.baselines import make_baseline_llm, run_baseline
     from ada.environments import environment_for, load_tasks
 
     tasks = load_tasks(cell.dataset, source=cell.source, seed=cell.seed)
     spec = cell.llm_spec
     station = cell.check_station
-    config = BaselineConfig(iterations=cell.iterations, seed=cell.seed)
     replay_notes: tuple[str, ...] = ()
+    rs = None
     if cell.llm_kind == "published":
         from ada.replay import replay_setting
 
         rs = replay_setting(cell.dataset, tasks, check_station=station)
         spec, station = rs.llm_spec, rs.check_station
-        config = BaselineConfig.from_ada(rs.config, iterations=cell.iterations, seed=cell.seed)
         replay_notes = tuple(rs.notes)
+    config = baseline_config(cell, rs.config if rs is not None else None)
     if spec is None:
         raise ConfigError(f"{cell.id}: the baselines have no project cassette; give an llm")
     station = True if station is None else station
@@ -240,4 +249,4 @@ def execute_cell(cell: dict, key: str, exp_dir: str, dependencies: dict[str, str
     return result.to_dict()
 
 
-__all__ = ["BASELINE_NAMES", "environment_available", "execute_cell", "run_cell"]
+__all__ = ["BASELINE_NAMES", "baseline_config", "environment_available", "execute_cell", "run_cell"]

@@ -11,7 +11,7 @@ from ada import __version__
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 
 PRESENTATION_ONLY = frozenset({
-    "cli.py", "experiments/cli.py", "experiments/report.py", "experiments/plots.py", "experiments/render.py",
+    "cli.py", "cli_learn.py", "experiments/cli.py", "experiments/report.py", "experiments/plots.py", "experiments/render.py",
     "experiments/paper.py", "experiments/engines.py", "experiments/runner.py", "experiments/store.py",
 })
 """Modules (relative to ``ada/``) that cannot change a cell's result: editing them keeps the cache."""

@@ -110,6 +110,10 @@ class UsageSummary:
     unpriced_models: tuple[str, ...]
     by_kind: tuple[tuple[str, int, int, int], ...] = field(default=())
     """(kind, calls, prompt_tokens, completion_tokens) for each request kind."""
+    used_prompt_tokens: int = 0
+    used_completion_tokens: int = 0
+    """Tokens of every answer used, cache hits included: what the run's requests consumed, the
+    same whether a run was interrupted and resumed or not (the totals above count what was paid)."""
 
     def render(self) -> str:
         lines = []
@@ -204,6 +208,8 @@ class Accountant:
             cached_calls=len(recs) - len(live),
             prompt_tokens=sum(r.usage.prompt_tokens for r in live),
             completion_tokens=sum(r.usage.completion_tokens for r in live),
+            used_prompt_tokens=sum(r.usage.prompt_tokens for r in recs),
+            used_completion_tokens=sum(r.usage.completion_tokens for r in recs),
             dollars=round(sum(r.dollars for r in live), 10),
             estimated=any(r.usage.estimated for r in live),
             simulated=any(r.provenance.simulated for r in recs),

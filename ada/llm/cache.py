@@ -20,11 +20,12 @@ import threading
 from pathlib import Path
 from typing import Iterator, Sequence
 
+from ada.errors import FileFormatError
 from ada.llm.backend import BaseBackend
 from ada.llm.journal import ReceiptJournal
 from ada.llm.types import ChatRequest, Completion, Provenance, SampleReply, Usage, cache_key, request_key
 
-CACHE_FILENAME = "llm_cache.sqlite"
+CACHE_FILENAME = "llm-cache.sqlite"
 JOURNAL_SUFFIX = ".pending.jsonl"
 
 _SCHEMA = """
@@ -48,6 +49,10 @@ CREATE TABLE IF NOT EXISTS completions (
 """
 
 
+_COLUMNS = ["key", "request_key", "sample", "model", "kind", "tag_key", "iteration", "text", "finish_reason",
+            "prompt_tokens", "completion_tokens", "usage_estimated", "backend", "source", "simulated"]
+
+
 class SqliteCache:
     """A thread-safe sqlite store of :class:`SampleReply` s by cache key."""
 
@@ -55,17 +60,52 @@ class SqliteCache:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._lock = threading.Lock()
-        self._conn = sqlite3.connect(str(self.path), check_same_thread=False, isolation_level=None)
+        self._conn = self._open()
         journal_path = self.path.with_name(self.path.name + JOURNAL_SUFFIX)
         self._journal: ReceiptJournal | None = ReceiptJournal(journal_path) if journal_path.exists() else None
-        with self._lock:
-            self._conn.execute(_SCHEMA)
         if self._journal is not None:  # killed between the sqlite commit and the journal cleanup
             self._journal.discard([k for k in self._journal.keys() if self._get_committed(k) is not None])
 
+    def _open(self) -> sqlite3.Connection:
+        """Connect and check the file is an ada cache (a truncated or foreign file is a
+        ``FileFormatError`` naming it; nothing is overwritten)."""
+        try:
+            conn = sqlite3.connect(str(self.path), check_same_thread=False, isolation_level=None)
+            conn.execute(_SCHEMA)
+            conn.execute("SELECT COUNT(*) FROM completions").fetchone()
+            cols = [r[1] for r in conn.execute("PRAGMA table_info(completions)")]
+        except sqlite3.DatabaseError as e:
+            raise FileFormatError(self.path, f"not a readable ada LLM cache (sqlite: {e}); move it away to start "
+                                             f"a new cache, or restore it") from None
+        if cols != _COLUMNS:
+            conn.close()
+            raise FileFormatError(self.path, f"an LLM cache of another layout (columns {', '.join(cols)})")
+        return conn
+
+    def canonicalize(self) -> None:
+        """Rewrite the file with its rows in key order in one transaction, so its bytes depend only on
+        its rows — not on how batches, resumes or concurrency grouped the writes (a run directory is
+        then byte-identical whenever its answers are). Staged answers are left in the journal."""
+        tmp = self.path.with_name(self.path.name + ".canonical")
+        with self._lock:
+            rows = self._conn.execute("SELECT * FROM completions ORDER BY key").fetchall()
+            if tmp.exists():
+                tmp.unlink()
+            out = sqlite3.connect(str(tmp), isolation_level=None)
+            try:
+                out.execute(_SCHEMA)
+                out.execute("BEGIN")
+                out.executemany("INSERT INTO completions VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", rows)
+                out.execute("COMMIT")
+            finally:
+                out.close()
+            self._conn.close()
+            os.replace(tmp, self.path)
+            self._conn = sqlite3.connect(str(self.path), check_same_thread=False, isolation_level=None)
+
     @classmethod
     def for_run_dir(cls, run_dir: str | os.PathLike[str]) -> "SqliteCache":
-        """The cache file ``<run_dir>/llm_cache.sqlite``."""
+        """The cache file ``<run_dir>/llm-cache.sqlite``."""
         return cls(Path(run_dir) / CACHE_FILENAME)
 
     @property

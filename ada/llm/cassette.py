@@ -41,7 +41,7 @@ from typing import Any, Sequence
 import vcr
 from vcr.errors import CannotOverwriteExistingCassetteException
 
-from ada.errors import ConfigError, DataNotFound, ReplayMismatch, ReplayMiss
+from ada.errors import FileFormatError, ConfigError, DataNotFound, ReplayMismatch, ReplayMiss
 from ada.llm.backend import BaseBackend
 from ada.llm.diff import describe_body as _describe_body
 from ada.llm.diff import first_difference as _first_difference
@@ -129,6 +129,13 @@ class CassetteBackend(BaseBackend):
         self.mode = mode
         if mode == "replay" and not self.path.exists():
             raise DataNotFound(f"cassette not found for strict replay: {self.path}")
+        if mode == "replay" and self.path.suffix == ".json":  # a truncated file: one clear error naming it
+            from ada.io import read_json
+
+            data = read_json(self.path, "cassette")
+            if not isinstance(data, dict) or not data.get("interactions"):
+                raise FileFormatError(self.path, "the cassette holds no recorded interactions (an empty or "
+                                                 "unfinished recording); record it again")
         if send_tag is None:
             send_tag = mode != "record" and self._recorded_bodies_have_tags()
         if inner is None:

@@ -33,7 +33,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 from urllib.parse import parse_qsl
 
 from ada.errors import ConfigError
@@ -71,8 +71,8 @@ def parse_spec(spec: str) -> BackendSpec:
         raise ConfigError("empty LLM backend spec")
     kind, _, rest = text.partition(":")
     kind = kind.strip().lower()
-    if kind not in KINDS:
-        raise ConfigError(f"unknown LLM backend {kind!r} in spec {spec!r}; expected one of {', '.join(KINDS)}")
+    if kind not in _BACKENDS:
+        raise ConfigError(f"unknown LLM backend {kind!r} in spec {spec!r}; expected one of {', '.join(_BACKENDS)}")
     query = ""
     if "?" in rest:
         rest, _, query = rest.rpartition("?")
@@ -126,6 +126,31 @@ def _rates(spec: BackendSpec, rates: ErrorRates | None) -> ErrorRates:
     return replace(base, **overrides) if overrides else base
 
 
+@dataclass(frozen=True)
+class BuildContext:
+    """What a backend factory gets besides its spec: the keyword arguments of :func:`make_backend`,
+    and the spec's common options already read (``retry``, ``timeout_s``, ``send_tag``)."""
+
+    oracle: GroundTruthOracle | None = None
+    rates: ErrorRates | None = None
+    data_root: str | os.PathLike[str] | None = None
+    api_key: str | None = None
+    sleep: Sleep | None = None
+    cassette_mode: str | None = None
+    send_tag: bool | None = None
+    retry: RetryPolicy | None = None
+    timeout_s: float | None = None
+
+
+BackendFactory = Callable[[BackendSpec, BuildContext], Backend]
+_BACKENDS: dict[str, BackendFactory] = {}
+
+
+def register_backend(kind: str, factory: BackendFactory) -> None:
+    """Make ``kind:...`` specs build their backend with ``factory(spec, context)``."""
+    _BACKENDS[kind] = factory
+
+
 def make_backend(
     spec: str | BackendSpec,
     *,
@@ -138,62 +163,65 @@ def make_backend(
     send_tag: bool | None = None,
     timeout: float | None = None,
 ) -> Backend:
-    """Build the backend a spec names. Keyword arguments fill what a spec string cannot carry.
-
-    ``timeout`` (``--llm-timeout``): seconds per HTTP request (openai and recording cassettes).
-    """
+    """Build the backend a spec names (by its registered kind). Keyword arguments fill what a spec
+    string cannot carry. ``timeout`` (``--llm-timeout``): seconds per HTTP request (openai and
+    recording cassettes)."""
     s = parse_spec(spec) if isinstance(spec, str) else spec
     attempts = _number(s, "attempts", int)
-    retry = RetryPolicy(max_attempts=attempts) if attempts else None
-    timeout_s = _number(s, "timeout", float, timeout)
     tag_opt = _bool(s.option("send_tag"))
-    if s.kind == "openai":
-        from ada.llm.openai_backend import OpenAIBackend, OpenAIConfig
+    ctx = BuildContext(oracle, rates, data_root, api_key, sleep, cassette_mode,
+                       send_tag if send_tag is not None else tag_opt,
+                       RetryPolicy(max_attempts=attempts) if attempts else None,
+                       _number(s, "timeout", float, timeout))
+    return _BACKENDS[s.kind](s, ctx)
 
-        cfg = OpenAIConfig.from_env(
-            model=s.target or None,
-            base_url=s.url,
-            api_key=api_key,
-            send_tag=send_tag if send_tag is not None else tag_opt,
-            sample_mode=s.option("sample_mode"),
-            seed_base=_number(s, "seed_base", int),
-            retry=retry,
-            timeout_s=timeout_s,
-        )
-        return OpenAIBackend(cfg, sleep=sleep)
-    if s.kind == "cassette":
-        mode = cassette_mode or s.option("mode", "replay") or "replay"
-        from ada.llm.tape import is_tape
 
-        if mode == "replay" and is_tape(s.target):
-            from ada.llm.tape_backend import TapeBackend
+def _openai(s: BackendSpec, ctx: BuildContext) -> Backend:
+    from ada.llm.openai_backend import OpenAIBackend, OpenAIConfig
 
-            return TapeBackend(Path(s.target))
-        from ada.llm.cassette import CassetteBackend
+    cfg = OpenAIConfig.from_env(
+        model=s.target or None, base_url=s.url, api_key=ctx.api_key, send_tag=ctx.send_tag,
+        sample_mode=s.option("sample_mode"), seed_base=_number(s, "seed_base", int), retry=ctx.retry,
+        timeout_s=ctx.timeout_s,
+    )
+    return OpenAIBackend(cfg, sleep=ctx.sleep)
 
-        return CassetteBackend(
-            Path(s.target),
-            mode,
-            model=s.option("model"),
-            base_url=s.option("url"),
-            api_key=api_key,
-            send_tag=send_tag if send_tag is not None else tag_opt,
-            retry=retry,
-            sleep=sleep,
-            timeout_s=timeout_s,
-        )
-    if s.kind == "published":
-        from ada.llm.published import PublishedRunBackend
 
-        return PublishedRunBackend(
-            s.target,
-            data_root=data_root if data_root is not None else s.option("data_root"),
-            on_miss=s.option("on_miss", "raise") or "raise",
-            iterations=s.option("iterations", "exact") or "exact",
-        )
+def _cassette(s: BackendSpec, ctx: BuildContext) -> Backend:
+    mode = ctx.cassette_mode or s.option("mode", "replay") or "replay"
+    from ada.llm.tape import is_tape
+
+    if mode == "replay" and is_tape(s.target):
+        from ada.llm.tape_backend import TapeBackend
+
+        return TapeBackend(Path(s.target))
+    from ada.llm.cassette import CassetteBackend
+
+    return CassetteBackend(
+        Path(s.target), mode, model=s.option("model"), base_url=s.option("url"), api_key=ctx.api_key,
+        send_tag=ctx.send_tag, retry=ctx.retry, sleep=ctx.sleep, timeout_s=ctx.timeout_s,
+    )
+
+
+def _published(s: BackendSpec, ctx: BuildContext) -> Backend:
+    from ada.llm.published import PublishedRunBackend
+
+    return PublishedRunBackend(
+        s.target,
+        data_root=ctx.data_root if ctx.data_root is not None else s.option("data_root"),
+        on_miss=s.option("on_miss", "raise") or "raise",
+        iterations=s.option("iterations", "exact") or "exact",
+    )
+
+
+def _simulated(s: BackendSpec, ctx: BuildContext) -> Backend:
     from ada.llm.simulated.model import SimulatedBackend
 
-    return SimulatedBackend(oracle, seed=int(s.target or 0), rates=_rates(s, rates))
+    return SimulatedBackend(ctx.oracle, seed=int(s.target or 0), rates=_rates(s, ctx.rates))
+
+
+for _kind, _factory in zip(KINDS, (_openai, _cassette, _published, _simulated)):
+    register_backend(_kind, _factory)
 
 
 def make_llm(
@@ -212,7 +240,7 @@ def make_llm(
     """``make_llm("published:mining", run_dir="runs/x")`` -> an :class:`LLM` over that backend.
 
     ``cache`` is a :class:`SqliteCache` or a file path; ``run_dir`` puts the cache at
-    ``<run_dir>/llm_cache.sqlite``. ``prices`` is a price mapping (replaces the defaults) or a
+    ``<run_dir>/llm-cache.sqlite``. ``prices`` is a price mapping (replaces the defaults) or a
     JSON/TOML file (merged over them; :mod:`ada.llm.prices`). ``concurrency``: backend calls in
     flight per batch (default :data:`~ada.llm.client.DEFAULT_CONCURRENCY`; network backends only).
     ``record``: write every answer to this ada cassette (``record_mode`` ``"append"``, the default,

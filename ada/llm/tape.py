@@ -23,13 +23,14 @@ fills a run's cache under the same keys as the live run did.
 
 from __future__ import annotations
 
+import gzip
 import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from ada.errors import ConfigError, DataNotFound
+from ada.errors import DataNotFound, FileFormatError
 from ada.llm.types import Provenance, RequestTag, Usage
 
 FORMAT = "ada-cassette/1"
@@ -124,32 +125,54 @@ class Tape:
         return "\n".join(lines) + "\n"
 
 
+GZIP_MAGIC = b"\x1f\x8b"
+
+
+def _read(p: Path) -> str:
+    """The cassette's text; a ``.gz`` cassette (gzip, any name) is decompressed."""
+    data = p.read_bytes()
+    if data[:2] == GZIP_MAGIC:
+        try:
+            data = gzip.decompress(data)
+        except (OSError, EOFError) as err:
+            raise FileFormatError(p, f"a damaged gzip cassette ({err}); re-record it") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise FileFormatError(p, f"not UTF-8 text at byte {err.start}: not a cassette") from None
+
+
 def is_tape(path: str | os.PathLike[str]) -> bool:
-    """True if ``path`` is an ada cassette (as opposed to a vcrpy cassette)."""
+    """True if ``path`` is an ada cassette (as opposed to a vcrpy cassette), gzipped or not."""
     p = Path(path)
     if not p.is_file():
         return False
     with p.open("rb") as f:
         head = f.read(256)
+    if head[:2] == GZIP_MAGIC:
+        try:
+            with gzip.open(p, "rb") as g:
+                head = g.read(256)
+        except (OSError, EOFError):
+            return True  # a damaged gzip cassette: reading it reports the damage
     return b'"format": "ada-cassette/' in head or b'"format":"ada-cassette/' in head
 
 
 def read_tape(path: str | os.PathLike[str]) -> Tape:
+    from ada.io import parse_json
+
     p = Path(path)
     if not p.exists():
         raise DataNotFound(f"cassette not found: {p}")
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except ValueError as err:
-        raise ConfigError(f"cassette {p} is not valid JSON: {err}") from None
+    data = parse_json(_read(p), p, "cassette")
     if not isinstance(data, dict) or not str(data.get("format", "")).startswith("ada-cassette/"):
-        raise ConfigError(f"{p} is not an ada cassette (no \"format\": \"{FORMAT}\")")
+        raise FileFormatError(p, f"not an ada cassette (no \"format\": \"{FORMAT}\")")
     if data["format"] != FORMAT:
-        raise ConfigError(f"cassette {p} has format {data['format']!r}; this ada reads {FORMAT!r}")
+        raise FileFormatError(p, f"cassette format {data['format']!r}; this ada reads {FORMAT!r}", key="format")
     try:
         answers = tuple(TapeAnswer.from_json(a) for a in data.get("answers", []))
     except (KeyError, TypeError, ValueError) as err:
-        raise ConfigError(f"cassette {p} has a malformed answer: {err}") from None
+        raise FileFormatError(p, f"a malformed answer ({type(err).__name__}: {err})", key="answers") from None
     return Tape(str(data.get("namespace", "llm")), bool(data.get("keyed_by_tag", False)),
                 dict(data.get("requests", {})), answers)
 
@@ -159,5 +182,8 @@ def write_tape(path: str | os.PathLike[str], tape: Tape) -> None:
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     tmp = p.with_name(p.name + ".tmp")
-    tmp.write_text(tape.text(), encoding="utf-8")
+    data = tape.text().encode("utf-8")
+    if p.suffix == ".gz":  # deterministic gzip: no time stamp, no file name
+        data = gzip.compress(data, compresslevel=9, mtime=0)
+    tmp.write_bytes(data)
     os.replace(tmp, p)

@@ -16,7 +16,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from ada.errors import ReplayMiss, ReplayMismatch
+from ada.errors import FileFormatError, ReplayMiss, ReplayMismatch
 from ada.llm.backend import BaseBackend
 from ada.llm.diff import first_difference
 from ada.llm.tape import AnswerKey, TapeAnswer, answer_key, read_tape
@@ -43,6 +43,9 @@ class TapeBackend(BaseBackend):
     def __init__(self, path: str | os.PathLike[str]):
         self.path = Path(path)
         tape = read_tape(self.path)
+        if not tape.answers:
+            raise FileFormatError(self.path, "the cassette holds no answers (an empty or unfinished recording); "
+                                             "record it again")
         self.tape = tape
         self.keyed_by_tag = tape.keyed_by_tag
         self.cache_namespace = tape.namespace

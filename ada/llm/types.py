@@ -23,6 +23,10 @@ from ada.errors import ConfigError
 SIMULATED_FINGERPRINT = "ada-simulated"
 """``system_fingerprint`` the simulated endpoint puts in every response (so replays stay labelled)."""
 
+SIMULATED_MODEL = "ada-simulated-test-double"
+"""The model name requests to the simulated endpoint carry (and so cassettes recorded from it): never
+an LLM's name."""
+
 Kind = Literal["goal", "decompose", "operator", "other"]
 KINDS: tuple[str, ...] = get_args(Kind)
 Role = Literal["system", "user", "assistant"]

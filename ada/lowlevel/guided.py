@@ -33,25 +33,29 @@ from ada.lowlevel.policy import Policy, PolicyRecord, hindsight_records, lift_re
 from ada.lowlevel.search import DEFAULT_BUDGET, SearchMethod, SearchResult, bfs
 from ada.lowlevel.subgoal import as_subgoal, pending_literals, subgoal_holds
 
+from pydantic import Field
+
+from ada.settings import Settings
+
 S = TypeVar("S", bound=Hashable)
 
 
-@dataclass(frozen=True, slots=True)
-class PolicyConfig:
-    """How the policy is used and what is recorded. Defaults keep each search's cost bounded."""
+class PolicyConfig(Settings):
+    """How the policy is used and what is recorded. Defaults keep each search's cost bounded (every
+    limit counts work: literals, steps, nodes, candidates — never time)."""
 
     use_policy: bool = True  # try learned trajectories before BFS
     record: bool = True  # return an updated policy (False: the input policy comes back unchanged)
-    max_trajectories_per_key: int = 4
-    max_key_literals: int = 8  # hindsight: skip changes with more literals
-    max_trajectory_length: int = 12  # hindsight: skip longer paths
-    max_context_atoms: int = 32
-    max_observations: int = 2000  # hindsight: shallowest generated nodes considered per search
-    max_policy_attempts: int = 8  # simulated groundings per search
-    max_bindings: int = 2  # groundings tried per trajectory
-    max_candidates: int = 64  # (key, trajectory) pairs considered per search
-    max_extra_literals: int | None = None  # side-effect literals allowed in a reused key
-    max_join_steps: int | None = 20_000  # candidate facts tried per context join (bind_context)
+    max_trajectories_per_key: int = Field(4, ge=1)
+    max_key_literals: int = Field(8, ge=1)  # hindsight: skip changes with more literals
+    max_trajectory_length: int = Field(12, ge=1)  # hindsight: skip longer paths
+    max_context_atoms: int = Field(32, ge=0)
+    max_observations: int = Field(2000, ge=0)  # hindsight: shallowest generated nodes considered per search
+    max_policy_attempts: int = Field(8, ge=0)  # simulated groundings per search
+    max_bindings: int = Field(2, ge=1)  # groundings tried per trajectory
+    max_candidates: int = Field(64, ge=0)  # (key, trajectory) pairs considered per search
+    max_extra_literals: int | None = Field(None, ge=0)  # side-effect literals allowed in a reused key
+    max_join_steps: int | None = Field(20_000, ge=1)  # candidate facts tried per context join (bind_context)
 
 
 DEFAULT_CONFIG = PolicyConfig()

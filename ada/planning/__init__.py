@@ -5,40 +5,34 @@
 - ``fd`` / ``fast-downward`` — Fast Downward (``lama-first``) on ada's canonical PDDL (default for
   small groundings, e.g. ALFRED after pruning);
 - ``up`` / ``up:ENGINE`` — any unified-planning oneshot engine, through a unified-planning Problem;
-- ``lifted`` — ada's lifted planner for domains that defeat grounding (Mini Minecraft), when installed.
+- ``lifted`` — ada's lifted planner (work-budgeted) for domains that defeat grounding (Mini
+  Minecraft; ALFRED's default too);
+- ``auto`` — decides per task from a cheap estimate of the grounding size: Fast Downward for small
+  groundings, the lifted planner for large ones (``ada.planning.auto``); the result names the planner
+  that answered.
+
+Planners are registered by name (``ada.planning.registry.register_planner``).
 """
 
 from __future__ import annotations
 
 from ada.core.domain import Domain
 from ada.core.problem import Problem
-from ada.errors import ConfigError
 from ada.planning.base import Planner, PlanResult, PlanStatus
 from ada.planning.budget import PlanningBudget
 from ada.planning.cache import CachedPlanner, PlanCache
 from ada.planning.fast_downward import FastDownwardPlanner
+from ada.planning.registry import make_planner, planner_names, register_planner
 from ada.planning.validate import ValidationReport, validate_plan
 
 
-def make_planner(name: str = "fd", budget: PlanningBudget | None = None) -> Planner:
-    """A planner by name (see the module docstring). ``budget``: the lifted planner's work budget
-    (default ``PlanningBudget()``); Fast Downward and unified-planning engines have none (only the
-    safety net given to ``plan``)."""
-    if name in ("fd", "fast-downward", "fast-downward:lama-first"):
-        return FastDownwardPlanner()
-    if name.startswith("fast-downward:"):
-        return FastDownwardPlanner(alias=name.split(":", 1)[1])
-    if name == "up" or name.startswith("up:"):
-        from ada.planning.up_planner import UnifiedPlanningPlanner
+def _auto(arg, budget):
+    from ada.planning.auto import AutoPlanner
 
-        return UnifiedPlanningPlanner(name.split(":", 1)[1] if ":" in name else "fast-downward")
-    if name.startswith("lifted"):
-        try:
-            from ada.planning.lifted import LiftedPlanner
-        except ImportError as e:  # pragma: no cover
-            raise ConfigError(f"lifted planner unavailable: {e}") from e
-        return LiftedPlanner(budget=budget if budget is not None else PlanningBudget())
-    raise ConfigError(f"unknown planner {name!r} (known: fd, fast-downward:ALIAS, up[:ENGINE], lifted)")
+    return AutoPlanner(budget=budget)
+
+
+register_planner("auto", _auto, help="Fast Downward for small groundings, else the lifted planner (ada.planning.auto)")
 
 
 def plan(domain: Domain, problem: Problem, timeout: float | None = None, planner: Planner | str = "fd") -> PlanResult:
@@ -48,5 +42,5 @@ def plan(domain: Domain, problem: Problem, timeout: float | None = None, planner
 
 __all__ = [
     "CachedPlanner", "FastDownwardPlanner", "PlanCache", "PlanResult", "PlanStatus", "Planner", "PlanningBudget",
-    "ValidationReport", "make_planner", "plan", "validate_plan",
+    "ValidationReport", "make_planner", "plan", "planner_names", "register_planner", "validate_plan",
 ]

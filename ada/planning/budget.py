@@ -27,9 +27,10 @@ reaches it (the slowest call of those runs took a small fraction of it).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 
-from ada.errors import ConfigError
+from pydantic import Field
+
+from ada.settings import Settings
 
 DEFAULT_MAX_EVALUATIONS = 20_000
 """Lifted search: heuristic evaluations per planner call (see the module docstring)."""
@@ -41,21 +42,12 @@ DEFAULT_SAFETY_SECONDS = 600.0
 """Wall-clock safety net per planner call (a hit is non-reproducible, never "unsolved")."""
 
 
-@dataclass(frozen=True, slots=True)
-class PlanningBudget:
+class PlanningBudget(Settings):
     """The work limits of one planner call (and the safety net, which is not part of any key)."""
 
-    max_evaluations: int = DEFAULT_MAX_EVALUATIONS
-    max_grounding: int = DEFAULT_MAX_GROUNDING
-    safety_seconds: float = DEFAULT_SAFETY_SECONDS
-
-    def __post_init__(self) -> None:
-        if self.max_evaluations < 1:
-            raise ConfigError(f"max_evaluations must be >= 1, got {self.max_evaluations}")
-        if self.max_grounding < 1:
-            raise ConfigError(f"max_grounding must be >= 1, got {self.max_grounding}")
-        if not self.safety_seconds > 0:
-            raise ConfigError(f"safety_seconds must be > 0, got {self.safety_seconds}")
+    max_evaluations: int = Field(DEFAULT_MAX_EVALUATIONS, ge=1)
+    max_grounding: int = Field(DEFAULT_MAX_GROUNDING, ge=1)
+    safety_seconds: float = Field(DEFAULT_SAFETY_SECONDS, gt=0)
 
     @property
     def key(self) -> str:

@@ -62,11 +62,15 @@ class StateSpec:
     ``categories``: binary predicates ``(P obj C)`` whose second argument names the object's
     category (Mini Minecraft ``object-of-type``; ALFRED ``objectType``, ``receptacleType``).
     ``properties``: unary predicates ``(P obj)`` printed as flags (ALFRED ``pickupable``, ...).
-    Every other fact (locations, adjacency, containment) is left out of the prompt.
+    ``facts``: predicates whose initial-state atoms are printed as PDDL facts after the objects
+    (``(on b1 b2) (clear b1) ...``, sorted) — for relational states such as a classic planning
+    domain's, where categories and flags say too little. Every other fact (locations, adjacency,
+    containment) is left out of the prompt.
     """
 
     categories: tuple[str, ...] = ()
     properties: tuple[str, ...] = ()
+    facts: tuple[str, ...] = ()
 
 
 MINECRAFT_STATE = StateSpec(categories=("object-of-type",), properties=("agent-at", "inventory-empty"))
@@ -116,11 +120,17 @@ def describe_state(
 
 
 def render_state(problem: Problem, spec: StateSpec, prefix: str = ";; ") -> str:
-    """The initial state as unary facts, one object per line, then the other objects by type."""
+    """The initial state as unary facts, one object per line, then the other objects by type (then
+    the ``spec.facts`` atoms, if the spec names any)."""
     lines, rest = describe_state(problem.objects, problem.init, spec)
     out = [f"{prefix}{line}" for line in lines]
     for type_name, names in rest:
         out.append(f"{prefix}{type_name}: {' '.join(names)}")
+    if spec.facts:
+        wanted = set(spec.facts)
+        facts = [a.to_pddl() for a in sorted(problem.init) if a.predicate in wanted]
+        if facts:
+            out.extend(prefix + line for line in _wrap_words(["facts:", *facts], "", width=WRAP - len(prefix)))
     return "\n".join(out)
 
 

@@ -1,6 +1,6 @@
 """ALFRED as a learning environment: what ``ada learn alfred``, the baselines and Table 1 use.
 
-``alfred_environment()`` bundles, for the learning loop (``ada.environments.LearningEnvironment``):
+``alfred_environment()`` bundles, for the learning loop (``ada.envs.base.LearningEnvironment``):
 
 - the vocabulary P (``alfred_vocabulary``: the reference domain's 25 predicates and type constants);
 - the **initial library** the learner is given — the paper's pick-and-place operators
@@ -107,7 +107,7 @@ def alfred_environment(
     """The ALFRED learning environment (see the module doc). ``check_station`` and
     ``distinct_parameters`` are Mini Minecraft settings, accepted and ignored so that callers can pass
     the same keywords for every benchmark."""
-    from ada.environments import LearningEnvironment
+    from ada.envs.base import LearningEnvironment
     from ada.envs.alfred.operators import ground_truth_library, initial_library
     from ada.envs.alfred.solve import ALFRED_BUDGET
     from ada.envs.alfred.tasks import simulator_for
@@ -178,8 +178,8 @@ def ground_truth_plans(tasks: Sequence[Task], library: Library | None = None, *,
 
 
 def alfred_oracle(tasks: Sequence[Task]):
-    """The simulated model's ground truth for ALFRED ``tasks`` (``ada.environments.TaskOracle``)."""
-    from ada.environments import TaskOracle
+    """The simulated model's ground truth for ALFRED ``tasks`` (``ada.envs.base.TaskOracle``)."""
+    from ada.envs.base import TaskOracle
     from ada.envs.alfred.operators import ground_truth_library
     from ada.envs.alfred.vocabulary import alfred_vocabulary
 
@@ -191,6 +191,26 @@ def alfred_oracle(tasks: Sequence[Task]):
         operators={o.name: o.to_pddl(indent="") for o in gt},
         vocabulary=alfred_vocabulary(),
     )
+
+
+def _register() -> None:
+    from ada.envs.registry import BenchmarkSpec, register
+
+    for name in ALFRED_TASK_SETS:
+        register(BenchmarkSpec(
+            name=name, family="alfred",
+            environment=lambda _n=name, **kw: alfred_environment(_n, **kw),
+            tasks=lambda *, _n=name, source="reference", seed=0, **kw: load_alfred_tasks(_n, **kw),
+            oracle=lambda tasks, **_: alfred_oracle(tasks),
+            sources=("reference",),
+            description="ALFRED " + ALFRED_TASK_SETS[name] + " (the authors' task lists on the real scenes)",
+            # repair keeps unrequired deletes: ALFRED's reference operators delete atoms their
+            # preconditions do not require (holdsAny; a slice deletes isHot)
+            config_defaults={"balance": "off"},
+        ))
+
+
+_register()
 
 
 __all__ = [

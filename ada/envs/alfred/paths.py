@@ -1,4 +1,5 @@
-"""Where the ALFRED data lives: ``$ADA_DATA`` or ``../shared/data`` beside the project root.
+"""Where the ALFRED data lives under the data root (``ada.paths.data_root``: ``$ADA_DATA`` or
+``../shared/data`` beside the project root).
 
 The data is third-party and read-only; nothing from it is copied into the project.
 """
@@ -9,18 +10,12 @@ import os
 from pathlib import Path
 
 from ada.errors import DataNotFound
-
-PROJECT_ROOT = Path(__file__).resolve().parents[3]
+from ada.paths import data_root as _data_root
 
 
 def shared_data_root(explicit: str | os.PathLike | None = None) -> Path:
-    """``explicit``, else ``$ADA_DATA``, else ``<project>/../shared/data`` (existence not checked)."""
-    if explicit is not None:
-        return Path(explicit)
-    env = os.environ.get("ADA_DATA")
-    if env:
-        return Path(env)
-    return PROJECT_ROOT.parent / "shared" / "data"
+    """The data root (``ada.paths.data_root``; existence not checked)."""
+    return _data_root(explicit)
 
 
 def alfred_root(data_root: str | os.PathLike | None = None) -> Path:

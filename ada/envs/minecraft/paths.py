@@ -6,21 +6,14 @@ import os
 from pathlib import Path
 
 from ada.errors import DataNotFound
+from ada.paths import data_root as _data_root
 
 REFERENCE_DIR = "ada-reference"
 
 
 def shared_data_root(data_root: str | os.PathLike | None = None) -> Path:
-    """``data_root``, else ``$ADA_DATA``, else ``../shared/data`` beside the project root."""
-    try:
-        from ada.paths import data_root as _project_data_root
-    except ImportError:  # pragma: no cover - ada.paths is part of the project
-        if data_root is not None:
-            return Path(data_root)
-        if os.environ.get("ADA_DATA"):
-            return Path(os.environ["ADA_DATA"])
-        return Path(__file__).resolve().parents[3].parent / "shared" / "data"
-    return _project_data_root(data_root)
+    """The data root (``ada.paths.data_root``: ``data_root``, else ``$ADA_DATA``, else ``../shared/data``)."""
+    return _data_root(data_root)
 
 
 def reference_file(relative: str, data_root: str | os.PathLike | None = None) -> Path:

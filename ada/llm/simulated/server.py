@@ -30,7 +30,7 @@ from ada.errors import AdaError
 from ada.llm.accounting import approx_prompt_tokens
 from ada.llm.simulated.behaviour import ServerBehaviour, request_id
 from ada.llm.simulated.model import SimulatedBackend
-from ada.llm.types import SIMULATED_FINGERPRINT, ChatRequest, RequestTag, sample_key
+from ada.llm.types import SIMULATED_FINGERPRINT, SIMULATED_MODEL, ChatRequest, RequestTag, sample_key
 
 DROP = None
 """What :meth:`SimulatedServer.respond` returns for a connection to be closed without an answer."""
@@ -87,7 +87,7 @@ class SimulatedServer:
 
         return OpenAIConfig(model=model, base_url=self.base_url, send_tag=True, **kwargs)
 
-    def spec(self, model: str = "gpt-3.5-turbo-16k") -> str:
+    def spec(self, model: str = SIMULATED_MODEL) -> str:
         """The ``--llm`` spec for this endpoint: ``openai:MODEL@URL?send_tag=1``."""
         return f"openai:{model}@{self.base_url}?send_tag=1"
 

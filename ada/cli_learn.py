@@ -1,0 +1,231 @@
+"""What ``ada learn`` does between the command line and ``ada.learning.learn_benchmark``: every
+option checked before a file is written, a resumed run continued with its stored settings (an
+option that contradicts them is an error naming both values), progress that reaches a log file as
+well as a terminal, and one clear line (never a traceback) for everything that can go wrong.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ada.errors import AdaError, ConfigError, ReplayMiss
+
+DEFAULTS = {"benchmark": "mining", "iterations": 2, "seed": 0, "source": "generated"}
+"""What an option not given means for a new run (a resumed run uses its stored settings)."""
+
+SOURCES = ("generated", "reference")
+
+
+@dataclass(frozen=True)
+class LearnRequest:
+    """The options the user gave (``asked``: only those given) and where the run goes."""
+
+    asked: dict[str, Any]
+    out: Path | None = None
+    resume: Path | None = None
+    llm_concurrency: int | None = None
+    llm_timeout: float | None = None
+    record: Path | None = None
+    stdout_is_terminal: bool | None = field(default=None)
+
+
+def run_dir_name(setup_kwargs: dict[str, Any], benchmark: str) -> Path:
+    """``runs/BENCHMARK-LLM-SOURCE-sSEED`` — the LLM's kind and the task source both in the name, so
+    a generated-task and a reference-task run never collide."""
+    llm = setup_kwargs.get("llm") or "cassette"
+    kind = llm.split(":")[0].split("?")[0]
+    safe = benchmark.replace(":", "-").replace("/", "-")
+    return Path("runs") / f"{safe}-{kind}-{setup_kwargs.get('source', 'generated')}-s{setup_kwargs.get('seed', 0)}"
+
+
+CORE = ("llm", "source", "seed", "iterations", "check_station", "planner", "limit", "strict_replay", "data_root")
+"""The settings every run stores (None: the benchmark's default), in ``config.json``'s ``setup``."""
+
+
+def new_run_setup(asked: dict[str, Any]) -> dict[str, Any]:
+    """A new run's settings: every core setting (given or default), then the optional ones given."""
+    kwargs: dict[str, Any] = {k: asked.get(k, DEFAULTS.get(k, False if k == "strict_replay" else None)) for k in CORE}
+    if kwargs["llm"] == "published":
+        kwargs["source"] = "reference"  # the authors' runs answer their own tasks
+    kwargs.update({k: v for k, v in asked.items() if k not in CORE and k != "benchmark"})
+    return kwargs
+
+
+def check_options(asked: dict[str, Any]) -> None:
+    """Everything that can be checked before a file is written (names, files, specs)."""
+    from ada.envs.registry import benchmark as spec_of
+    from ada.llm.spec import parse_spec
+    from ada.planning.registry import make_planner
+
+    if asked.get("domain") is None and any(asked.get(k) is not None for k in ("problems", "given", "language")):
+        raise ConfigError("--problems, --given and --language go with --domain DOMAIN.pddl")
+    if asked.get("domain") is not None:
+        if asked.get("problems") is None:
+            raise ConfigError("--domain needs --problems DIR_OR_GLOB (the problem files)")
+        for key in ("domain", "language"):
+            if asked.get(key) is not None and not Path(asked[key]).is_file():
+                raise ConfigError(f"--{key}: file not found: {asked[key]}")
+    elif "benchmark" in asked:
+        spec_of(asked["benchmark"])  # unknown: a ConfigError listing the known ones
+    if asked.get("source") is not None and asked["source"] not in SOURCES:
+        raise ConfigError(f"--source must be one of {', '.join(SOURCES)}, got {asked['source']!r}")
+    if asked.get("llm") is not None and asked["llm"] not in ("published",) and not asked["llm"].startswith("published-strict"):
+        parse_spec(asked["llm"])
+        if asked["llm"].startswith("cassette:"):
+            path = Path(asked["llm"][len("cassette:"):].split("?", 1)[0])
+            if not path.is_file():
+                raise ConfigError(f"--llm cassette: file not found: {path}")
+    if asked.get("planner") is not None:
+        make_planner(asked["planner"])
+    if asked.get("data_root") is not None and not Path(asked["data_root"]).is_dir():
+        raise ConfigError(f"--data: not a folder: {asked['data_root']}")
+
+
+def resumed_setup(stored: dict[str, Any], asked: dict[str, Any], run: Path) -> dict[str, Any]:
+    """The stored settings, with ``iterations`` raised if asked; any other option that differs from
+    the stored value is an error naming both (a resumed run is the run that was started)."""
+    conflicts = []
+    for k, v in asked.items():
+        if k == "benchmark":
+            continue
+        old = stored.get(k)
+        if k == "iterations" and old is not None and v >= old:
+            continue
+        if v != old:
+            conflicts.append(f"--{k.replace('_', '-')} {v!r} (the run was started with {old!r})")
+    if conflicts:
+        raise ConfigError(f"{run} is resumed with its stored settings ({run / 'config.json'}); these options "
+                          f"contradict them: {'; '.join(conflicts)}. Start a new run with --out to change them.")
+    return {**stored, **({"iterations": asked["iterations"]} if "iterations" in asked else {})}
+
+
+class Progress:
+    """Progress for a terminal (a rich bar) and, when output goes to a file or a pipe, one plain
+    line per step and every tenth of a step's tasks — so a long run is never silent."""
+
+    def __init__(self, console, terminal: bool):
+        self.console = console
+        self.terminal = terminal
+        self._bar = None
+        self._last: tuple = ()
+
+    def __enter__(self) -> "Progress":
+        if self.terminal:
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress as Bar, TextColumn
+
+            self._bar = Bar(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                            TextColumn("{task.fields[info]}"), console=self.console, transient=True)
+            self._bar.__enter__()
+            self._task = self._bar.add_task("starting", total=1, info="")
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(*exc)
+
+    def event(self, kind, iteration, done, total, **info) -> None:
+        extra = f"solved {info['solved']}" if "solved" in info else info.get("name", "")
+        if self._bar is not None:
+            self._bar.update(self._task, description=f"iteration {iteration}: {kind}", completed=done, total=total,
+                             info=extra)
+            return
+        step = max(1, total // 10)
+        if done == total or done % step == 0:
+            key = (iteration, kind, done)
+            if key != self._last:
+                self._last = key
+                self.print(f"iteration {iteration}: {kind} {done}/{total}" + (f" ({extra})" if extra else ""))
+
+    def print(self, text: str) -> None:
+        (self._bar.console if self._bar is not None else self.console).print(text, highlight=False)
+
+
+def iteration_line(s) -> str:
+    rej = ", ".join(f"{k} {v}" for k, v in s.rejected_by_reason) or "none"
+    return (f"iteration {s.iteration}: solved {s.solved_after}/{s.n_tasks} (+{s.solved_after - s.solved_before})"
+            f" | operators accepted {len(s.accepted)}, rejected: {rej} | library {s.library_size}"
+            f" | LLM calls {s.llm_calls}, tokens {s.prompt_tokens}+{s.completion_tokens}"
+            f" | work: {s.work.evaluations:,} planner evaluations, {s.work.lowlevel_nodes:,} low-level nodes"
+            + (f" | NON-REPRODUCIBLE: {len(s.non_reproducible)} task(s)" if s.non_reproducible else ""))
+
+
+def run_learn(req: LearnRequest) -> int:
+    """``ada learn``: 0 when the run finished, 2 for an error (one line), 130 when interrupted."""
+    from rich.console import Console
+
+    from ada.learning import LLMOptions, learn_benchmark
+    from ada.runs import RunDirectory
+
+    console = Console(soft_wrap=True)
+    terminal = console.is_terminal if req.stdout_is_terminal is None else req.stdout_is_terminal
+    asked = dict(req.asked)
+    run_dir = req.resume
+    try:
+        check_options(asked)
+        options = LLMOptions(req.llm_concurrency, req.llm_timeout, str(req.record) if req.record else None)
+        if req.resume is not None:
+            if req.out is not None:
+                raise ConfigError("give --resume RUN or --out DIR, not both")
+            cfg = RunDirectory(req.resume).config()
+            if asked.get("benchmark") not in (None, cfg["benchmark_asked"]):
+                raise ConfigError(f"{req.resume} is a {cfg['benchmark_asked']} run, not {asked['benchmark']!r}")
+            kwargs = resumed_setup(cfg["setup"], asked, req.resume)
+            benchmark = cfg["benchmark_asked"]
+        else:
+            benchmark = asked.pop("benchmark", DEFAULTS["benchmark"])
+            kwargs = new_run_setup(asked)
+            run_dir = req.out or run_dir_name(kwargs, benchmark if "domain" not in kwargs else
+                                              f"pddl-{Path(kwargs['domain']).stem}")
+            if RunDirectory(run_dir).exists():
+                raise ConfigError(f"{run_dir} already holds a run; use --resume {run_dir} or another --out")
+    except AdaError as e:
+        console.print(f"[red]error:[/red] {e}", highlight=False)
+        return 2
+    t0 = time.perf_counter()
+    progress = Progress(console, terminal)
+    try:
+        with progress:
+            def on_iteration(state, report):
+                progress.print(iteration_line(report.summary))
+
+            extra = {"iterations": asked["iterations"]} if "iterations" in asked else {}
+            if req.resume is not None:
+                state, setup = learn_benchmark(benchmark, req.resume, resume=True, on_event=progress.event,
+                                               on_iteration=on_iteration, llm_options=options, **extra)
+            else:
+                state, setup = learn_benchmark(benchmark, run_dir, on_event=progress.event, on_iteration=on_iteration,
+                                               llm_options=options, **kwargs)
+    except KeyboardInterrupt:
+        console.print(f"interrupted; every answer so far is kept. Continue with: ada learn --resume {run_dir}"
+                      if RunDirectory(run_dir).exists() else "interrupted before the run started; nothing was written",
+                      highlight=False)
+        return 130
+    except AdaError as e:
+        console.print(f"[red]error:[/red] {e}", highlight=False)
+        if isinstance(e, ReplayMiss) and asked.get("llm") is None and req.resume is None:
+            console.print("hint: the project cassette records the default run of this benchmark (every task, the "
+                          "default iterations and seed); other options ask other prompts. For such a run use "
+                          "--llm simulated: the same test double, answering live.", highlight=False)
+        if RunDirectory(run_dir).exists():
+            console.print(f"the answers received so far are kept; continue with: ada learn --resume {run_dir}",
+                          highlight=False)
+        return 2
+    console.print(f"LLM source: {setup.llm_label}", highlight=False)
+    console.print(f"{setup.benchmark}: solved {len(state.solved)}/{len(setup.tasks)} training tasks in "
+                  f"{state.iteration} iteration(s); library of {len(state.library)} operators -> {run_dir}/library.pddl "
+                  f"({time.perf_counter() - t0:.1f}s)", highlight=False)
+    nonrep = sorted({t for h in state.history for t in h.non_reproducible})
+    if nonrep:
+        console.print(f"NON-REPRODUCIBLE: {len(nonrep)} task(s) had a planner call that hit the "
+                      f"{setup.config.planning.safety_seconds:g} s wall-clock safety net; their records depend on this "
+                      f"machine: {', '.join(nonrep[:20])}{' ...' if len(nonrep) > 20 else ''} "
+                      f"(listed in {run_dir}/summary.json). Rerun with a larger --safety-seconds.", highlight=False)
+    sys.stdout.flush()
+    return 0
+
+
+__all__ = ["DEFAULTS", "LearnRequest", "check_options", "resumed_setup", "run_dir_name", "run_learn"]

@@ -1,0 +1,79 @@
+"""What the learning loop needs from an environment (``LearningEnvironment``) and what the simulated
+model answers from (``TaskOracle``). Environment packages (``ada.envs.minecraft``, ``ada.envs.alfred``,
+...) build these and register their benchmarks by name in ``ada.envs.registry``; nothing here
+imports an environment package.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
+
+from ada.core.domain import Library, Vocabulary
+from ada.core.env import Simulator, Task
+from ada.planning.base import Planner
+from ada.planning.budget import PlanningBudget
+from ada.prompts.render import StateSpec
+
+
+@dataclass(frozen=True)
+class LearningEnvironment:
+    name: str
+    vocabulary: Vocabulary
+    initial_library: Library
+    """Operators the learner is given (and the only ones prompt examples may use)."""
+    static_predicates: frozenset[str]
+    state_spec: StateSpec
+    make_simulator: Callable[[Task], Simulator]
+    make_planner: Callable[[PlanningBudget], Planner]
+    """The high-level planner with the given work budget (``planner(budget)`` is the entry point)."""
+    low_level_budget: int
+    """Node budget of the low-level search per step (evaluation, baselines, and learning unless
+    ``learning_budget`` says otherwise)."""
+    max_arity: int
+    ground_truth_library: Library | None = None
+    """For oracle checks, the simulated model and reports; never shown to the learner."""
+    example_problems: tuple = ()
+    """Problems (not from the benchmark) to construct decomposition examples from."""
+    hide_types: tuple[str, ...] = ()
+    notes: tuple[str, ...] = field(default=())
+    learning_budget: int | None = None
+    """Low-level node budget per step while learning (``AdaConfig.learning_budget`` overrides it);
+    None: ``low_level_budget``. Mini Minecraft learns with 1, direct execution (see
+    ``MINECRAFT_LEARNING_BUDGET``)."""
+
+    def simulator(self, task: Task) -> Simulator:
+        return self.make_simulator(task)
+
+    def planner(self, budget: PlanningBudget | None = None) -> Planner:
+        """The environment's high-level planner with ``budget`` (default: ``PlanningBudget()``)."""
+        return self.make_planner(budget if budget is not None else PlanningBudget())
+
+
+@dataclass(frozen=True)
+class TaskOracle:
+    """The ground truth the simulated model (a test double) answers from: per task id its true goal
+    and plan sketch, per operator name its true definition."""
+
+    goals: Mapping[str, str]
+    plans: Mapping[str, tuple[tuple[str, tuple[str, ...]], ...]]
+    operators: Mapping[str, str]
+    vocabulary: Vocabulary
+
+    def goal_pddl(self, task_id: str) -> str | None:
+        return self.goals.get(task_id)
+
+    def plan_sketch(self, task_id: str):
+        return self.plans.get(task_id)
+
+    def operator_pddl(self, name: str) -> str | None:
+        return self.operators.get(name)
+
+    def predicates(self) -> Mapping[str, Sequence[str]]:
+        return {p.name: p.types for p in self.vocabulary.predicates}
+
+    def constants(self) -> Mapping[str, str]:
+        return {c.name: c.type for c in self.vocabulary.constants}
+
+
+__all__ = ["LearningEnvironment", "TaskOracle"]

@@ -1,0 +1,98 @@
+"""The one loading path for the files ada reads: decode, parse, validate — or a one-line
+``FileFormatError`` naming the file (and the field or line). Writes are atomic (temporary file +
+rename), so a run stopped at any moment leaves complete files only.
+
+- ``read_text(path, what)``: UTF-8 text (a missing file is ``DataNotFound``; undecodable bytes are a
+  ``FileFormatError`` naming the byte offset);
+- ``read_json(path, what)``: JSON (a truncated or malformed file names line and column);
+- ``read_model(path, Model, what)``: JSON validated by a pydantic model (the error names the field);
+- ``write_json(path, data)`` / ``write_text(path, text)``: atomic writes, deterministic JSON.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, TypeVar
+
+from pydantic import BaseModel, TypeAdapter, ValidationError
+
+from ada.errors import DataNotFound, FileFormatError
+from ada.settings import dotted
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def read_text(path: str | os.PathLike, what: str = "file") -> str:
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise DataNotFound(f"{what} not found: {p}") from None
+    except IsADirectoryError:
+        raise FileFormatError(p, f"is a directory, not a {what}") from None
+    except OSError as e:
+        raise FileFormatError(p, f"cannot read the {what}: {e.strerror or e}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise FileFormatError(p, f"not UTF-8 text (byte {e.start}: {data[e.start:e.start + 1]!r}); "
+                                 f"is this a {what}?") from None
+
+
+def parse_json(text: str, path: str | os.PathLike, what: str = "JSON file") -> Any:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        where = "at the end (truncated?)" if e.pos >= len(text.rstrip()) else f"at line {e.lineno}, column {e.colno}"
+        raise FileFormatError(path, f"not valid JSON {where}: {e.msg}; is this a complete {what}?") from None
+
+
+def read_json(path: str | os.PathLike, what: str = "JSON file") -> Any:
+    return parse_json(read_text(path, what), path, what)
+
+
+def validate(data: Any, model: Any, path: str | os.PathLike, what: str = "file") -> Any:
+    """``data`` validated by ``model`` (a pydantic model class, or a type such as
+    ``list[Record]``); a mismatch names the file and the first offending field."""
+    try:
+        if isinstance(model, type) and issubclass(model, BaseModel):
+            return model.model_validate(data)
+        return TypeAdapter(model).validate_python(data)
+    except ValidationError as e:
+        err = e.errors(include_url=False)[0]
+        key = dotted(tuple(err["loc"]))
+        msg = err["msg"]
+        if err["type"] == "missing":
+            msg = "missing"
+        elif err["type"] == "extra_forbidden":
+            msg = "unknown field"
+        raise FileFormatError(path, f"{msg} (not a valid {what})", key=key) from None
+
+
+def read_model(path: str | os.PathLike, model: Any, what: str = "file") -> Any:
+    return validate(read_json(path, what), model, path, what)
+
+
+def _atomic(path: Path, data: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(data, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def dumps(data: Any) -> str:
+    """Deterministic, human-readable JSON (sorted keys, one space indent, UTF-8 kept)."""
+    return json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False) + "\n"
+
+
+def write_json(path: str | os.PathLike, data: Any) -> None:
+    _atomic(Path(path), dumps(data))
+
+
+def write_text(path: str | os.PathLike, text: str) -> None:
+    _atomic(Path(path), text)
+
+
+__all__ = ["dumps", "parse_json", "read_json", "read_model", "read_text", "validate", "write_json", "write_text"]

@@ -1,0 +1,41 @@
+"""What several steps share: seeded randomness, the pending tasks, the goal-supervised tasks."""
+
+from __future__ import annotations
+
+import hashlib
+import random
+from typing import Sequence
+
+from ada.core.env import Task
+from ada.prompts import supervised_goal_examples
+from ada.state import LearnerState
+
+
+def rng_for(seed: int, *parts: object) -> random.Random:
+    """A ``random.Random`` seeded by sha256 of (seed, *parts): independent of Python's hash seed."""
+    h = hashlib.sha256(repr((seed, *parts)).encode()).digest()
+    return random.Random(int.from_bytes(h[:8], "big"))
+
+
+def unsolved(state: LearnerState, tasks: Sequence[Task]) -> tuple[Task, ...]:
+    """The tasks of the pool not solved yet, in the pool's order."""
+    done = state.solved_ids
+    return tuple(t for t in tasks if t.id not in done)
+
+
+def supervised_tasks(tasks: Sequence[Task], config) -> tuple[Task, ...]:
+    """The goal-supervised tasks: ``config.supervised_ids``, else a seeded ``goal_supervision``
+    fraction of ``tasks`` (their true goals are prompt examples and their planning goal)."""
+    if config.supervised_ids is not None:
+        wanted = set(config.supervised_ids)
+        return tuple(t for t in tasks if t.id in wanted)
+    examples = supervised_goal_examples(list(tasks), config.goal_supervision, rng_for(config.seed, "supervision"))
+    chosen: list[Task] = []
+    for ex in examples:
+        t = next(t for t in sorted(tasks, key=lambda t: t.id) if t.language == ex.language and t.problem.goal == ex.goal
+                 and t not in chosen)
+        chosen.append(t)
+    return tuple(sorted(chosen, key=lambda t: t.id))
+
+
+__all__ = ["rng_for", "supervised_tasks", "unsolved"]

@@ -1,0 +1,223 @@
+"""Regression tests for what a new user typed and got wrong (issue: nothing a user types loses work or
+prints a traceback). Each case is the one reproduced in the issue; every error is one line, exit 2."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from ada.cli import app
+
+RUN = ["--llm", "simulated", "--limit", "2"]
+
+
+def ada(*args: str, cwd: Path | None = None):
+    old = os.getcwd()
+    if cwd is not None:
+        os.chdir(cwd)
+    try:
+        return CliRunner().invoke(app, list(args))
+    finally:
+        os.chdir(old)
+
+
+def no_traceback(r) -> None:
+    assert r.exception is None or isinstance(r.exception, SystemExit), r.exception
+    assert "Traceback" not in r.output
+
+
+# 1. resume continues with the stored settings; a contradicting option is an error naming both values
+
+
+def test_resume_keeps_the_stored_iterations(tmp_path):
+    from ada.learning import learn_benchmark
+
+    class Stop(Exception):
+        pass
+
+    def stop_after_first(state, report):
+        raise Stop()
+
+    with pytest.raises(Stop):
+        learn_benchmark("mining", tmp_path / "r", llm="simulated:3", source="generated", seed=3, iterations=3,
+                        limit=8, on_iteration=stop_after_first)
+    r = ada("learn", "--resume", str(tmp_path / "r"))
+    no_traceback(r)
+    assert r.exit_code == 0, r.output
+    cfg = json.loads((tmp_path / "r/config.json").read_text())
+    assert cfg["ada"]["iterations"] == 3
+    r = ada("learn", "--resume", str(tmp_path / "r"), "--seed", "4")
+    assert r.exit_code == 2 and "--seed 4" in r.output and "started with 3" in r.output
+
+
+# 2. a failed start leaves nothing behind; run folders of different task sources do not collide
+
+
+@pytest.mark.parametrize("args", [
+    ["learn", "minig"],
+    ["learn", "--llm", "nonsense:x"],
+    ["learn", "--llm", "openai:gpt-4o-mini@http://127.0.0.1:9/v1?attempts=1", "--llm-timeout", "0.5", "--limit", "1"],
+])
+def test_a_failed_start_can_be_retried(tmp_path, args, monkeypatch):
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-test-not-a-real-key")
+    for _ in range(2):  # the identical command fails the same way again: nothing "already holds a run"
+        r = ada(*args, "--out", str(tmp_path / "run"))
+        no_traceback(r)
+        assert r.exit_code == 2 and "already holds a run" not in r.output, r.output
+        assert not (tmp_path / "run").exists()
+
+
+def test_default_run_folder_names_the_task_source():
+    from ada.cli_learn import new_run_setup, run_dir_name
+
+    a = run_dir_name(new_run_setup({"llm": "simulated"}), "mining")
+    b = run_dir_name(new_run_setup({"llm": "simulated", "source": "reference"}), "mining")
+    assert a != b and "generated" in str(a) and "reference" in str(b)
+
+
+# 3. corrupt files: one line naming the file, exit 2, nothing overwritten
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("run") / "r"
+    r = ada("learn", *RUN, "--iterations", "1", "--out", str(d))
+    assert r.exit_code == 0, r.output
+    return d
+
+
+@pytest.mark.parametrize("name", ["config.json", "iterations/0/state.json", "summary.json",
+                                  "iterations/0/tasks.json", "iterations/0/candidates.json", "llm-cache.sqlite"])
+def test_truncated_run_files_are_named(tmp_path, finished_run, name):
+    import shutil
+
+    d = tmp_path / "r"
+    shutil.copytree(finished_run, d)
+    f = d / name
+    f.write_bytes(f.read_bytes()[: len(f.read_bytes()) // 2])
+    before = {p: p.read_bytes() for p in d.rglob("*") if p.is_file()}
+    r = ada("learn", "--resume", str(d), "--iterations", "2")
+    no_traceback(r)
+    assert r.exit_code == 2 and name.split("/")[-1] in r.output, r.output
+    assert len([ln for ln in r.output.splitlines() if ln.startswith("error:")]) == 1
+    assert {p: p.read_bytes() for p in d.rglob("*") if p.is_file()} == before  # nothing overwritten
+
+
+def test_truncated_and_empty_cassettes_are_named(tmp_path):
+    from ada.llm.tape import FORMAT
+
+    cut = tmp_path / "cut.json"
+    cut.write_text('{"format": "' + FORMAT + '", "requests": {')
+    empty = tmp_path / "empty.json"
+    empty.write_text(json.dumps({"format": FORMAT, "namespace": "llm", "keyed_by_tag": False, "requests": {},
+                                 "answers": []}))
+    for f, words in ((cut, "not valid JSON"), (empty, "holds no answers")):
+        r = ada("learn", "--llm", f"cassette:{f}", "--limit", "1", "--out", str(tmp_path / f.stem))
+        no_traceback(r)
+        assert r.exit_code == 2 and str(f) in r.output and words in r.output, r.output
+        assert "options" not in r.output  # no misleading hint about other options
+        assert not (tmp_path / f.stem).exists()
+
+
+# 4. nonsense numbers are refused before anything is written
+
+
+@pytest.mark.parametrize("args", [["--iterations", "0"], ["--iterations", "-1"], ["--limit", "-3"], ["--limit", "0"],
+                                  ["--seed", "-2"], ["--learning-budget", "0"], ["--llm-concurrency", "0"]])
+def test_nonsense_numbers(tmp_path, args):
+    r = ada("learn", "--llm", "simulated", *args, "--out", str(tmp_path / "r"))
+    assert r.exit_code == 2 and not (tmp_path / "r").exists()
+
+
+# 5. the README's and the user guide's baseline names
+
+
+@pytest.mark.parametrize("name", ["lowlevel", "lowlevel-only", "llm+p", "codepolicy", "code-policy", "subgoals"])
+def test_baseline_names_of_the_docs(name):
+    from ada.baselines.run import baseline_name
+
+    assert baseline_name(name) in ("lowlevel-only", "subgoals", "code-policy")
+
+
+def test_readme_baseline_example_runs():
+    r = ada("baseline", "run", "lowlevel", "mining", "--llm", "simulated", "--limit", "2", "--iterations", "1")
+    no_traceback(r)
+    assert r.exit_code == 0, r.output
+
+
+# 6. ada plan on wrong PDDL: one line, exit 2, for every planner
+
+
+def _workshop(tmp_path, edit):
+    from ada.cli import example_paths
+
+    d, p = example_paths()
+    bad = tmp_path / "problem.pddl"
+    bad.write_text(edit(p.read_text()))
+    return str(d), str(bad)
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda t: t.replace("(:init", "(:init (flying g1)"), "undeclared predicate 'flying'"),
+    (lambda t: t.replace("(:init", "(:init (at ghost hall)"), "undeclared object 'ghost'"),
+    (lambda t: t.replace("(:domain workshop", "(:domain other"), "names domain 'other'"),
+])
+@pytest.mark.parametrize("planner", ["lifted", "up", "fd"])
+def test_plan_checks_the_problem_against_the_domain(tmp_path, edit, words, planner):
+    d, p = _workshop(tmp_path, edit)
+    r = ada("plan", d, p, "--planner", planner)
+    no_traceback(r)
+    assert r.exit_code == 2 and words in r.output and "plan valid" not in r.output, r.output
+
+
+def test_plan_on_a_file_that_is_not_utf8(tmp_path):
+    from ada.cli import example_paths
+
+    d, _ = example_paths()
+    f = tmp_path / "latin1.pddl"
+    f.write_bytes(b"\xff\xfe(define (problem x)")
+    r = ada("plan", str(d), str(f))
+    no_traceback(r)
+    assert r.exit_code == 2 and "not UTF-8" in r.output
+
+
+# 7. runs answered by the simulated model say so, however it was reached
+
+
+def test_endpoint_and_recorded_cassette_runs_are_labelled_simulated(tmp_path):
+    from ada.environments import load_tasks, minecraft_oracle
+    from ada.llm import SimulatedBackend, SimulatedServer
+
+    tasks = load_tasks("mining", source="generated")[:2]
+    with SimulatedServer(SimulatedBackend(minecraft_oracle(tasks), seed=0)) as srv:
+        r = ada("learn", "--llm", srv.spec(), "--limit", "2", "--iterations", "1", "--out", str(tmp_path / "http"),
+                "--record", str(tmp_path / "tape.json"))
+    assert r.exit_code == 0, r.output
+    summary = json.loads((tmp_path / "http/summary.json").read_text())
+    assert summary["llm"]["simulated"] is True and "SIMULATED" in summary["llm"]["source"]
+    r = ada("learn", "--llm", f"cassette:{tmp_path / 'tape.json'}", "--limit", "2", "--iterations", "1",
+            "--out", str(tmp_path / "replay"))
+    assert r.exit_code == 0, r.output
+    cfg = json.loads((tmp_path / "replay/config.json").read_text())
+    assert cfg["simulated"] is True and "SIMULATED" in r.output
+
+
+# 9. progress reaches a log file; the README says where ada lives
+
+
+def test_progress_lines_when_output_is_not_a_terminal(tmp_path):
+    r = ada("learn", *RUN, "--iterations", "1", "--out", str(tmp_path / "r"))
+    assert r.exit_code == 0
+    assert "iteration 0: plan 2/2" in r.output and "iteration 0: solved" in r.output
+
+
+def test_readme_usage_names_the_venv_binary():
+    from ada.paths import PROJECT_ROOT
+
+    readme = (PROJECT_ROOT / "README.md").read_text()
+    assert ".venv/bin/ada" in readme
+    assert "llm_cache.sqlite" not in (PROJECT_ROOT / "docs/llm.md").read_text()

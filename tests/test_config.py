@@ -1,0 +1,78 @@
+"""The configuration tree (ada.config, ada.settings): validated, keyed errors, defaults defined once,
+and Ada and the baselines given the same sampling settings (like-for-like cells)."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ada.baselines import BaselineConfig
+from ada.config import SHARED_FIELDS, AdaConfig, SamplingConfig
+from ada.errors import ConfigError
+from ada.lowlevel.guided import PolicyConfig
+from ada.planning.budget import PlanningBudget
+
+
+def test_shared_settings_have_one_definition_and_equal_defaults():
+    assert set(SHARED_FIELDS) <= set(AdaConfig.model_fields) & set(BaselineConfig.model_fields)
+    for f in SHARED_FIELDS:
+        assert getattr(AdaConfig(), f) == getattr(BaselineConfig(), f), f
+        # the field object is inherited, not redeclared
+        assert AdaConfig.model_fields[f].default == SamplingConfig.model_fields[f].default
+    assert AdaConfig().goal_completions == BaselineConfig().goal_completions == 4  # the paper's 4 goal samples
+
+
+@pytest.mark.parametrize("cls, bad, key", [
+    (AdaConfig, dict(iterations=0), "iterations"),
+    (AdaConfig, dict(planning={"max_evaluations": 0}), "planning.max_evaluations"),
+    (AdaConfig, dict(scoring={"tau_r": 2}), "scoring.tau_r"),
+    (AdaConfig, dict(balance="sideways"), "balance"),
+    (AdaConfig, dict(n_goal=3), "n_goal"),
+    (BaselineConfig, dict(limits={"max_steps": 0}), "limits.max_steps"),
+    (BaselineConfig, dict(keep_rule="maybe"), "keep_rule"),
+    (PolicyConfig, dict(max_bindings=0), "max_bindings"),
+    (PlanningBudget, dict(safety_seconds=-1), "safety_seconds"),
+])
+def test_invalid_settings_are_config_errors_naming_the_key(cls, bad, key):
+    with pytest.raises(ConfigError) as e:
+        cls(**bad)
+    assert e.value.key == key and str(e.value).startswith(key + ":")
+
+
+def test_updated_validates_and_keeps_the_rest():
+    c = AdaConfig(seed=3).updated(iterations=5)
+    assert (c.iterations, c.seed) == (5, 3)
+    with pytest.raises(ConfigError, match="iterations"):
+        c.updated(iterations=-1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(it=st.integers(1, 9), seed=st.integers(0, 10**6), evals=st.integers(1, 10**7),
+       ids=st.none() | st.lists(st.text(min_size=1, max_size=5), max_size=3).map(tuple))
+def test_to_dict_from_dict_round_trip(it, seed, evals, ids):
+    c = AdaConfig(iterations=it, seed=seed, planning=PlanningBudget(max_evaluations=evals), supervised_ids=ids)
+    assert AdaConfig.from_dict(c.to_dict()) == c
+
+
+def test_a_stored_config_from_before_work_budgets_still_reads():
+    d = AdaConfig().to_dict()
+    d.pop("planning")
+    d["planner_timeout"] = 30.0
+    assert AdaConfig.from_dict(d) == AdaConfig()
+
+
+def test_baseline_cells_get_ada_sampling_settings():
+    # a test that fails if a baseline cell and Ada's cell of the same benchmark got different sampling
+    from ada.experiments.cells import expand_cells
+    from ada.experiments.config import load_config
+    from ada.experiments.execute import baseline_config
+    from ada.paths import PROJECT_ROOT
+
+    cells = expand_cells(load_config(PROJECT_ROOT / "experiments" / "table1-offline.toml"))
+    for c in cells:
+        if c.system == "ada" or c.llm_kind == "published":
+            continue
+        b = baseline_config(c)
+        ada = AdaConfig(iterations=c.iterations, seed=c.seed)
+        assert {f: getattr(b, f) for f in SHARED_FIELDS} == {f: getattr(ada, f) for f in SHARED_FIELDS}, c.id
