@@ -68,8 +68,11 @@ def plan_cmd(
     max_evaluations: int = typer.Option(DEFAULT_MAX_EVALUATIONS, "--max-evaluations", min=1, help="Lifted planner work budget: state evaluations."),
     max_grounding: int = typer.Option(DEFAULT_MAX_GROUNDING, "--max-grounding", min=1, help="Lifted planner work budget: grounding steps."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    strict: bool = typer.Option(False, "--strict", help="First check DOMAIN and PROBLEM as standard PDDL with tarski and unified-planning (errors stop; warnings are printed)."),
 ) -> None:
-    """Plan for DOMAIN and PROBLEM, validate the plan on the symbolic model and print it."""
+    """Plan for DOMAIN and PROBLEM, validate the plan on the symbolic model and print it. The
+    problem is checked against the domain first (declared predicates, objects, types, arities,
+    domain name), whichever planner is asked."""
     from ada.pddl import parse_domain, parse_problem
     from ada.planning import make_planner, validate_plan
 
@@ -80,8 +83,18 @@ def plan_cmd(
     try:
         from ada.pddl.check import require_valid_problem
 
-        dom = parse_domain(_read(domain, "domain"), source=str(domain))
-        prob = parse_problem(_read(problem, "problem"), source=str(problem))
+        dtext, ptext = _read(domain, "domain"), _read(problem, "problem")
+        if strict:
+            from ada.pddl.strict import check_all
+
+            report = check_all(dtext, ptext, source=str(domain), problem_source=str(problem))
+            typer.echo(report.message(), err=True)
+            for line in report.lines():
+                typer.echo(line, err=True)
+            if not report.ok:
+                raise typer.Exit(2)
+        dom = parse_domain(dtext, source=str(domain))
+        prob = parse_problem(ptext, source=str(problem))
         require_valid_problem(dom, prob, source=str(problem))  # the same check for every planner
         from ada.planning.budget import PlanningBudget
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field, replace
 from typing import Iterable, Iterator
 
 from ada.core.formula import TRUE, And, Formula, Literal, Param, params_to_pddl
+from ada.core.standard import standard_formula, standard_types
 
 
 @dataclass(frozen=True, slots=True, order=True)
@@ -80,16 +81,19 @@ class Vocabulary:
         return sup in self.ancestors(sub) or (sup == "object" and "object" not in self.type_names())
 
     def to_pddl_sections(self) -> list[str]:
-        lines = [f"  (:requirements {' '.join(self.requirements)})"]
+        """Standard PDDL sections (``ada/core/standard.py``): subtypes after their parents, then
+        the root types; no empty ``:requirements``/``:predicates`` (unified-planning rejects them)."""
+        lines = [f"  (:requirements {' '.join(self.requirements)})"] if self.requirements else []
         if self.types:
-            lines.append("  (:types " + " ".join(t.to_pddl() for t in self.types) + ")")
+            lines.append("  (:types " + " ".join(t.to_pddl() for t in standard_types(self.types)) + ")")
         if self.constants:
             lines.append("  (:constants")
             lines.extend(f"    {c.to_pddl()}" for c in self.constants)
             lines.append("  )")
-        lines.append("  (:predicates")
-        lines.extend(f"    {p.to_pddl()}" for p in self.predicates)
-        lines.append("  )")
+        if self.predicates:
+            lines.append("  (:predicates")
+            lines.extend(f"    {p.to_pddl()}" for p in self.predicates)
+            lines.append("  )")
         return lines
 
 
@@ -197,10 +201,13 @@ class Domain:
         return Domain(self.vocabulary, library)
 
     def to_pddl(self) -> str:
+        """The domain as standard PDDL: preconditions pass through ``standard_formula`` (only forms
+        tarski rejects change; ``Operator.to_pddl`` itself prints the operator as it is)."""
         lines = [f"(define (domain {self.vocabulary.name})"]
         lines.extend(self.vocabulary.to_pddl_sections())
         for op in self.library:
-            lines.append(op.to_pddl())
+            pre = standard_formula(op.precondition, (p.name for p in op.parameters))
+            lines.append((op if pre is op.precondition else replace(op, precondition=pre)).to_pddl())
         lines.append(")")
         return "\n".join(lines) + "\n"
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ada.core.formula import Atom, Formula, Param
+from ada.core.standard import standard_formula
 
 
 @dataclass(frozen=True, slots=True)
@@ -30,13 +31,14 @@ class Problem:
         return Problem(self.name, self.domain_name, self.objects, frozenset(init), self.goal)
 
     def to_pddl(self) -> str:
+        """Standard PDDL; the goal passes through ``standard_formula`` (``ada/core/standard.py``)."""
         lines = [f"(define (problem {self.name})", f"  (:domain {self.domain_name})", "  (:objects"]
         lines.extend(f"    {o.to_pddl()}" for o in self.objects)
         lines.append("  )")
         lines.append("  (:init")
         lines.extend(f"    {a.to_pddl()}" for a in sorted(self.init))
         lines.append("  )")
-        lines.append(f"  (:goal {self.goal.to_pddl()})")
+        lines.append(f"  (:goal {standard_formula(self.goal).to_pddl()})")
         lines.append(")")
         return "\n".join(lines) + "\n"
 

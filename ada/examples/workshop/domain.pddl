@@ -1,7 +1,7 @@
 ; A small bundled example domain (written for ada): a robot fetches parts between rooms
 ; and assembles a gadget at a workbench. Used by `ada plan --example` and the tests.
 (define (domain workshop)
-  (:requirements :strips :typing :negative-preconditions)
+  (:requirements :strips :typing :negative-preconditions :existential-preconditions)
   (:types room kind item - object part tool - item)
   (:constants Gear Spring Gadget - kind)
   (:predicates
