@@ -138,6 +138,16 @@ def spec_is_simulated(spec: str) -> bool:
     return False
 
 
+def _audit(state: LearnerState, env: LearningEnvironment) -> dict | None:
+    """The iteration's operator audit against the environment's ground truth (``ada.audit``; cheap:
+    no LLM, no planner), or None when the environment has no ground truth."""
+    if env.ground_truth_library is None:
+        return None
+    from ada.audit import audit_state
+
+    return audit_state(state, env).to_json()
+
+
 def _covered(notes: Sequence[str]) -> str:
     """The coverage sentence of a replay's notes ("23 of 223 tasks have published ...")."""
     for n in notes:
@@ -219,7 +229,7 @@ def learn_benchmark(
             labels = {"source": setup.llm_label + ("" if setup.simulated or not simulated else
                                                    " (answers from the SIMULATED model, a test double)"),
                       "simulated": simulated}
-            run.write_iteration(state, report, setup.env.vocabulary, labels)
+            run.write_iteration(state, report, setup.env.vocabulary, labels, audit=_audit(state, setup.env))
             if llm.cache is not None:  # its bytes then depend only on its rows (resume, concurrency)
                 llm.cache.canonicalize()
             fresh = False

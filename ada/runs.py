@@ -8,7 +8,9 @@ Layout of ``RUN_DIR``::
         library.pddl         the library after iteration i, as a PDDL domain
         candidates.json      every proposed operator: definition, provenance, repairs, b, s, verdict
         tasks.json           per task: sketches, candidate goals, attempts, solved?
-        summary.json         counts: solved, accepted/rejected by reason, LLM calls and tokens
+        summary.json         counts: solved, accepted/rejected by reason, LLM calls and tokens, work
+        audit.json           the library and every candidate so far audited against the ground truth
+                             (precision/recall, error kinds; ada.audit, no LLM, no planner)
         state.json           the learner state after iteration i (resume starts from the last one)
     library.pddl             the latest library
     summary.json             all iteration summaries, and the labels of the LLM source
@@ -55,6 +57,7 @@ from ada.core.domain import Vocabulary
 
 CONFIG = "config.json"
 CACHE = "llm-cache.sqlite"
+AUDIT = "audit.json"
 
 
 _dump = write_json
@@ -226,6 +229,8 @@ class RunDirectory:
                 read_model(d / name, model, what)
             state_from_json(read_json(d / "state.json", "learner state"), str(d / "state.json"))
             read_text(d / "library.pddl", "library")
+            if (d / AUDIT).exists():
+                read_json(d / AUDIT, "operator audit")
         if done and (self.path / "summary.json").exists():
             read_model(self.path / "summary.json", RunSummaryRecord, "run summary")
         del cfg
@@ -233,7 +238,8 @@ class RunDirectory:
     def iteration_dir(self, i: int) -> Path:
         return self.path / "iterations" / str(i)
 
-    def write_iteration(self, state: LearnerState, report: IterationReport, vocabulary: Vocabulary, labels: dict) -> None:
+    def write_iteration(self, state: LearnerState, report: IterationReport, vocabulary: Vocabulary, labels: dict,
+                        audit: dict | None = None) -> None:
         i = report.summary.iteration
         d = self.iteration_dir(i)
         library_text = Domain(vocabulary, state.library).to_pddl()
@@ -241,6 +247,8 @@ class RunDirectory:
         _dump(d / "candidates.json", [candidate_to_json(c) for c in report.candidates])
         _dump(d / "tasks.json", [task_record_to_json(r) for r in report.tasks])
         _dump(d / "summary.json", summary_to_json(report.summary))
+        if audit is not None:
+            _dump(d / AUDIT, audit)
         _dump(d / "state.json", state_to_json(state))  # last: marks the iteration complete
         _write_text(self.path / "library.pddl", library_text)
         _dump(self.path / "summary.json", {

@@ -97,7 +97,14 @@ def _run_ada(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
         failures_by_reason=_ada_failures(run_path, state.solved_ids), notes=tuple(setup.env.notes),
         non_reproducible=tuple(sorted({t for h in state.history for t in h.non_reproducible})),
         work=total_work(h.work for h in state.history).to_dict(),
+        audit=_audit_figures(run_path),
     )
+
+
+def _audit_figures(run_path: Path) -> dict:
+    from ada.audit.section import cell_figures
+
+    return cell_figures(run_path) or {}
 
 
 def _rel(cell_dir: Path, path: Path) -> str:
@@ -159,7 +166,20 @@ def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | o
         derived_from=tuple(i for i, _, _ in sources),
         notes=(f"learned-library sources: {', '.join(kinds)}", "tasks: the training split"),
         non_reproducible=res.non_reproducible, work=res.work.to_dict(),
+        audit=_union_audit(library, cell.dataset),
     )
+
+
+def _union_audit(library, dataset: str) -> dict:
+    """The union library against the benchmark's ground truth (the figures ``cell_figures`` gives)."""
+    from ada.audit import audit_library
+    from ada.audit.truth import ground_truth
+    from ada.environments import environment_for
+
+    given = environment_for(dataset).initial_library.names()
+    s = audit_library(library, ground_truth(dataset), given=given).library_summary
+    m = s.micro.overall
+    return {"learned": s.n, "exact": s.n_exact, "precision": round(m.precision, 4), "recall": round(m.recall, 4)}
 
 
 def baseline_config(cell: CellSpec, replay_config=None):

@@ -136,12 +136,56 @@ def fmt_entry(g: Group) -> str:
         miss = f", {missing} missing" if missing > 0 else ""
         nonrep = sum(len(r.non_reproducible) for r in g.ok_results)
         nr = f", {nonrep} NON-REPRODUCIBLE²" if nonrep else ""
-        return f"{g.mean:.1f}{sd} (n={len(g.ok_results)}, {g.marker}{err}{miss}{nr})"
+        audits = [r.audit for r in g.ok_results if r.audit]
+        pr = (f" · P {_mean([a['precision'] for a in audits]):.2f} R {_mean([a['recall'] for a in audits]):.2f}"
+              if audits else "")
+        return f"{g.mean:.1f}{sd} (n={len(g.ok_results)}, {g.marker}{err}{miss}{nr}){pr}"
     if g.not_run_reason:
         return "not run¹"
     if g.errors:
         return f"error ({len(g.errors)} of {g.expected})"
     return "not computed yet"
+
+
+def _audit_section(doc: Document, groups, store: ExperimentDir, fig_dir: Path, out: Path, plots: bool) -> None:
+    """What the LLM got right: each Ada learning cell's library, iteration by iteration, against the
+    ground truth (the ``audit.json`` files of its run directory; ``ada.audit``)."""
+    from ada.audit import read_iteration_audits
+    from ada.audit.section import iteration_rows
+
+    series = []
+    for g in groups:
+        if g.system != "ada" or g.derived:
+            continue
+        for r in g.ok_results:
+            if not r.library_file:
+                continue
+            run_dir = store.path / Path(r.library_file).parent
+            audits = read_iteration_audits(run_dir) if run_dir.exists() else ()
+            if audits:
+                series.append((f"{SHORT_TITLES.get(g.benchmark, g.benchmark)} [{g.llm_short}] s{r.seed}", audits))
+    if not series:
+        return
+    doc.add(Heading(2, "Operator audit: what did the LLM get right?"))
+    doc.add(Para("Each Ada run's learned operators (the ones it started with left out) against the ground truth, "
+                 "after each iteration (`ada audit RUN --iterations`; docs/audit.md): exact = equal to the "
+                 "ground-truth operator up to renaming; P / R = micro-averaged syntactic precision / recall of "
+                 "preconditions, add and delete effects. Table 1's cells show the last iteration's overall P / R."))
+    rows = []
+    for name, audits in series:
+        for line in iteration_rows(name, audits):
+            rows.append(tuple(c.strip() for c in line.strip().strip("|").split("|")))
+    doc.add(Table(("run", "iteration", "learned", "exact", "pre P / R", "add P / R", "del P / R", "all P / R",
+                   "errors (operators)"), tuple(rows)))
+    if plots:
+        from ada.audit.plots import plot_audit
+        from ada.experiments import plots as P
+
+        if P.available():
+            path = plot_audit(series, fig_dir / "audit.png")
+            if path is not None:
+                rel = Path(os.path.relpath(path.resolve(), out.parent.resolve())).as_posix()
+                doc.add(Image(rel, "precision / recall per iteration, and learned operators by error kind"))
 
 
 def _budget_text(r: CellResult) -> str:
@@ -380,6 +424,9 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
                 doc.blocks.insert(len(doc.blocks) - 2 * len(images), Heading(2, "Learning curves"))
         else:
             doc.add(Para("(matplotlib is not installed — `pip install 'ada-operators[plots]'` — so no plots.)"))
+
+    # ---- operator audit
+    _audit_section(doc, groups, store, fig_dir, out, plots)
 
     # ---- failures
     doc.add(Heading(2, "Why tasks stayed unsolved"))

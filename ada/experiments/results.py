@@ -89,6 +89,9 @@ class CellResult:
     """Tasks whose outcome a wall-clock safety net decided (neither solved nor unsolved; reported)."""
     work: Mapping = field(default_factory=dict)
     """Work spent (``ada.core.work.Work.to_dict()``): planner evaluations, grounding, low-level nodes."""
+    audit: Mapping = field(default_factory=dict)
+    """The learned library against the ground truth (``ada.audit.section.cell_figures``: learned,
+    exact, micro precision and recall); empty for systems that learn no operators."""
 
     @property
     def percent(self) -> float:
@@ -134,7 +137,7 @@ class CellResult:
             "library_file": self.library_file, "check_station": self.check_station,
             "tokens_estimated": self.tokens_estimated, "failures_by_reason": dict(self.failures_by_reason),
             "reason": self.reason, "derived_from": list(self.derived_from), "notes": list(self.notes),
-            "non_reproducible": list(self.non_reproducible), "work": dict(self.work),
+            "non_reproducible": list(self.non_reproducible), "work": dict(self.work), "audit": dict(self.audit),
         }
 
     @staticmethod
@@ -146,7 +149,7 @@ class CellResult:
             tuple(d.get("library", ())), d.get("library_file"), d.get("check_station"),
             d.get("tokens_estimated", False), tuple(sorted(d.get("failures_by_reason", {}).items())),
             d.get("reason", ""), tuple(d.get("derived_from", ())), tuple(d.get("notes", ())),
-            tuple(d.get("non_reproducible", ())), dict(d.get("work", {})),
+            tuple(d.get("non_reproducible", ())), dict(d.get("work", {})), dict(d.get("audit") or {}),
         )
 
 
