@@ -95,7 +95,8 @@ def plan_cmd(
                 raise typer.Exit(2)
         dom = parse_domain(dtext, source=str(domain))
         prob = parse_problem(ptext, source=str(problem))
-        require_valid_problem(dom, prob, source=str(problem))  # the same check for every planner
+        for issue in require_valid_problem(dom, prob, source=str(problem)):  # the same check for every planner
+            typer.echo(f"warning: {issue}", err=True)
         from ada.planning.budget import PlanningBudget
 
         budget = PlanningBudget(max_evaluations=max_evaluations, max_grounding=max_grounding, safety_seconds=timeout)

@@ -113,6 +113,13 @@ def test_read_iteration_audits_computes_missing_files(tmp_path):
     from ada.learning import learn_benchmark
 
     learn_benchmark("mining", tmp_path / "r", llm="simulated:0", limit=3, iterations=1, source="generated")
+    stored = tmp_path / "r" / "iterations" / "0" / AUDIT_FILE
+    assert stored.exists()  # ada learn writes it
+    written = read_iteration_audits(tmp_path / "r")
+    stored.unlink()  # a run from before the audit existed: computed from the library on demand
     audits = read_iteration_audits(tmp_path / "r")
     assert len(audits) == 1 and audits[0].iteration == 0
-    assert not (tmp_path / "r" / "iterations" / "0" / AUDIT_FILE).exists()
+    import dataclasses
+
+    assert [dataclasses.replace(a, subject='') for a in audits] == [dataclasses.replace(a, subject='') for a in written]
+    assert not stored.exists()

@@ -164,7 +164,6 @@ def _workshop(tmp_path, edit):
 @pytest.mark.parametrize("edit, words", [
     (lambda t: t.replace("(:init", "(:init (flying g1)"), "undeclared predicate 'flying'"),
     (lambda t: t.replace("(:init", "(:init (at ghost hall)"), "undeclared object 'ghost'"),
-    (lambda t: t.replace("(:domain workshop", "(:domain other"), "names domain 'other'"),
 ])
 @pytest.mark.parametrize("planner", ["lifted", "up", "fd"])
 def test_plan_checks_the_problem_against_the_domain(tmp_path, edit, words, planner):
@@ -172,6 +171,15 @@ def test_plan_checks_the_problem_against_the_domain(tmp_path, edit, words, plann
     r = ada("plan", d, p, "--planner", planner)
     no_traceback(r)
     assert r.exit_code == 2 and words in r.output and "plan valid" not in r.output, r.output
+
+
+def test_plan_warns_about_a_different_domain_name_and_plans(tmp_path):
+    # planners ignore a problem's (:domain ...) name and the authors' datasets disagree with their
+    # domain files; a warning, not an error
+    d, p = _workshop(tmp_path, lambda t: t.replace("(:domain workshop", "(:domain other"))
+    r = ada("plan", d, p, "--planner", "lifted")
+    no_traceback(r)
+    assert r.exit_code == 0 and "warning: domain: the problem names domain 'other'" in r.output, r.output
 
 
 def test_plan_on_a_file_that_is_not_utf8(tmp_path):

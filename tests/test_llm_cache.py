@@ -56,7 +56,7 @@ def test_second_run_asks_the_backend_nothing(tmp_path):
     assert all(o.provenance.simulated for o in out2)  # the label survives the cache
     s = llm2.usage()
     assert s.calls == 9 and s.cached_calls == 9 and s.prompt_tokens == 0 and s.dollars == 0
-    assert (run_dir / "llm_cache.sqlite").exists()
+    assert (run_dir / "llm-cache.sqlite").exists()
 
 
 def test_partial_resume_asks_only_missing_samples(tmp_path):

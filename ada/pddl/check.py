@@ -33,6 +33,10 @@ class ProblemIssue:
     where: str
     """``domain``, ``objects``, ``init``, ``goal``."""
     message: str
+    warning: bool = False
+    """A mismatch no planner's semantics depends on (the problem's ``:domain`` name differs from the
+    domain's: PDDL planners ignore it and published datasets disagree with their domain files);
+    reported, never raised."""
 
     def __str__(self) -> str:
         return f"{self.where}: {self.message}"
@@ -43,7 +47,7 @@ def check_problem(domain: Domain, problem: Problem) -> tuple[ProblemIssue, ...]:
     issues: list[ProblemIssue] = []
     if problem.domain_name.lower() != domain.name.lower():
         issues.append(ProblemIssue("domain", f"the problem names domain {problem.domain_name!r}, the domain file "
-                                             f"defines {domain.name!r}"))
+                                             f"defines {domain.name!r}", warning=True))
     types = set(vocab.type_names()) | {"object"}
     objects: dict[str, str] = {}
     for o in problem.objects:
@@ -110,10 +114,13 @@ def check_problem(domain: Domain, problem: Problem) -> tuple[ProblemIssue, ...]:
     return tuple(issues)
 
 
-def require_valid_problem(domain: Domain, problem: Problem, source: str = "") -> None:
+def require_valid_problem(domain: Domain, problem: Problem, source: str = "") -> tuple[ProblemIssue, ...]:
+    """Raise ``ProblemMismatch`` listing the errors; return the warnings (for the caller to show)."""
     issues = check_problem(domain, problem)
-    if issues:
-        raise ProblemMismatch(issues, source)
+    errors = tuple(i for i in issues if not i.warning)
+    if errors:
+        raise ProblemMismatch(errors, source)
+    return tuple(i for i in issues if i.warning)
 
 
 __all__ = ["ProblemIssue", "ProblemMismatch", "check_problem", "require_valid_problem"]
