@@ -34,7 +34,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any, Iterable, Literal as TypingLiteral
+from typing import Any, Callable, Iterable, Literal as TypingLiteral
 
 from ada.core.domain import Domain, Library, Operator, Vocabulary
 from ada.core.env import Simulator, Task
@@ -44,7 +44,9 @@ from ada.core.work import NON_REPRODUCIBLE, Work, total_work
 from ada.core.problem import Plan, PlanStep, Problem
 from ada.lowlevel.guided import DEFAULT_CONFIG, PolicyConfig, search_subgoal, simulate
 from ada.lowlevel.policy import Policy
-from ada.lowlevel.search import DEFAULT_BUDGET, SearchMethod
+from ada.errors import SimulatorError
+from ada.lowlevel.search import DEFAULT_BUDGET, FailureReason, SearchMethod, SearchResult
+from ada.lowlevel.subgoal import as_subgoal, subgoal_holds
 from ada.lowlevel.subgoal import Subgoal
 from ada.planning.base import PlanResult, PlanStatus, Planner
 
@@ -182,10 +184,13 @@ def solve_task(
     replan: bool = False,
     max_replans: int = 2,
     config: PolicyConfig = DEFAULT_CONFIG,
+    direct: Callable[[Operator, tuple[str, ...]], PlanStep] | None = None,
 ) -> tuple[TaskResult, Policy]:
     """Plan over the library for ``goal`` (default: the hidden goal), refine and execute each step,
     and check the hidden goal. Returns (result, new policy). ``timeout``: the safety net of each
-    planner call in seconds (None: the planner's default)."""
+    planner call in seconds (None: the planner's default). ``direct``: *direct execution* — each
+    step runs only the primitive action it names (``direct(operator, args)``; ``SimulatorError``:
+    it names none) and is achieved iff its effects then hold; no search, no learned policy."""
     t_start = time.perf_counter()
     problem = task.problem if isinstance(task, Task) else task
     task_id = task.id if isinstance(task, Task) else problem.name
@@ -248,7 +253,10 @@ def solve_task(
                 outcomes.append(OperatorOutcome(op.name, True, False))
                 break
             t0 = time.perf_counter()
-            res, policy = search_subgoal(simulator, state, subgoal, budget, policy, config=config)
+            if direct is not None:
+                res = execute_directly(simulator, state, subgoal, direct, op, hl_step.args)
+            else:
+                res, policy = search_subgoal(simulator, state, subgoal, budget, policy, config=config)
             t_low += time.perf_counter() - t0
             nodes += res.nodes_expanded
             if not res.success:
@@ -282,6 +290,20 @@ def solve_task(
             plan_index += 1
             continue
         return finish(kind, message, i_failed)
+
+
+def execute_directly(simulator: Simulator, state: Any, subgoal: Subgoal, direct, op: Operator,
+                     args: tuple[str, ...]) -> SearchResult:
+    """Run the one primitive action the step names; achieved iff the subgoal then holds."""
+    try:
+        action = direct(op, tuple(args))
+    except SimulatorError as e:
+        return SearchResult(False, (), 1, state, FailureReason.NO_NAMED_ACTION, SearchMethod.DIRECT)
+    out = simulator.step(state, action)
+    if out.ok and subgoal_holds(as_subgoal(subgoal), simulator.abstract(out.state)):
+        return SearchResult(True, (action,), 1, out.state, None, SearchMethod.DIRECT)
+    why = FailureReason.ACTION_INVALID if not out.ok else FailureReason.EFFECTS_NOT_ACHIEVED
+    return SearchResult(False, (), 1, state, why, SearchMethod.DIRECT)
 
 
 def operator_counts(

@@ -149,7 +149,8 @@ def learn_cmd(
     limit: Optional[int] = typer.Option(None, "--limit", min=1, help="Use only the first N tasks."),
     strict_replay: Optional[bool] = typer.Option(None, "--strict-replay", help="Published replay: answer only from the asked iteration's files."),
     data: Optional[Path] = typer.Option(None, "--data", help="Benchmark data root (default ../shared/data or $ADA_DATA)."),
-    learning_budget: Optional[int] = typer.Option(None, "--learning-budget", min=1, help="Low-level search nodes per step while learning (default: 1 = direct execution for Mini Minecraft, as the authors' runs; the environment's search budget for ALFRED)."),
+    learning_execution: Optional[str] = typer.Option(None, "--learning-execution", help="While learning: direct (a step counts only if the action it names achieves its effects; default for Mini Minecraft and PDDL worlds, as the authors' runs) | search (the low-level search may reach them; ALFRED's default)."),
+    learning_budget: Optional[int] = typer.Option(None, "--learning-budget", min=1, help="Low-level search nodes per step when learning by search (default: the environment's: 1 for Mini Minecraft, 50 for ALFRED)."),
     max_evaluations: Optional[int] = typer.Option(None, "--max-evaluations", min=1, help=f"Work budget: states the lifted planner may evaluate per call (default {DEFAULT_MAX_EVALUATIONS:,})."),
     max_grounding: Optional[int] = typer.Option(None, "--max-grounding", min=1, help=f"Work budget: lifted grounding steps per call (default {DEFAULT_MAX_GROUNDING:,})."),
     safety_seconds: Optional[float] = typer.Option(None, "--safety-seconds", min=0.001, help=f"Wall-clock safety net per planner call (default {DEFAULT_SAFETY_SECONDS:g} s); a hit is recorded as non-reproducible, never as unsolved."),
@@ -167,7 +168,8 @@ def learn_cmd(
     asked = {k: v for k, v in dict(
         benchmark=benchmark, llm=llm, iterations=iterations, seed=seed, source=source, check_station=check_station,
         planner=planner, limit=limit, strict_replay=strict_replay, data_root=str(data) if data else None,
-        learning_budget=learning_budget, max_evaluations=max_evaluations, max_grounding=max_grounding,
+        learning_budget=learning_budget, learning_execution=learning_execution, max_evaluations=max_evaluations,
+        max_grounding=max_grounding,
         safety_seconds=safety_seconds, domain=str(domain) if domain else None, problems=problems,
         given=list(given) if given else None, language=str(language) if language else None).items() if v is not None}
     code = run_learn(LearnRequest(asked, out=out, resume=resume, llm_concurrency=llm_concurrency,

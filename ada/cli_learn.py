@@ -81,6 +81,8 @@ def check_options(asked: dict[str, Any]) -> None:
                 raise ConfigError(f"--llm cassette: file not found: {path}")
     if asked.get("planner") is not None:
         make_planner(asked["planner"])
+    if asked.get("learning_execution") not in (None, "direct", "search"):
+        raise ConfigError(f"--learning-execution must be direct or search, got {asked['learning_execution']!r}")
     if asked.get("data_root") is not None and not Path(asked["data_root"]).is_dir():
         raise ConfigError(f"--data: not a folder: {asked['data_root']}")
 

@@ -83,6 +83,13 @@ class AdaConfig(SamplingConfig):
     (a coal-less recipe, then one at the wrong station) may have to fail before the right one is
     tried: with 2 retries the published Crafting replay never used its coal-ful iron-ingot
     definition and stopped at 95 solved tasks, with 6 it does (docs/reproduction.md)."""
+    learning_execution: Literal["direct", "search"] | None = None
+    """How steps are executed while learning (the executions that score candidates); None: the
+    environment's (``LearningEnvironment.learning_execution``: Mini Minecraft and the PDDL worlds
+    ``direct``, ALFRED ``search``). ``direct``: a step counts as achieved only if the one primitive
+    action it names, bound as the step binds it, achieves its effects — the authors' published runs;
+    ``search``: the low-level search (learned policy, then BFS within ``learning_budget`` nodes) may
+    reach them, which can repair a definition that leaves out a precondition."""
     learning_budget: int | None = Field(None, ge=1)
     """Low-level node budget per step while learning (the executions that score candidates);
     None: the environment's ``learning_budget`` (Mini Minecraft: 1), else its ``low_level_budget``,

@@ -65,7 +65,8 @@ def resolve_setup(
     benchmark: str, *, llm: str | None = None, source: str = "reference", seed: int = 0,
     iterations: int = 2, check_station: bool | None = None, planner: str | None = None,
     data_root: str | os.PathLike | None = None, config: AdaConfig | None = None, limit: int | None = None,
-    strict_replay: bool = False, learning_budget: int | None = None, max_evaluations: int | None = None,
+    strict_replay: bool = False, learning_budget: int | None = None, learning_execution: str | None = None,
+    max_evaluations: int | None = None,
     max_grounding: int | None = None, safety_seconds: float | None = None, domain: str | None = None,
     problems: str | None = None, given: Sequence[str] | None = None, language: str | None = None,
 ) -> LearnSetup:
@@ -90,6 +91,8 @@ def resolve_setup(
         if learning_budget < 1:
             raise ConfigError(f"learning budget must be at least 1 node, got {learning_budget}")
         base = base.updated(learning_budget=learning_budget)
+    if learning_execution is not None:
+        base = base.updated(learning_execution=learning_execution)
     if config is None:
         base = base.updated(**benchmark_spec(benchmark).config_defaults)
     if llm == "published" or (llm or "").startswith("published-strict"):

@@ -133,23 +133,45 @@ def _toolless_mine_wood():
 
 
 def test_learning_executes_minecraft_steps_directly():
-    # Mini Minecraft learns with budget 1 (direct execution): the 1000-node search would fetch
-    # the axe and so credit a definition that leaves the axe out; scoring must not
+    # Mini Minecraft learns by direct execution: the 1000-node search would fetch the axe and so
+    # credit a definition that leaves the axe out; scoring must not
     from ada.loop import attempt_goal
 
     env = environment_for("mining")
-    assert env.learning_budget == 1 and env.low_level_budget == 1000
-    assert AdaConfig().learning_budget is None and AdaConfig().operator_retries == 6
+    assert env.learning_execution == "direct" and env.direct_action is not None and env.low_level_budget == 1000
+    assert AdaConfig().learning_execution is None and AdaConfig().operator_retries == 6
     task = next(t for t in load_tasks("mining", source="generated") if "Wood" in t.problem.goal.to_pddl())
     library = env.initial_library.with_operators([_toolless_mine_wood()])
     planner = env.planner()
     policy = initial_state(env).policy
     searched, _, _ = attempt_goal(task, task.problem.goal, library, env, planner, policy, AdaConfig())
     direct, _, tried = attempt_goal(task, task.problem.goal, library, env, planner, policy, AdaConfig(),
-                                    budget=env.learning_budget)
+                                    direct=env.direct_action)
     assert searched.success
     assert not direct.success
     assert ("mine-wood_0", False) in [o for a in tried for o in a.outcomes]
+
+
+def test_direct_execution_runs_the_action_the_step_names():
+    # a plank recipe named as the stick recipe: its effects are a plank's, so the one primitive that
+    # crafts a plank reaches them and a 1-node search credits the step; the action the step names
+    # (crafting a stick from wood) does not apply, so direct execution does not
+    from ada.envs.minecraft import ground_truth_library
+    from ada.loop import attempt_goal
+
+    env = environment_for("crafting")
+    task = next(t for t in load_tasks("crafting", source="generated") if "WoodPlank" in t.problem.goal.to_pddl())
+    misnamed = ground_truth_library(True).get("craft-wood-plank").renamed("craft-stick_7")
+    library = env.initial_library.without(["craft-wood-plank"]).with_operators([misnamed])
+    planner, policy = env.planner(), initial_state(env).policy
+    one_node, _, _ = attempt_goal(task, task.problem.goal, library, env, planner, policy, AdaConfig(), budget=1)
+    direct, _, tried = attempt_goal(task, task.problem.goal, library, env, planner, policy, AdaConfig(),
+                                    direct=env.direct_action)
+    assert one_node.success and not direct.success
+    assert ("craft-stick_7", False) in [o for a in tried for o in a.outcomes]
+    first = tried[0]
+    assert first.failure == "subgoal-failed" and "craft-stick_7" in first.message
+    assert "action-invalid" in first.message or "effects-not-achieved" in first.message
 
 
 def test_learning_budget_option_reaches_the_config():

@@ -9,8 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
-from ada.core.domain import Library, Vocabulary
+from ada.core.domain import Library, Operator, Vocabulary
 from ada.core.env import Simulator, Task
+from ada.core.problem import PlanStep
 from ada.planning.base import Planner
 from ada.planning.budget import PlanningBudget
 from ada.prompts.render import StateSpec
@@ -38,9 +39,19 @@ class LearningEnvironment:
     hide_types: tuple[str, ...] = ()
     notes: tuple[str, ...] = field(default=())
     learning_budget: int | None = None
-    """Low-level node budget per step while learning (``AdaConfig.learning_budget`` overrides it);
-    None: ``low_level_budget``. Mini Minecraft learns with 1, direct execution (see
-    ``MINECRAFT_LEARNING_BUDGET``)."""
+    """Low-level node budget per step while learning by search (``AdaConfig.learning_budget``
+    overrides it); None: ``low_level_budget``."""
+    direct_action: Callable[[Operator, tuple[str, ...]], PlanStep] | None = None
+    """The one primitive action a high-level step names — the operator's name and its arguments as
+    the step binds them (Mini Minecraft: the rule the name stands for, the argument roles from the
+    parameter names). Raises ``SimulatorError`` for a step that names no primitive action. What
+    *direct execution* runs (``learning_execution``)."""
+    learning_execution: str = "search"
+    """How steps are executed while learning (the executions that score candidates;
+    ``AdaConfig.learning_execution`` overrides it): ``direct`` — the action the step names, bound as
+    the step binds it, must achieve the step's effects (needs ``direct_action``); ``search`` — the
+    low-level search (learned policy, then BFS within ``learning_budget`` nodes) may reach them.
+    Evaluation and the baselines always search."""
 
     def simulator(self, task: Task) -> Simulator:
         return self.make_simulator(task)

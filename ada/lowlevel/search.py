@@ -36,12 +36,17 @@ DEFAULT_BUDGET = 1000
 class FailureReason(str, Enum):
     BUDGET_EXHAUSTED = "budget-exhausted"
     SPACE_EXHAUSTED = "space-exhausted"
+    # direct execution (ada.bilevel.execute_directly)
+    NO_NAMED_ACTION = "no-named-action"  # the step names no primitive action
+    ACTION_INVALID = "action-invalid"  # the named action does not apply in the state
+    EFFECTS_NOT_ACHIEVED = "effects-not-achieved"  # it applies, but the step's effects do not hold after it
 
 
 class SearchMethod(str, Enum):
     SATISFIED = "satisfied"  # the subgoal held in the start state
     POLICY = "policy"  # a trajectory from the learned policy achieved it
     BFS = "bfs"  # breadth-first search (found it or failed)
+    DIRECT = "direct"  # direct execution: the one action the step names
 
 
 @dataclass(frozen=True, slots=True)

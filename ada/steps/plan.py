@@ -3,7 +3,8 @@
 A high-level plan over the library (the learned operators plus this iteration's candidates) for the
 goal, then per step the operator's grounded effects as a subgoal for the low-level search on the
 agent's model of the environment (``ada.bilevel.solve_task``: the learned policy first, then BFS
-within the node budget — 1 node while learning Mini Minecraft, i.e. direct execution). When a step
+within the node budget) — or, while learning Mini Minecraft and the PDDL worlds, by *direct
+execution*: only the one primitive action the step names, bound as the step binds it. When a step
 of a learned or candidate operator misses its subgoal, the goal is planned again without that
 operator, at most ``operator_retries`` times (the authors' planner likewise tried subsets of the
 operators). Every attempt is recorded; its (operator, achieved?) outcomes are what scoring counts.
@@ -54,16 +55,17 @@ class GoalPlan:
 
 
 def plan(task: Task, goal: Formula, library: Library, env, planner, policy: Policy, config,
-         budget: int | None = None) -> tuple[GoalPlan, Policy]:
+         budget: int | None = None, direct=None) -> tuple[GoalPlan, Policy]:
     """Bi-level planning for ``goal`` with operator retries. ``budget``: low-level nodes per step
-    (None: ``env.low_level_budget``). Returns the plan and the updated low-level policy."""
+    (None: ``env.low_level_budget``); ``direct``: execute each step directly instead (the action it
+    names, ``env.direct_action``). Returns the plan and the updated low-level policy."""
     budget = env.low_level_budget if budget is None else budget
     excluded: list[str] = []
     attempts: list[Attempt] = []
     lib = library
     for _ in range(config.operator_retries + 1):
         result, policy = solve_task(task, lib, env.simulator(task), planner, goal=goal, budget=budget, policy=policy,
-                                    timeout=config.planning.safety_seconds, vocabulary=env.vocabulary)
+                                    timeout=config.planning.safety_seconds, vocabulary=env.vocabulary, direct=direct)
         attempts.append(attempt_record(result, tuple(excluded)))
         if result.success or result.failed_step is None or not result.steps:
             break
@@ -92,9 +94,9 @@ def attempt_record(r: TaskResult, excluded: tuple[str, ...] = ()) -> Attempt:
 
 
 def attempt_goal(task: Task, goal: Formula, library: Library, env, planner, policy: Policy, config,
-                 budget: int | None = None) -> tuple[TaskResult, Policy, list[Attempt]]:
+                 budget: int | None = None, direct=None) -> tuple[TaskResult, Policy, list[Attempt]]:
     """:func:`plan` as (last result, policy, attempts) — the shape evaluation and the tests use."""
-    gp, policy = plan(task, goal, library, env, planner, policy, config, budget)
+    gp, policy = plan(task, goal, library, env, planner, policy, config, budget, direct)
     return gp.result, policy, list(gp.attempts)
 
 

@@ -38,11 +38,12 @@ def solve(pending: Sequence[Task], goals: CandidateGoals, sketches: Sketches, li
     """Best-of over each pending task's candidate goals with the library (learned + candidates)."""
     planner = env.planner(config.planning)
     budget = config.learning_budget if config.learning_budget is not None else env.learning_budget
+    direct = learning_direct_action(env, config)
     records, newly, outcomes = [], [], []
     for i, t in enumerate(pending):
         attempts, solved = [], False
         for g in goals.goals(t.id):
-            gp, policy = plan(t, g, library, env, planner, policy, config, budget)
+            gp, policy = plan(t, g, library, env, planner, policy, config, budget, direct)
             attempts.extend(gp.attempts)
             outcomes.extend(gp.outcomes)
             if execute(t, gp, env).success:
@@ -56,4 +57,17 @@ def solve(pending: Sequence[Task], goals: CandidateGoals, sketches: Sketches, li
     return Solving(tuple(records), tuple(newly), tuple(outcomes), policy)
 
 
-__all__ = ["Solving", "solve"]
+def learning_direct_action(env, config):
+    """The direct-execution hook while learning, or None to learn by search (``learning_execution``)."""
+    mode = config.learning_execution or env.learning_execution
+    if mode != "direct":
+        return None
+    if env.direct_action is None:
+        from ada.errors import ConfigError
+
+        raise ConfigError(f"{env.name} cannot execute steps directly (it names no primitive action per step); "
+                          f"learn with learning_execution='search'")
+    return env.direct_action
+
+
+__all__ = ["Solving", "learning_direct_action", "solve"]

@@ -37,13 +37,19 @@ MINECRAFT_INITIAL = {
 
 MINECRAFT_MAX_ARITY = {"mining": 7}
 
-MINECRAFT_LEARNING_BUDGET = 1
+MINECRAFT_LEARNING_EXECUTION = "direct"
 """While learning, each Mini Minecraft step is executed directly: its subgoal counts as achieved
-only if the one primitive action the step names achieves it. The authors' published runs did so
-(their motion-plan records hold no sampled low-level trajectory for any step), and it is what lets
-scoring reject a definition that leaves out a precondition: with the 1000-node search, a recipe
-without its coal was repaired in the small training maps, accepted, and then failed on the larger
-compositional maps (docs/reproduction.md). Evaluation and the baselines keep the search budget."""
+only if the one primitive action the step names — the rule of the operator's name, with the
+arguments the step binds (``minecraft_direct_action``) — achieves it. The authors' published runs
+did so (their motion-plan records hold no sampled low-level trajectory for any step, and their
+solutions name each step's bindings), and it is what lets scoring reject a definition that leaves
+out a precondition: with the 1000-node search, a recipe without its coal was repaired in the small
+training maps, accepted, and then failed on the larger compositional maps (docs/reproduction.md).
+Evaluation and the baselines keep the search."""
+
+MINECRAFT_LEARNING_BUDGET = 1
+"""Low-level nodes per step when learning by search instead (``--learning-execution search``): 1 —
+any single primitive action (or a learned trajectory) that reaches the step's effects counts."""
 
 
 def minecraft_environment(
@@ -55,6 +61,7 @@ def minecraft_environment(
     max_arity: int | None = None,
     distinct_parameters: bool = True,
     learning_budget: int | None = MINECRAFT_LEARNING_BUDGET,
+    learning_execution: str = MINECRAFT_LEARNING_EXECUTION,
 ) -> LearningEnvironment:
     """Mini Minecraft. ``check_station=False`` reproduces the authors' crafting simulator, which
     did not check the station type."""
@@ -81,7 +88,20 @@ def minecraft_environment(
         example_problems=examples,
         notes=() if check_station else ("station type not checked (the authors' published crafting setting)",),
         learning_budget=learning_budget,
+        direct_action=minecraft_direct_action,
+        learning_execution=learning_execution,
     )
+
+
+def minecraft_direct_action(operator, args: tuple[str, ...]):
+    """The primitive action a step of ``operator`` names: the rule its (base) name stands for, its
+    arguments' roles read from the parameter names (``?t``, ``?x``, ``?tool``, ``?targetinv``,
+    ``?ingredientK``, ...) — how the authors' runs executed a learned operator. ``SimulatorError``
+    when the step names no primitive action (an unknown rule, a missing role)."""
+    from ada.envs.minecraft.reference_plans import bind_step, primitive_for
+    from ada.core.problem import PlanStep
+
+    return primitive_for(operator.name, bind_step(PlanStep(operator.name, tuple(args)), operator))
 
 
 def _planner(name: str, distinct: bool, budget: PlanningBudget) -> Planner:
@@ -122,10 +142,11 @@ def minecraft_oracle(tasks: Sequence[Task], check_station: bool = True) -> TaskO
 def _environment(benchmark: str):
     def build(*, check_station: bool = True, planner: str | None = None, budget: int = 1000,
               max_arity: int | None = None, distinct_parameters: bool = True,
-              learning_budget: int | None = MINECRAFT_LEARNING_BUDGET, data_root=None) -> LearningEnvironment:
+              learning_budget: int | None = MINECRAFT_LEARNING_BUDGET,
+              learning_execution: str = MINECRAFT_LEARNING_EXECUTION, data_root=None) -> LearningEnvironment:
         return minecraft_environment(benchmark, check_station=check_station, planner=planner or "lifted",
                                      budget=budget, max_arity=max_arity, distinct_parameters=distinct_parameters,
-                                     learning_budget=learning_budget)
+                                     learning_budget=learning_budget, learning_execution=learning_execution)
     return build
 
 
@@ -139,6 +160,7 @@ for _name in MINECRAFT_BENCHMARKS:
 
 
 __all__ = [
-    "MINECRAFT_BENCHMARKS", "MINECRAFT_INITIAL", "MINECRAFT_LEARNING_BUDGET", "MINECRAFT_MAX_ARITY",
+    "MINECRAFT_BENCHMARKS", "MINECRAFT_INITIAL", "MINECRAFT_LEARNING_BUDGET", "MINECRAFT_LEARNING_EXECUTION",
+    "MINECRAFT_MAX_ARITY", "minecraft_direct_action",
     "load_minecraft_tasks", "minecraft_environment", "minecraft_oracle",
 ]

@@ -172,7 +172,27 @@ class PDDLWorld:
             example_problems=self.examples(seed),
             notes=tuple(notes),
             learning_budget=self.learning_budget if learning_budget is _UNSET else learning_budget,
+            direct_action=self.direct_action,
+            learning_execution="direct",
         )
+
+    def direct_action(self, operator, args: tuple[str, ...]) -> PlanStep:
+        """The primitive action a step of ``operator`` names: the ground-truth action of its base name
+        (``stack_1`` -> ``stack``), its arguments taken by parameter name (positionally when the
+        names differ but the arity agrees). ``SimulatorError`` when the step names no action."""
+        from ada.errors import SimulatorError
+        from ada.state import base_name
+
+        gt = self.ground_truth.get(base_name(operator.name))
+        if gt is None:
+            raise SimulatorError(f"{operator.name}: {self.name} has no primitive action {base_name(operator.name)!r}")
+        binding = {p.name: a for p, a in zip(operator.parameters, args)}
+        if all(p.name in binding for p in gt.parameters):
+            return PlanStep(gt.name, tuple(binding[p.name] for p in gt.parameters))
+        if len(gt.parameters) == len(args):
+            return PlanStep(gt.name, tuple(args))
+        raise SimulatorError(f"{operator.name}: its parameters do not name {gt.name}'s arguments "
+                             f"({', '.join(p.name for p in gt.parameters)})")
 
     # -- decomposition examples (not wired yet: see describe_example)
     def describe_example(self, plan: Sequence[PlanStep], problem: Problem) -> str:
