@@ -63,7 +63,7 @@ def plan_cmd(
     domain: Optional[Path] = typer.Argument(None, help="PDDL domain file."),
     problem: Optional[Path] = typer.Argument(None, help="PDDL problem file, or DATASET.json#PROBLEM_ID."),
     example: bool = typer.Option(False, "--example", help="Use the bundled workshop example."),
-    planner: str = typer.Option("fd", "--planner", "-p", help="fd | fast-downward:ALIAS | up[:ENGINE] | lifted"),
+    planner: str = typer.Option("auto", "--planner", "-p", help="auto (default: Fast Downward when the estimated grounding is small, else ada's lifted planner; the answer names the one used) | fd | fast-downward:ALIAS | up[:ENGINE] | lifted"),
     timeout: float = typer.Option(DEFAULT_SAFETY_SECONDS, "--timeout", "-t", min=0.001, help="Wall-clock safety net in seconds (a hit is reported as non-reproducible)."),
     max_evaluations: int = typer.Option(DEFAULT_MAX_EVALUATIONS, "--max-evaluations", min=1, help="Lifted planner work budget: state evaluations."),
     max_grounding: int = typer.Option(DEFAULT_MAX_GROUNDING, "--max-grounding", min=1, help="Lifted planner work budget: grounding steps."),
@@ -180,13 +180,13 @@ def learn_cmd(
 
 @app.command("evaluate")
 def evaluate_cmd(
-    benchmark: str = typer.Argument(..., help="mining | crafting | crafting-exists | compositional | compositional-23 | alfred | alfred-clean | alfred-cot-250"),
+    benchmark: Optional[str] = typer.Argument(None, help="mining | crafting | crafting-exists | compositional | compositional-23 | alfred | alfred-clean | alfred-cot-250 | any registered benchmark; omit with --domain."),
     library: Optional[list[Path]] = typer.Option(None, "--library", "-l", help="Library file(s) (PDDL); several are merged."),
     run: Optional[list[Path]] = typer.Option(None, "--run", "-r", help="Run directory(ies): their libraries and learned low-level policies, merged."),
     source: str = typer.Option("reference", "--source", help="reference | generated"),
     split: Optional[list[str]] = typer.Option(None, "--split", help="Only these splits (default: all)."),
     check_station: bool = typer.Option(True, "--check-station/--no-check-station"),
-    planner: Optional[str] = typer.Option(None, "--planner", help="Default: lifted for Mini Minecraft, fd for ALFRED."),
+    planner: Optional[str] = typer.Option(None, "--planner", help="Default: the benchmark's (ada's work-budgeted lifted planner for Mini Minecraft, ALFRED and PDDL worlds)."),
     limit: Optional[int] = typer.Option(None, "--limit"),
     data: Optional[Path] = typer.Option(None, "--data"),
     as_json: bool = typer.Option(False, "--json"),

@@ -11,6 +11,16 @@ whole process's high-water mark: interpreter, imports, data and planner included
     .venv/bin/python benchmarks/minecraft_planning.py            # full sweep (~ a few minutes)
     .venv/bin/python benchmarks/minecraft_planning.py --limit 5  # CI smoke
     .venv/bin/python benchmarks/minecraft_planning.py --fd       # + Fast Downward on one mining task
+    .venv/bin/python benchmarks/minecraft_planning.py --union RUN_MINING RUN_CRAFTING --seeds 101 102 103 104 105
+
+``--union``: what ``ada evaluate compositional --run RUN_MINING --run RUN_CRAFTING --no-check-station``
+does (bi-level planning and execution with the union of the two run directories' libraries and
+policies, injective parameters, default work budgets), on the reference compositional set and on
+freshly generated compositional sets (``--seeds``; the reference sizes). Per set: tasks solved, the
+lifted planner's calls, their outcomes, and the planner time per task (all its calls: CPU and wall
+clock, median and max) and evaluations per call (max). The run directories come from ``ada learn
+mining --llm published --out RUN_MINING`` and ``ada learn crafting --llm published --iterations 3
+--out RUN_CRAFTING``.
 """
 
 from __future__ import annotations
@@ -53,13 +63,14 @@ def run_benchmark(data: Path, bench: str, limit: int | None, timeout: float) -> 
     if limit is not None:
         tasks = tasks[:limit]
     planner = LiftedPlanner()
-    times, lengths, failures, expanded = [], [], [], []
+    times, cpus, lengths, failures, expanded = [], [], [], [], []
     for r in tasks:
         problem = parse_problem(r["problem_pddl"], source=f"{bench}/{r['split']}/{r['problem_id']}")
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = planner.plan(domain, problem, timeout=timeout)
         dt = time.perf_counter() - t0
         times.append(dt)
+        cpus.append(time.process_time() - c0)
         valid = res.solved and validate_plan(domain, problem, res.plan).valid
         if valid:
             lengths.append(len(res.plan))
@@ -67,6 +78,7 @@ def run_benchmark(data: Path, bench: str, limit: int | None, timeout: float) -> 
         else:
             failures.append(f"{r['split']}/{r['problem_id']}: {res.status.value} {res.message}")
     times.sort()
+    cpus.sort()
     return {
         "benchmark": bench,
         "tasks": len(tasks),
@@ -74,6 +86,9 @@ def run_benchmark(data: Path, bench: str, limit: int | None, timeout: float) -> 
         "median_s": statistics.median(times) if times else 0.0,
         "p95_s": times[max(0, -(-95 * len(times) // 100) - 1)] if times else 0.0,
         "max_s": times[-1] if times else 0.0,
+        "cpu_median_s": statistics.median(cpus) if cpus else 0.0,
+        "cpu_p95_s": cpus[max(0, -(-95 * len(cpus) // 100) - 1)] if cpus else 0.0,
+        "cpu_max_s": cpus[-1] if cpus else 0.0,
         "mean_plan_length": statistics.mean(lengths) if lengths else 0.0,
         "median_expanded": statistics.median(expanded) if expanded else 0,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
@@ -104,6 +119,64 @@ def fast_downward_once(data: Path, timeout: float) -> str:
             f"{res.status.value} in {dt:.2f} s; lifted {lres.status.value} in {dl:.3f} s")
 
 
+def union_sets(runs: list[Path], seeds: list[int], data: Path, limit: int | None) -> bool:
+    """Evaluate the union of the run directories' libraries on compositional sets (see --union)."""
+    import ada.learning as learning
+    from ada.environments import load_tasks
+    from ada.learning import evaluate_library, load_runs
+    from ada.planning.lifted.planner import LiftedPlanner
+
+    lib, policy = load_runs(runs)
+    calls: list[dict] = []
+    orig = LiftedPlanner.plan
+
+    def done(i, n, tid, solved):  # the calls since the last finished task were this task's
+        for c in calls:
+            c.setdefault("task", tid)
+
+    def plan(self, domain, problem, timeout=None):
+        t0, c0 = time.perf_counter(), time.process_time()
+        r = orig(self, domain, problem, timeout)
+        calls.append({"status": r.status.value, "evaluated": r.evaluated or 0,
+                      "wall": time.perf_counter() - t0, "cpu": time.process_time() - c0})
+        return r
+
+    print(f"union of {len(lib)} operators from {', '.join(map(str, runs))}; default work budgets")
+    print(f"{'set':36} {'solved':>9} {'calls':>5} {'budget':>6} {'net':>3} {'cpu/task med':>12} {'max':>6} "
+          f"{'wall/task med':>13} {'max':>6} {'evals/call max':>14}  unsolved")
+    ok = True
+    LiftedPlanner.plan = plan
+    try:
+        for source, seed in [("reference", 0)] + [("generated", s) for s in seeds]:
+            calls.clear()
+            # evaluate_library loads seed 0 of a generated set; the seed is given to its load_tasks here
+            learning.load_tasks = lambda *a, **k: load_tasks(*a, **{**k, "seed": seed})  # type: ignore[assignment]
+            try:
+                res = evaluate_library(lib, "compositional", source=source, check_station=False, policy=policy,
+                                       data_root=data, limit=limit,
+                                       on_task=done)
+            finally:
+                learning.load_tasks = load_tasks  # type: ignore[assignment]
+            per_task: dict[str, list[dict]] = {}
+            for c in calls:
+                per_task.setdefault(c["task"], []).append(c)
+            cpu = sorted(sum(c["cpu"] for c in cs) for cs in per_task.values())
+            wall = sorted(sum(c["wall"] for c in cs) for cs in per_task.values())
+            name = "reference compositional" if source == "reference" else f"generated compositional seed {seed}"
+            unsolved = [f for f, _ in res.failures]
+            print(f"{name:36} {len(res.solved):>4}/{res.n_tasks:<4} "
+                  f"{len(calls):>5} {sum(c['status'] == 'budget-exhausted' for c in calls):>6} "
+                  f"{sum(c['status'] == 'timeout' for c in calls):>3} {statistics.median(cpu) if cpu else 0:12.3f} "
+                  f"{cpu[-1] if cpu else 0:6.2f} {statistics.median(wall) if wall else 0:13.3f} {wall[-1] if wall else 0:6.2f} "
+                  f"{max((c['evaluated'] for c in calls), default=0):>14}  {' '.join(unsolved)}", flush=True)
+            ok = ok and not unsolved
+    finally:
+        LiftedPlanner.plan = orig
+    print("cpu/wall per task = all lifted-planner calls of the task (retries included); budget = calls that "
+          "exhausted the evaluation budget; net = safety-net hits (non-reproducible).")
+    return ok
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--data", type=Path, default=None, help="benchmark data root (default: ../shared/data or $ADA_DATA)")
@@ -112,6 +185,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--benchmarks", default=",".join(DATASETS), help="comma-separated subset")
     ap.add_argument("--fd", action="store_true", help="also time Fast Downward on one mining task")
     ap.add_argument("--json", action="store_true", help="print one JSON line per benchmark")
+    ap.add_argument("--union", nargs=2, type=Path, default=None, metavar=("RUN_MINING", "RUN_CRAFTING"),
+                    help="evaluate the union of two published-run directories on compositional sets")
+    ap.add_argument("--seeds", type=int, nargs="*", default=[], help="with --union: generated compositional seeds")
     ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     from ada.paths import data_root
@@ -123,9 +199,11 @@ def main(argv: list[str] | None = None) -> int:
     if not (data / DOMAIN).exists():
         print(f"benchmark data not found at {data} (use --data or ADA_DATA)", file=sys.stderr)
         return 2
+    if args.union:
+        return 0 if union_sets(list(args.union), args.seeds, data, args.limit) else 1
     ok = True
     print(f"{'benchmark':16} {'tasks':>5} {'solved':>6} {'median s':>9} {'p95 s':>7} {'max s':>7} "
-          f"{'len':>5} {'exp':>5} {'peak RSS MB':>11}")
+          f"{'cpu med':>8} {'p95':>6} {'max':>6} {'max/med':>7} {'len':>5} {'exp':>5} {'peak RSS MB':>11}")
     for bench in [b for b in args.benchmarks.split(",") if b]:
         cmd = [sys.executable, __file__, "--worker", bench, "--data", str(data), "--timeout", str(args.timeout)]
         if args.limit is not None:
@@ -135,12 +213,15 @@ def main(argv: list[str] | None = None) -> int:
         if args.json:
             print(json.dumps(r))
         else:
+            ratio = r['cpu_max_s'] / r['cpu_median_s'] if r['cpu_median_s'] else 0.0
             print(f"{bench:16} {r['tasks']:5d} {r['solved']:6d} {r['median_s']:9.3f} {r['p95_s']:7.3f} "
-                  f"{r['max_s']:7.2f} {r['mean_plan_length']:5.1f} {r['median_expanded']:5.0f} {r['peak_rss_mb']:11.1f}")
+                  f"{r['max_s']:7.2f} {r['cpu_median_s']:8.3f} {r['cpu_p95_s']:6.3f} {r['cpu_max_s']:6.2f} {ratio:7.1f} "
+                  f"{r['mean_plan_length']:5.1f} {r['median_expanded']:5.0f} {r['peak_rss_mb']:11.1f}")
         for f in r["failures"]:
             print(f"    not solved: {f}")
         ok = ok and r["solved"] == r["tasks"]
-    print("time = wall clock of LiftedPlanner.plan (normalise + prune + ground + search); validation excluded.")
+    print("time = wall clock of LiftedPlanner.plan (normalise + prune + ground + search); validation excluded;")
+    print("cpu = the same call's CPU seconds of the process (robust to other jobs on the machine); max/med on cpu.")
     print("peak RSS = ru_maxrss of the fresh process that planned the benchmark (interpreter and data included).")
     if args.fd:
         print(fast_downward_once(data, args.timeout))

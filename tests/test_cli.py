@@ -49,3 +49,13 @@ def test_learn_with_the_default_cassette_and_other_options_explains_the_miss(tmp
     text = " ".join(r.output.split())
     assert "strict replay" in text
     assert "--llm simulated" in text
+
+
+def test_plan_default_picks_the_planner_that_fits(shared_data):
+    # no --planner: `auto` estimates the grounding; a reference Crafting task (~2.6 M reachable ground
+    # actions) goes to the lifted planner, answered within its work budget, and the answer says so
+    ref = shared_data / "ada-reference/data"
+    r = runner.invoke(app, ["plan", str(ref / "domains/crafting_world_teleport/domain.pddl"),
+                            str(ref / "dataset/crafting_world_v20230829_crafting_only/dataset.json") + "#train_0"])
+    assert r.exit_code == 0, r.output
+    assert ";; planner: auto>lifted-gbfs" in r.output and "auto chose" in r.output and "plan valid" in r.output

@@ -359,3 +359,114 @@ def test_operators_with_disjunctive_and_existential_preconditions():
     p2 = parse_problem("(define (problem q2) (:domain q) (:objects b1 b2 - box k1 - key)"
                        " (:init (has k1) (red b1)) (:goal (and (won))))")
     assert LiftedPlanner().plan(d, p2).status is PlanStatus.UNSOLVABLE
+
+
+# ----------------------------------------------------------------------------- the heuristic
+
+
+def _heuristic_at(domain: Domain, problem: Problem):
+    """(h, helpful) of the problem's initial state, INF when grounding already proves the goal
+    relaxed-unreachable (as the planner does)."""
+    from ada.planning.budget import WorkMeter
+    from ada.planning.lifted.grounding import ground
+    from ada.planning.lifted.heuristic import INF, FFHeuristic
+    from ada.planning.lifted.normalize import normalize
+    from ada.planning.lifted.pigeonhole import prune_never_applicable
+    from ada.planning.lifted.relevance import relevant_operators
+
+    task = prune_never_applicable(normalize(domain, problem))
+    ops = relevant_operators(task)
+    if not any(o.is_goal for o in ops):
+        return INF
+    gtask = ground(task, ops, WorkMeter("grounding", 10**9, float("inf")))
+    if gtask.goal_id < 0 or not any(g.schema.op.is_goal for g in gtask.operators):
+        return INF
+    return FFHeuristic(gtask, levels=(0, 1, 2)).evaluate(gtask.init_mask)[0]
+
+
+def _walk_states(domain: Domain, problem: Problem, rng: random.Random, n: int) -> list[frozenset]:
+    objs = typed_objects(domain, problem)
+    steps = ground_steps(domain, problem)
+    state = frozenset(problem.init)
+    out = [state]
+    for _ in range(n):
+        succ = [nxt for st_ in steps if (nxt := apply_step(domain, objs, state, st_)[0]) is not None]
+        if not succ:
+            break
+        state = rng.choice(succ)
+        out.append(state)
+    return out
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1))
+def test_heuristic_is_infinite_only_on_true_dead_ends(seed):
+    # all three relaxed plans (h_FF, h_1, h_cc; the portfolio uses h_FF and h_cc) are finite exactly when the goal is relaxed reachable;
+    # an infinite value must mean no plan exists from that state (brute force), on states along a
+    # random walk, not only initial states
+    from ada.planning.lifted.heuristic import INF
+
+    rng = random.Random(seed)
+    domain, problem = random_task(rng)
+    for state in _walk_states(domain, problem, rng, 6)[::2]:
+        p = Problem(problem.name, problem.domain_name, problem.objects, state, problem.goal)
+        h = _heuristic_at(domain, p)
+        if h == INF:
+            assert brute_force(domain, p) is None, (domain.to_pddl(), p.to_pddl())
+        else:
+            assert len(h) == 3 and all(0 <= v < INF for v in h)
+
+
+RECIPES = """
+(define (domain recipes)
+  (:requirements :strips :typing)
+  (:types thing)
+  (:predicates (raw ?x - thing) (wood ?x - thing) (stick ?x - thing) (sword) (arrow))
+  (:action chop :parameters (?x - thing)
+    :precondition (and (raw ?x))
+    :effect (and (wood ?x) (not (raw ?x))))
+  (:action carve :parameters (?x - thing)
+    :precondition (and (wood ?x))
+    :effect (and (stick ?x) (not (wood ?x))))
+  (:action forge :parameters (?x - thing)
+    :precondition (and (stick ?x))
+    :effect (and (sword) (not (stick ?x))))
+  (:action fletch :parameters (?x - thing)
+    :precondition (and (stick ?x) (sword))
+    :effect (and (arrow) (not (stick ?x)))))
+"""
+
+
+def test_consumption_counting_produces_a_consumed_resource_once_per_consumer():
+    # the sword and the arrow each eat a stick: the delete relaxation lets one stick (one chop, one
+    # carve) serve both (h_FF = 4); consumption counting produces a second one down to its raw
+    # material (h_cc = 6 = the real plan's length; h_1 too here: one repair level suffices)
+    d = parse_domain(RECIPES)
+    p = parse_problem("(define (problem r) (:domain recipes) (:objects a b - thing) (:init (raw a) (raw b))"
+                      " (:goal (and (arrow))))")
+    assert _heuristic_at(d, p) == (4, 6, 6)
+    res = LiftedPlanner().plan(d, p)
+    assert res.solved and len(res.plan) == 6 and validate_plan(d, p, res.plan).valid
+    # one raw thing only: a second stick cannot be made; h_cc still finite (it is not a dead-end
+    # test), and the search proves the task unsolvable
+    p1 = parse_problem("(define (problem r) (:domain recipes) (:objects a - thing) (:init (raw a))"
+                       " (:goal (and (arrow))))")
+    assert _heuristic_at(d, p1) != float("inf")
+    assert LiftedPlanner().plan(d, p1).status is PlanStatus.UNSOLVABLE
+
+
+def test_the_default_portfolio_is_h_ff_and_consumption_counting():
+    from ada.planning.budget import WorkMeter
+    from ada.planning.lifted.grounding import ground
+    from ada.planning.lifted.heuristic import PORTFOLIO, FFHeuristic
+    from ada.planning.lifted.normalize import normalize
+    from ada.planning.lifted.relevance import relevant_operators
+
+    d = parse_domain(RECIPES)
+    p = parse_problem("(define (problem r) (:domain recipes) (:objects a b - thing) (:init (raw a) (raw b))"
+                      " (:goal (and (arrow))))")
+    task = normalize(d, p)
+    gtask = ground(task, relevant_operators(task), WorkMeter("grounding", 10**9, float("inf")))
+    assert PORTFOLIO == (0, 2)
+    assert FFHeuristic(gtask).evaluate(gtask.init_mask)[0] == (4, 6)
+    assert FFHeuristic(gtask, dual=False).evaluate(gtask.init_mask)[0] == 4

@@ -164,13 +164,13 @@ def _initial_h(domain_text: str, problem_text: str) -> tuple:
 
     task = normalize(with_distinct_parameters(parse_domain(domain_text)), parse_problem(problem_text))
     gtask = ground(task, relevant_operators(task), WorkMeter("grounding", 10**12, float("inf")))
-    return FFHeuristic(gtask).evaluate(gtask.init_mask)[0]
+    return FFHeuristic(gtask, levels=(0, 1, 2)).evaluate(gtask.init_mask)[0]
 
 
 def test_relaxed_plan_keeps_inequalities_between_components():
     # (wood ?x) and (wood ?y) are two components of the boat; ?x != ?y spans them. With one wood
-    # and a sapling, the relaxed plan must grow a second wood: h = 2 (grow, boat) in both
-    # variants, not 1 (the one wood as both ingredients)
-    assert _initial_h(_two_woods_domain(True), WOODS_PROBLEM) == (2, 2)
+    # and a sapling, the relaxed plan must grow a second wood: h = 2 (grow, boat) in all three
+    # variants (h_FF, h_1, h_cc), not 1 (the one wood as both ingredients)
+    assert _initial_h(_two_woods_domain(True), WOODS_PROBLEM) == (2, 2, 2)
     two_woods = WOODS_PROBLEM.replace("(sapling s)", "(wood s)")
-    assert _initial_h(_two_woods_domain(True), two_woods) == (1, 1)
+    assert _initial_h(_two_woods_domain(True), two_woods) == (1, 1, 1)

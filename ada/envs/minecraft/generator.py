@@ -154,13 +154,16 @@ def make_record(
 
 
 def sample_record(spec: BenchmarkSpec, problem_id: str, split: str, rng: random.Random,
-                  goal_item: str | None = None) -> dict[str, Any]:
-    """One random record of ``spec``: the goal, then location tiles (distinct), then item tiles."""
+                  goal_item: str | None = None, share_tiles: bool = False) -> dict[str, Any]:
+    """One random record of ``spec``: the goal, then location tiles (distinct; with ``share_tiles``
+    locations beyond the number of tiles are drawn uniformly too), then item tiles."""
     if goal_item is None:
         goal_item = rng.choice(spec.outcomes)
-    if len(spec.locations) > spec.n_tiles:
+    if len(spec.locations) > spec.n_tiles and not share_tiles:
         raise ConfigError(f"{spec.name}: {len(spec.locations)} locations do not fit on {spec.n_tiles} tiles")
-    location_tiles = rng.sample(range(spec.n_tiles), len(spec.locations))
+    n_distinct = min(len(spec.locations), spec.n_tiles)
+    location_tiles = rng.sample(range(spec.n_tiles), n_distinct)
+    location_tiles += [rng.randrange(spec.n_tiles) for _ in range(len(spec.locations) - n_distinct)]
     items = tuple(i for i in spec.items if not (spec.drop_goal_item and i == goal_item))
     item_tiles = [rng.randrange(spec.n_tiles) for _ in items]
     return make_record(spec, problem_id, split, goal_item, location_tiles, item_tiles, items)
@@ -186,6 +189,18 @@ def compositional_23_records(seed: int = 0, inventory_size: int | None = None) -
     rng = random.Random(f"ada-minecraft:compositional-23:{seed}")
     return [sample_record(spec, f"test_{k}_{pascal_to_snake(item)}", "test", rng, goal_item=item)
             for k, item in enumerate(spec.outcomes)]
+
+
+def scaled_records(n_tiles: int, copies: int = 1, *, seed: int = 0, n_tasks: int = 20,
+                   base: str = "compositional") -> list[dict[str, Any]]:
+    """Records of ``base`` on a map of ``n_tiles`` tiles with ``copies`` copies of every location and
+    item (the planner's growth benchmark: more tiles and proportionally more objects). Locations that
+    outnumber the tiles share tiles. The default benchmarks are unchanged (they never call this)."""
+    spec = _spec(base)
+    spec = replace(spec, name=f"{base}-{n_tiles}x{copies}", n_tiles=n_tiles,
+                   locations=spec.locations * copies, items=spec.items * copies)
+    rng = random.Random(f"ada-minecraft:scaled:{base}:{n_tiles}:{copies}:{seed}")
+    return [sample_record(spec, f"test_{k}", "test", rng, share_tiles=True) for k in range(n_tasks)]
 
 
 def _spec(name: str) -> BenchmarkSpec:

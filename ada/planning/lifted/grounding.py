@@ -276,29 +276,33 @@ def _instances(schema: Schema, template: Template, bindings: list[list[tuple[str
         yield atom, tuple((c, tuple(touched[c]), key) for c, key in zip(comp_ids, combo))
 
 
-def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) -> GroundTask:
-    """The relaxed, relevance-pruned ground task; ``meter`` counts the grounding budget (join nodes,
-    effect instances, relevance steps) and watches the safety net."""
-    schemas = [make_schema(op, task) for op in ops]
-    const_ok = constant_checker(task)
+def relaxed_reachability(task: NormalTask, schemas: list[Schema], meter: WorkMeter):
+    """Delete-relaxed reachability from the initial state, component by component, to a fixpoint:
+    ``(facts, bindings, rounds)`` with ``bindings[schema][component]`` the reachable bindings.
+
+    A component is joined again only when one of its predicates got new facts, and an operator's
+    effect instances are enumerated again only when one of its components got new bindings (the
+    bindings only grow, so an unchanged count means unchanged bindings)."""
     facts = FactIndex()
     for a in sorted(task.init):
         facts.add(a)
-
-    # 1. relaxed reachability, component by component
     bindings: list[list[list[tuple[str, ...]]]] = [[[] for _ in s.components] for s in schemas]
     changed: set[str] | None = None  # None: first round
     rounds = 0
     while True:
         rounds += 1
         meter.check_clock()
+        grown = [changed is None] * len(schemas)
         for si, s in enumerate(schemas):
             for ci, comp in enumerate(s.components):
                 if changed is None or any(l[0] in changed for l in comp.literals):
-                    bindings[si][ci] = join(comp.literals, comp.vars, s.domains, facts, meter)
+                    b = join(comp.literals, comp.vars, s.domains, facts, meter)
+                    if len(b) != len(bindings[si][ci]):
+                        grown[si] = True
+                    bindings[si][ci] = b
         new: list[Tup] = []
         for si, s in enumerate(schemas):
-            if not all(bindings[si]) or any(not s.domains[v] for v in s.free):
+            if not grown[si] or not all(bindings[si]) or any(not s.domains[v] for v in s.free):
                 continue
             for t in s.add:
                 for atom, _ in _instances(s, t, bindings[si], meter):
@@ -307,6 +311,34 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
         if not new:
             break
         changed = {a[0] for a in new}
+    return facts, bindings, rounds
+
+
+def reachable_action_count(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) -> int:
+    """How many ground actions a grounding planner would instantiate: for every operator, the
+    product of its components' delete-relaxed reachable bindings and its free variables' domains
+    (negative preconditions and inequalities ignored, so an upper bound of the reachable actions)."""
+    schemas = [make_schema(op, task) for op in ops]
+    _, bindings, _ = relaxed_reachability(task, schemas, meter)
+    total = 0
+    for s, bs in zip(schemas, bindings):
+        n = 1
+        for b in bs:
+            n *= len(b)
+        for v in s.free:
+            n *= len(s.domains[v])
+        total += n
+    return total
+
+
+def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) -> GroundTask:
+    """The relaxed, relevance-pruned ground task; ``meter`` counts the grounding budget (join nodes,
+    effect instances, relevance steps) and watches the safety net."""
+    schemas = [make_schema(op, task) for op in ops]
+    const_ok = constant_checker(task)
+
+    # 1. relaxed reachability, component by component
+    facts, bindings, rounds = relaxed_reachability(task, schemas, meter)
 
     # 2. fluent vs static atoms
     eff_patterns: dict[str, list[tuple[Tup, dict]]] = {}

@@ -1,4 +1,5 @@
-"""The FF heuristic on the component AND/OR graph of the grounded relevant task.
+"""The FF heuristic on the component AND/OR graph of the grounded relevant task, and its
+consumption-counting variant.
 
 Nodes: atoms (OR: cheapest achiever), bindings of a component (AND over their fluent atoms),
 projections of a component's bindings onto the variables an effect uses (OR), and effect
@@ -9,6 +10,26 @@ achievers are preferred successors.
 
 The graph is exact for delete-relaxed reachability (components share no variables), so
 ``h = inf`` proves a dead end: the search may drop that state without losing completeness.
+
+Relaxed plans are extracted from the same best supporters, differing only in what a consumer of an
+already consumed binding may take (``_extract``'s ``level``):
+
+- ``h_FF`` (level 0): consumption-aware with *free* alternatives only — a binding whose atoms one
+  relaxed-plan action deletes (consumes) is not used again by another consumer when an uneaten
+  binding of the same projection is true now or already achieved;
+- ``h_1`` (level 1): may also pay for one not-yet-achieved alternative per consumer, outside
+  sub-plans that are themselves such repairs (the second heuristic of earlier versions; kept for
+  experiments: ``FFHeuristic(task, levels=(0, 1))``);
+- ``h_cc`` (level 2, consumption counting): every consumer of a consumed binding gets its own
+  supply — a free alternative if there is one, else the cheapest uneaten binding, whose relaxed
+  sub-plan is extracted under the same rule. A recipe chain whose product two consumers eat (a
+  stick for the sword and another for the arrow) is then counted twice, down to its raw
+  materials; the delete relaxation counts it once.
+
+The search alternates ``PORTFOLIO`` = (h_FF, h_cc) (``search.py``), a portfolio in the way LAMA
+alternates h_FF with landmarks: h_FF under-counts chains of consumed resources, h_cc over-counts
+where the cheapest alternative of a full slot is a detour, and greedy search progresses on
+whichever list improves. Why these two and not three: ``docs/planner.md``, "Measured".
 
 Inequalities between variables of *different* components (injective parameters:
 ``?ingredient1 != ?ingredient2``) are not in the graph. The relaxed-plan extraction respects them
@@ -27,12 +48,19 @@ from ada.planning.lifted.grounding import GroundTask
 INF = float("inf")
 
 
+PORTFOLIO: tuple[int, ...] = (0, 2)
+"""The relaxed plans the search alternates by default: h_FF and consumption counting h_cc."""
+
+
 class FFHeuristic:
     """Build once per grounded task; ``evaluate(state_mask)`` per state."""
 
-    def __init__(self, task: GroundTask, dual: bool = True) -> None:
+    def __init__(self, task: GroundTask, dual: bool = True, levels: tuple[int, ...] | None = None) -> None:
         self.task = task
-        self.dual = dual
+        self.levels = levels if levels is not None else (PORTFOLIO if dual else (0,))
+        """Which relaxed plans ``evaluate`` returns (``_extract`` levels; the first gives the helpful
+        atoms). Default: the portfolio (h_FF, h_cc); ``dual=False``: h_FF alone."""
+        self.dual = len(self.levels) > 1
         n_atoms = len(task.atoms)
         parents: list[list[int]] = [[] for _ in range(n_atoms)]
         n_children: list[int] = [0] * n_atoms
@@ -157,11 +185,15 @@ class FFHeuristic:
                     edge(e, aid)
                     eff_info[e] = (oi, tuple(children), tuple(constrained))
         self.parents = [tuple(p) for p in parents]
+        # the same, with OR parents encoded as ~p (one sign test instead of a lookup per edge)
+        self._signed_parents = [tuple(q if is_and[q] else ~q for q in p) for p in parents]
         self.n_children = n_children
         self.weight = weight
         self.is_and = is_and
         self.eff_info = eff_info
         self.consumed = consumed
+        # (op, component, projection node) -> ((binding node, its consumed atoms), ...), filled lazily
+        self._alternatives: dict[tuple[int, int, int], tuple[tuple[int, tuple[int, ...]], ...]] = {}
         self.bind_vals = bind_vals
         self.cross_neq = cross_neq
         kids: list[list[int]] = [[] for _ in parents]
@@ -177,8 +209,9 @@ class FFHeuristic:
     def evaluate(self, state: int):
         """(h, helpful-atom mask) of a state given as a bitmask over the task's atoms.
 
-        ``h`` is h_FF (free-alternative consumption repair), or with ``dual`` the pair
-        (that, h_FF with one level of paid repair); ``INF`` for a dead end.
+        ``h`` is h_FF (free alternatives for consumed bindings), or with ``dual`` the tuple of the
+        ``levels`` (default (h_FF, h_cc), the module docstring); ``INF`` for a dead end (the goal is
+        delete-relaxed unreachable: every variant would be infinite). The helpful atoms are h_FF's.
         """
         if self.goal < 0:
             return INF, 0
@@ -187,7 +220,7 @@ class FFHeuristic:
         best: list[int] = [-1] * n
         remaining = self.n_children[:]
         acc = [0] * n
-        parents, weight, is_and = self.parents, self.weight, self.is_and
+        signed, weight = self._signed_parents, self.weight
         # integer costs: a bucket queue (generalised Dijkstra; OR nodes inherit their child's cost)
         first: list[int] = []
         bits = bin(state)[:1:-1]
@@ -217,46 +250,54 @@ class FFHeuristic:
                 if node == goal:
                     done = True
                     break
-                for p in parents[node]:
-                    if is_and[p]:
-                        acc[p] += cur
+                for p in signed[node]:
+                    if p >= 0:  # AND node: all children needed
+                        a = acc[p] + cur
+                        acc[p] = a
                         r = remaining[p] - 1
                         remaining[p] = r
                         if r == 0:
-                            cp = acc[p] + weight[p]
+                            cp = a + weight[p]
                             if cp < cost[p]:
                                 cost[p] = cp
                                 while len(buckets) <= cp:
                                     buckets.append([])
                                 buckets[cp].append(p)
-                    elif cur < cost[p]:
-                        cost[p] = cur
-                        best[p] = node
-                        bucket.append(p)
+                    else:  # OR node: its first child popped is its cheapest
+                        p = ~p
+                        if cur < cost[p]:
+                            cost[p] = cur
+                            best[p] = node
+                            bucket.append(p)
             cur += 1
         if cost[goal] == INF:
             return INF, 0
-        h0, helpful = self._extract(cost, best, 0)
+        h0, helpful = self._extract(cost, best, self.levels[0])
         if not self.dual:
             return h0, helpful
-        h1, _ = self._extract(cost, best, 1)
-        return (h0, h1), helpful
+        return (h0, *(self._extract(cost, best, lv)[0] for lv in self.levels[1:])), helpful
 
     def _extract(self, cost: list[float], best: list[int], level: int) -> tuple[int, int]:
-        # relaxed plan extraction from the best supporters. Consumption-aware: when an action
-        # deletes a precondition atom that another relaxed-plan action already consumed (a stick
-        # used by two recipes, a slot filled twice), it takes the cheapest binding that is still
-        # unconsumed — preferring one already achieved — so the relaxed plan pays for producing
-        # the resource again.
-        # ``level`` 1 also allows one not-yet-achieved alternative per consumer (its producers are
-        # then counted) outside repaired sub-plans; level 0 only free alternatives.
-        parents, weight, is_and = self.parents, self.weight, self.is_and
+        """(relaxed plan length, helpful-atom mask) from the best supporters.
+
+        Consumption-aware: a binding whose atoms a relaxed-plan action deletes (a stick eaten by a
+        recipe, an empty slot filled, the agent leaving a tile) serves one consumer only. A later
+        consumer of an eaten binding takes another binding of the same projection that is still
+        uneaten, preferably a free one (true now, or already achieved by the relaxed plan). Where
+        none is free, ``level`` decides: 0 keeps the eaten binding (h_FF); 1 pays for the cheapest
+        other binding (its relaxed sub-plan is extracted) outside sub-plans that are themselves
+        such repairs, inside them only free alternatives (h_1); 2 pays everywhere, recursively
+        (h_cc, consumption counting: a consumed resource is produced once per consumer, down to
+        its raw materials)."""
+        weight, is_and = self.weight, self.is_and
         goal = self.goal
         eff_info = self.eff_info
         children_of = self.children
         cons = self.consumed
         cross = self.cross_neq
         bvals = self.bind_vals
+        parents = self.parents
+        alts = self._alternatives
         eaten: set[int] = set()
         seen = set()
         stack = [(goal, False)]
@@ -280,24 +321,25 @@ class FFHeuristic:
             pairs = cross.get(oi)
             picked: dict[int, tuple[str, ...]] = {}  # component -> the chosen binding's values
             for ci, ch in enumerate(children):
+                r = repaired
                 if ch < n_atoms or is_and[ch]:
                     b = ch
-                    r = repaired
                 else:
-                    r = repaired
                     b = best[ch]
                     cb = cons.get((oi, ci, b))
                     if cb and not eaten.isdisjoint(cb):
                         alt, alt_key = -1, None
-                        for m in children_of[ch]:
+                        options = alts.get((oi, ci, ch))
+                        if options is None:
+                            options = alts[(oi, ci, ch)] = tuple((m, cons.get((oi, ci, m), ())) for m in children_of[ch])
+                        for m, em in options:
                             cm = cost[m]
                             if cm == INF:
                                 continue
-                            em = cons.get((oi, ci, m), ())
                             if em and not eaten.isdisjoint(em):
                                 continue
                             k = (0 if cm == 0 or m in seen else 1, cm)
-                            if k[0] > (0 if repaired else level):
+                            if k[0] > (1 if level >= 2 else (0 if repaired else level)):
                                 continue
                             if alt_key is None or k < alt_key:
                                 alt, alt_key = m, k

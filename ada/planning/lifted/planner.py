@@ -30,15 +30,22 @@ class LiftedPlanner:
     """
 
     symmetry: bool = True  # prune states symmetric to seen ones (interchangeable objects)
-    dual_heuristic: bool = True  # alternate two consumption-aware h_FF variants (else one)
+    dual_heuristic: bool = True  # alternate h_FF and consumption counting h_cc (else h_FF alone)
     budget: PlanningBudget = PlanningBudget()
+    portfolio: tuple[int, ...] | None = None
+    """Relaxed-plan levels to alternate instead (``heuristic.FFHeuristic``: 0 h_FF, 1 h_1, 2 h_cc),
+    for experiments (``benchmarks/heuristic_portfolios.py``); None: ``heuristic.PORTFOLIO``."""
 
     @property
     def name(self) -> str:
-        """``lifted-gbfs[e..,g..]``, with a suffix per non-default setting; the work budget is part
-        of the name, so plan caches key on it."""
-        return ("lifted-gbfs" + ("" if self.symmetry else "-nosym") + ("" if self.dual_heuristic else "-single")
-                + f"[{self.budget.key}]")
+        """``lifted-gbfs-cc[e..,g..]`` (``-cc``: h_FF and consumption counting h_cc alternated; results
+        of the earlier ``lifted-gbfs[...]`` are not reused by plan caches), with a suffix per
+        non-default setting; the work budget is part of the name, so plan caches key on it."""
+        if self.portfolio is not None:
+            kind = "-h" + "".join(str(level) for level in self.portfolio)
+        else:
+            kind = "-cc" if self.dual_heuristic else "-single"
+        return "lifted-gbfs" + ("" if self.symmetry else "-nosym") + kind + f"[{self.budget.key}]"
 
     def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
         start = time.perf_counter()
@@ -72,7 +79,7 @@ class LiftedPlanner:
             lap("ground")
             if gtask.goal_id < 0 or not any(g.schema.op.is_goal for g in gtask.operators):
                 return result(PlanStatus.UNSOLVABLE, message="goal is relaxed-unreachable")
-            heuristic = FFHeuristic(gtask, self.dual_heuristic)
+            heuristic = FFHeuristic(gtask, self.dual_heuristic, self.portfolio)
             successors = SuccessorGenerator(gtask)
             lap("heuristic")
             h0, _ = heuristic.evaluate(gtask.init_mask)

@@ -1,0 +1,645 @@
+"""High-level planners side by side, and how the lifted planner's cost grows.
+
+    .venv/bin/python benchmarks/planners.py                     # side by side (sample of each set)
+    .venv/bin/python benchmarks/planners.py --per-set 0         # every task of every set (hours)
+    .venv/bin/python benchmarks/planners.py --quick             # CI smoke: ada only, 3 tasks
+    .venv/bin/python benchmarks/planners.py --growth            # cost vs library size, map size, plan length
+
+**Side by side.** Planners: ``lifted`` (ada's lifted planner, ``ada.planning.lifted``), ``fd`` (Fast
+Downward ``lama-first`` through up-fast-downward, ``ada.planning.fast_downward``), ``pymimir`` (a
+lifted planner on PyPI: its lazy GBFS with its FF heuristic in lifted mode) and ``pyperplan`` (GBFS
+with h_FF, pure Python, grounding; run only where its grounding is feasible: at most
+``--pyperplan-max`` reachable ground actions by ``ada.planning.auto.estimate_ground_actions``). The
+peers are optional (``pip install -e '.[peers]'``); a missing one is skipped with a note. Sets: the
+four reference Mini Minecraft sets with the ground-truth library, the reference compositional set
+with the union of the published-run libraries (the first planner call of ``ada evaluate
+compositional --run MINING --run CRAFTING --no-check-station`` per task: injective parameters
+compiled in), and ALFRED-223 with the ground-truth library on the relevance-pruned problem (what the
+ALFRED environment plans). ``--per-set K`` plans K tasks evenly spread over each set (0: all).
+
+Every planner call runs in its own process with the same caps: ``--timeout`` seconds of wall clock
+(the process is killed after it) and ``--memory-mb`` of address space (``RLIMIT_AS``, inherited by
+Fast Downward's own processes). Per planner and set the script prints: solved (valid plans, checked
+by ``ada.planning.validate``), median / p95 / max time of the solved calls — CPU seconds of the call
+(the process and its children: robust to other jobs on the machine) and, in brackets, the median
+wall clock — expansions (median), peak RSS of the process (median / max, interpreter included) and
+the ratios of median time and median peak RSS to ada's lifted planner on the same set. A call that
+hits a cap counts as unsolved; after ``--give-up`` consecutive cap hits a planner's remaining tasks of
+that set are not run (and count as unsolved: the "skip" column).
+
+**Growth** (``--growth``, ada's lifted planner only, one process per point): time and evaluations
+against (a) library size — the ground truth plus 0, 70 and 270 distractor operators of the kind an
+LLM writes (:func:`distractors`: renamed copies, extra or missing preconditions, other stations or
+ingredients), 29 -> 99 -> 299 operators, on compositional reference tasks; (b) map size — generated
+compositional tasks on 15, 25, 49 and 100 tiles with 1, 1, 2 and 4 copies of every location and item
+(``ada.envs.minecraft.generator.scaled_records``); (c) plan length — the compositional reference
+tasks with the ground-truth library, by the length of the plan found. Each curve is plotted into
+``--plots`` (default ``docs/``) as ``planner_growth_{library,map,length}.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pickle
+import random
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+MINECRAFT = ("mining", "crafting", "crafting-exists", "compositional")
+SETS = MINECRAFT + ("union", "alfred")
+PLANNERS = ("lifted", "fd", "pymimir", "pyperplan")
+CAPPED = ("timeout", "memory")
+
+
+# ----------------------------------------------------------------------------- worker side
+
+
+def _rusage() -> tuple[float, float]:
+    """(CPU seconds, peak RSS MB) of this process and its waited-for children."""
+    me, ch = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = me.ru_utime + me.ru_stime + ch.ru_utime + ch.ru_stime
+    return cpu, max(me.ru_maxrss, ch.ru_maxrss) / 1024
+
+
+def _name_maps(domain, problem):
+    ops = {o.name.lower(): o.name for o in domain.library}
+    objs = {o.name.lower(): o.name for o in problem.objects}
+    objs.update({c.name.lower(): c.name for c in domain.vocabulary.constants})
+    return ops, objs
+
+
+def _plan_from(steps, domain, problem):
+    from ada.core.problem import Plan, PlanStep
+
+    ops, objs = _name_maps(domain, problem)
+    return Plan(tuple(PlanStep(ops.get(a.lower(), a), tuple(objs.get(x.lower(), x) for x in args)) for a, args in steps))
+
+
+def _write_pddl(domain, problem, tmp: Path) -> tuple[Path, Path]:
+    from ada.planning.fd_pddl import fd_domain_and_problem
+
+    d, p = fd_domain_and_problem(domain, problem)
+    dp, pp = tmp / "domain.pddl", tmp / "problem.pddl"
+    dp.write_text(d)
+    pp.write_text(p)
+    return dp, pp
+
+
+def run_lifted(domain, problem, timeout, memory_mb):
+    from ada.planning.lifted import LiftedPlanner
+
+    r = LiftedPlanner().plan(domain, problem, timeout)
+    return r.status.value, r.plan, r.expanded, r.evaluated, r.message
+
+
+def run_fd(domain, problem, timeout, memory_mb):
+    from ada.planning.fast_downward import FastDownwardPlanner
+
+    r = FastDownwardPlanner(memory_limit_mb=memory_mb).plan(domain, problem, timeout)
+    status = r.status.value
+    if r.status.value == "error" and "out of memory" in r.message:
+        status = "memory"
+    return status, r.plan, r.expanded, None, r.message
+
+
+def run_pymimir(domain, problem, timeout, memory_mb):
+    import pymimir as pm
+
+    with tempfile.TemporaryDirectory() as tmp:
+        dp, pp = _write_pddl(domain, problem, Path(tmp))
+        d = pm.Domain(str(dp))
+        p = pm.Problem(d, str(pp), mode="lifted")
+        h = pm.FFHeuristic(p)
+        expanded = [0]
+
+        def on_expand(_state):
+            expanded[0] += 1
+
+        res = pm.gbfs_lazy(p, p.get_initial_state(), h, max_time_seconds=timeout, on_expand_state=on_expand)
+        if res.solution is None:
+            status = {"unsolvable": "unsolvable", "exhausted": "unsolvable"}.get(res.status, res.status)
+            return status, None, expanded[0], None, f"pymimir: {res.status}"
+        steps = [(a.get_action().get_name(), [o.get_name() for o in a.get_objects()]) for a in res.solution]
+        # the action's objects may include existential-precondition variables: keep the parameters
+        arity = {o.name.lower(): len(o.parameters) for o in domain.library}
+        steps = [(n, args[: arity.get(n.lower(), len(args))]) for n, args in steps]
+        return "solved", _plan_from(steps, domain, problem), expanded[0], None, ""
+
+
+def run_pyperplan(domain, problem, timeout, memory_mb):
+    from pyperplan import grounding
+    from pyperplan.heuristics.relaxation import hFFHeuristic
+    from pyperplan.pddl.parser import Parser
+    from pyperplan.search import greedy_best_first_search
+
+    with tempfile.TemporaryDirectory() as tmp:
+        dp, pp = _write_pddl(domain, problem, Path(tmp))
+        parser = Parser(str(dp), str(pp))
+        dom = parser.parse_domain()
+        prob = parser.parse_problem(dom)
+        task = grounding.ground(prob)
+        inner = hFFHeuristic(task)
+        evals = [0]
+
+        def heuristic(node):
+            evals[0] += 1
+            return inner(node)
+
+        sol = greedy_best_first_search(task, heuristic)
+    if sol is None:
+        return "unsolvable", None, None, evals[0], ""
+    steps = []
+    for op in sol:
+        parts = op.name.strip("()").split()
+        steps.append((parts[0], parts[1:]))
+    return "solved", _plan_from(steps, domain, problem), None, evals[0], ""
+
+
+RUNNERS = {"lifted": run_lifted, "fd": run_fd, "pymimir": run_pymimir, "pyperplan": run_pyperplan}
+
+
+def worker(job_file: Path) -> None:
+    """Plan every job of ``job_file`` (a pickle) in this process, one JSON line each."""
+    from ada.planning.validate import validate_plan
+
+    jobs = pickle.loads(job_file.read_bytes())
+    imports = {"lifted": "ada.planning.lifted", "fd": "ada.planning.fast_downward", "pymimir": "pymimir",
+               "pyperplan": "pyperplan.search"}
+    for p in {j["planner"] for j in jobs}:  # imports are not part of a planner call's time
+        try:
+            __import__(imports[p])
+        except ImportError:
+            pass
+    for job in jobs:
+        planner, domain, problem = job["planner"], job["domain"], job["problem"]
+        c0, w0 = _rusage()[0], time.perf_counter()
+        try:
+            status, plan, expanded, evaluated, message = RUNNERS[planner](domain, problem, job["timeout"], job["memory_mb"])
+        except MemoryError:
+            status, plan, expanded, evaluated, message = "memory", None, None, None, "MemoryError"
+        except Exception as e:  # a peer that cannot read the input: an error result, not a crash
+            status, plan, expanded, evaluated, message = "error", None, None, None, f"{type(e).__name__}: {e}"[:300]
+        wall = time.perf_counter() - w0
+        cpu, peak = _rusage()
+        valid = None
+        if plan is not None:
+            valid = validate_plan(domain, problem, plan).valid
+        print(json.dumps({"id": job["id"], "planner": planner, "status": status, "valid": valid,
+                          "cpu": round(cpu - c0, 4), "wall": round(wall, 4), "peak_mb": round(peak, 1),
+                          "expanded": expanded, "evaluated": evaluated,
+                          "length": len(plan) if plan is not None else None, "message": message[:200]}), flush=True)
+
+
+# ----------------------------------------------------------------------------- parent side
+
+
+def _limit_memory(mb: int):
+    def set_limit():
+        b = mb * 2**20
+        resource.setrlimit(resource.RLIMIT_AS, (b, b))
+    return set_limit
+
+
+def run_jobs(jobs: list[dict], timeout: float, memory_mb: int, tmp: Path) -> list[dict]:
+    """Run ``jobs`` in one fresh process (killed ``timeout`` + 15 s after its start); rows per job."""
+    path = tmp / f"jobs-{os.getpid()}-{time.monotonic_ns()}.pkl"
+    path.write_bytes(pickle.dumps(jobs))
+    cmd = [sys.executable, __file__, "--worker", str(path)]
+    cap = timeout * len(jobs) + 15.0
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=cap, preexec_fn=_limit_memory(memory_mb),
+                             cwd=ROOT)
+        rows = [json.loads(line) for line in out.stdout.splitlines() if line.startswith("{")]
+        if len(rows) < len(jobs):
+            status = "memory" if ("MemoryError" in out.stderr or out.returncode < 0) else "error"
+            done = {r["id"] for r in rows}
+            rows += [{"id": j["id"], "planner": j["planner"], "status": status, "valid": None, "cpu": None,
+                      "wall": None, "peak_mb": None, "expanded": None, "evaluated": None, "length": None,
+                      "message": out.stderr.strip().splitlines()[-1][:200] if out.stderr.strip() else ""}
+                     for j in jobs if j["id"] not in done]
+    except subprocess.TimeoutExpired:
+        rows = [{"id": j["id"], "planner": j["planner"], "status": "timeout", "valid": None, "cpu": None,
+                 "wall": None, "peak_mb": None, "expanded": None, "evaluated": None, "length": None,
+                 "message": f"killed after {cap:g} s"} for j in jobs]
+    finally:
+        path.unlink(missing_ok=True)
+    for r in rows:
+        if r["status"] == "timeout" or (r["wall"] is not None and r["wall"] > timeout):
+            r["status"] = "timeout"
+    return rows
+
+
+def spread(items: list, k: int) -> list:
+    """``k`` items evenly spread over ``items`` (all when ``k`` is 0 or too large)."""
+    if k <= 0 or k >= len(items):
+        return list(items)
+    return [items[(i * len(items)) // k] for i in range(k)]
+
+
+def minecraft_jobs(bench: str, per_set: int, data) -> list[tuple[str, object, object]]:
+    from ada.core.domain import Domain
+    from ada.environments import environment_for, load_tasks
+
+    env = environment_for(bench)
+    domain = Domain(env.vocabulary, env.ground_truth_library)
+    tasks = spread(list(load_tasks(bench, source="reference", splits=None, data_root=data)), per_set)
+    return [(t.id, domain, t.problem) for t in tasks]
+
+
+def union_jobs(per_set: int, data, runs: list[Path]) -> list[tuple[str, object, object]]:
+    """The first lifted-planner call of ``ada evaluate compositional`` with the union, per task."""
+    from ada.config import AdaConfig
+    from ada.environments import load_tasks
+    from ada.learning import evaluate_library, load_runs
+    from ada.planning.budget import PlanningBudget
+    from ada.planning.lifted.planner import LiftedPlanner
+
+    lib, policy = load_runs(runs)
+    ids = [t.id for t in spread(list(load_tasks("compositional", source="reference", splits=None, data_root=data)),
+                                per_set)]
+    captured: dict[str, tuple] = {}
+    orig = LiftedPlanner.plan
+    current = [""]
+
+    def capture(self, domain, problem, timeout=None):
+        captured.setdefault(current[0], (domain, problem))
+        return orig(self, domain, problem, timeout)
+
+    LiftedPlanner.plan = capture
+    try:
+        for tid in ids:  # one evaluation per task, with a 1-evaluation budget: only the call is wanted
+            current[0] = tid
+            evaluate_library(lib, "compositional", check_station=False, policy=policy, task_ids=[tid], data_root=data,
+                             config=AdaConfig(operator_retries=0, planning=PlanningBudget(max_evaluations=1)))
+    finally:
+        LiftedPlanner.plan = orig
+    return [(tid, *captured[tid]) for tid in ids if tid in captured]
+
+
+def alfred_jobs(per_set: int, data) -> list[tuple[str, object, object]]:
+    from ada.core.domain import Domain
+    from ada.envs.alfred.pruning import prune_problem
+    from ada.environments import environment_for, load_tasks
+
+    env = environment_for("alfred")
+    domain = Domain(env.vocabulary, env.ground_truth_library)
+    tasks = spread(list(load_tasks("alfred", data_root=data, splits=None)), per_set)
+    return [(t.id, domain, prune_problem(domain, t.problem)) for t in tasks]
+
+
+def available(planner: str) -> str | None:
+    """None if ``planner`` can run here, else why not."""
+    mod = {"pymimir": "pymimir", "pyperplan": "pyperplan"}.get(planner)
+    if mod is None:
+        return None
+    try:
+        __import__(mod)
+    except ImportError:
+        return f"{planner} not installed (pip install -e '.[peers]')"
+    return None
+
+
+def pct(xs: list[float], q: float) -> float:
+    xs = sorted(xs)
+    return xs[max(0, -(-int(q * 100) * len(xs) // 100) - 1)] if xs else float("nan")
+
+
+def summarise(rows: list[dict], n_tasks: int) -> dict:
+    ok = [r for r in rows if r["status"] == "solved" and r["valid"]]
+    cpu = [r["cpu"] for r in ok]
+    wall = [r["wall"] for r in ok]
+    mem = [r["peak_mb"] for r in rows if r["peak_mb"] is not None]
+    exp = [r["expanded"] if r["expanded"] is not None else r["evaluated"] for r in ok]
+    exp = [e for e in exp if e is not None]
+    return {
+        "tasks": n_tasks, "run": len(rows), "solved": len(ok),
+        "capped": sum(r["status"] in CAPPED for r in rows),
+        "invalid": sum(r["status"] == "solved" and not r["valid"] for r in rows),
+        "cpu_median": statistics.median(cpu) if cpu else None, "cpu_p95": pct(cpu, 0.95) if cpu else None,
+        "cpu_max": max(cpu) if cpu else None, "wall_median": statistics.median(wall) if wall else None,
+        "expanded_median": statistics.median(exp) if exp else None,
+        "peak_mb_median": statistics.median(mem) if mem else None, "peak_mb_max": max(mem) if mem else None,
+        "statuses": sorted({r["status"] for r in rows} - {"solved"}),
+        "first_error": next((r["message"] for r in rows if r["status"] == "error"), ""),
+    }
+
+
+def fmt(x, spec: str = ".2f", none: str = "-") -> str:
+    return none if x is None else format(x, spec)
+
+
+def side_by_side(args, tmp: Path) -> int:
+    planners = [p for p in args.planners]
+    notes = []
+    for p in list(planners):
+        why = available(p)
+        if why:
+            notes.append(f"skipped {p}: {why}")
+            planners.remove(p)
+    print(f"caps per planner call: {args.timeout:g} s wall clock, {args.memory_mb} MB address space; "
+          f"{'all tasks' if args.per_set == 0 else f'{args.per_set} tasks per set (evenly spread)'}")
+    for n in notes:
+        print(n)
+    header = (f"{'set':16} {'planner':10} {'solved':>9} {'skip':>4} {'cpu med':>8} {'p95':>7} {'max':>7} "
+              f"{'(wall med)':>10} {'expanded':>8} {'RSS MB med':>10} {'max':>6} {'t/ada':>7} {'RSS/ada':>7}  notes")
+    print(header, flush=True)
+    all_rows, summaries = [], []
+    from ada.planning.auto import estimate_ground_actions
+
+    for set_name in args.sets:
+        t0 = time.perf_counter()
+        if set_name in MINECRAFT:
+            jobs = minecraft_jobs(set_name, args.per_set, args.data)
+        elif set_name == "union":
+            jobs = union_jobs(args.per_set, args.data, args.union_runs)
+        else:
+            jobs = alfred_jobs(args.per_set, args.data)
+        prep = time.perf_counter() - t0
+        ada_summary = None
+        for planner in planners:
+            rows = []
+            streak = 0
+            skipped = 0
+            note = ""
+            for tid, domain, problem in jobs:
+                if streak >= args.give_up:
+                    skipped += 1
+                    continue
+                if planner == "pyperplan":
+                    n = estimate_ground_actions(domain, problem)
+                    if n > args.pyperplan_max:
+                        note = f"grounding infeasible (~{n:,} ground actions > {args.pyperplan_max:,})"
+                        skipped += 1
+                        continue
+                job = {"id": tid, "planner": planner, "domain": domain, "problem": problem,
+                       "timeout": args.timeout, "memory_mb": args.memory_mb}
+                r = run_jobs([job], args.timeout, args.memory_mb, tmp)[0]
+                r["set"] = set_name
+                rows.append(r)
+                streak = streak + 1 if r["status"] in CAPPED else 0
+            all_rows += rows
+            s = summarise(rows, len(jobs))
+            s.update(set=set_name, planner=planner, skipped=skipped)
+            if planner == "lifted":
+                ada_summary = s
+            tr = rr = None
+            if ada_summary and s["cpu_median"] is not None and ada_summary["cpu_median"]:
+                tr = s["cpu_median"] / ada_summary["cpu_median"]
+            if ada_summary and s["peak_mb_median"] and ada_summary["peak_mb_median"]:
+                rr = s["peak_mb_median"] / ada_summary["peak_mb_median"]
+            s.update(time_ratio=tr, rss_ratio=rr)
+            summaries.append(s)
+            if skipped and not note:
+                note = f"{skipped} not run after {args.give_up} cap hits in a row"
+            if s["statuses"]:
+                note = (note + "; " if note else "") + "other outcomes: " + ",".join(s["statuses"])
+            if s["first_error"]:
+                note += f" ({s['first_error'][:90]})"
+            print(f"{set_name:16} {planner:10} {s['solved']:>4}/{s['tasks']:<4} {skipped:>4} {fmt(s['cpu_median'], '.3f'):>8} "
+                  f"{fmt(s['cpu_p95']):>7} {fmt(s['cpu_max']):>7} {'(' + fmt(s['wall_median']) + ')':>10} "
+                  f"{fmt(s['expanded_median'], '.0f'):>8} {fmt(s['peak_mb_median'], '.0f'):>10} {fmt(s['peak_mb_max'], '.0f'):>6} "
+                  f"{fmt(tr):>7} {fmt(rr):>7}  {note}", flush=True)
+        print(f"{'':16} (tasks prepared in {prep:.1f} s)")
+    print("time = CPU seconds of the planner call in its own process (children included), solved calls only; "
+          "wall clock in brackets; expanded = expansions (pyperplan: heuristic evaluations); "
+          "t/ada, RSS/ada = ratio of medians to ada's lifted planner on the same set.")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"summaries": summaries, "rows": all_rows}, indent=1))
+    bad = [s for s in summaries if s["invalid"]]
+    return 1 if bad else 0
+
+
+# ----------------------------------------------------------------------------- growth
+
+
+def distractors(library, vocabulary, n: int, seed: int = 0) -> tuple:
+    """``n`` operators of the kind an LLM writes beside the right ones, from ``library`` (seeded):
+    renamed copies, variants with an extra or a missing precondition, and variants with one constant
+    of the precondition replaced by another of the same type (another station, another ingredient)."""
+    from ada.core.domain import Operator
+    from ada.core.formula import And, Atom, conjuncts
+
+    rng = random.Random(f"ada-distractors:{seed}")
+    ops = list(library)
+    consts_by_type: dict[str, list[str]] = {}
+    for c in vocabulary.constants:
+        consts_by_type.setdefault(c.type, []).append(c.name)
+    const_type = {c.name: c.type for c in vocabulary.constants}
+    preds = list(vocabulary.predicates)
+    out = []
+    k = 0
+    while len(out) < n:
+        op = ops[k % len(ops)]
+        kind = ("copy", "extra", "missing", "swap")[(k // len(ops) + k) % 4]
+        k += 1
+        pre = list(conjuncts(op.precondition))
+        if kind == "extra":
+            p = rng.choice(preds)
+            args = []
+            for q in p.params:
+                cands = [x.name for x in op.parameters if x.type == q.type or vocabulary.is_subtype(x.type, q.type)]
+                cands += consts_by_type.get(q.type, []) if not cands or rng.random() < 0.5 else []
+                if not cands:
+                    break
+                args.append(rng.choice(cands))
+            if len(args) != len(p.params):
+                continue
+            pre.append(Atom(p.name, tuple(args)))
+        elif kind == "missing":
+            if len(pre) < 2:
+                continue
+            pre.pop(rng.randrange(len(pre)))
+        elif kind == "swap":
+            spots = [(i, j) for i, lit in enumerate(pre) if isinstance(lit, Atom)
+                     for j, a in enumerate(lit.args) if a in const_type and len(consts_by_type[const_type[a]]) > 1]
+            if not spots:
+                continue
+            i, j = rng.choice(spots)
+            lit = pre[i]
+            old = lit.args[j]
+            new = rng.choice([c for c in consts_by_type[const_type[old]] if c != old])
+            pre[i] = Atom(lit.predicate, lit.args[:j] + (new,) + lit.args[j + 1:])
+        out.append(Operator(f"{op.name}-{kind}{k}", op.parameters, And(tuple(pre)), op.effects))
+    return tuple(out)
+
+
+def growth(args, tmp: Path) -> int:
+    from ada.core.domain import Domain, Library
+    from ada.environments import environment_for, load_tasks
+    from ada.envs.minecraft.datasets import records_to_tasks
+    from ada.envs.minecraft.generator import scaled_records
+
+    env = environment_for("compositional")
+    gt = env.ground_truth_library
+    tasks = spread(list(load_tasks("compositional", source="reference", splits=None, data_root=args.data)),
+                   args.growth_tasks)
+    results: dict[str, list] = {"library": [], "map": [], "length": []}
+
+    def point(jobs) -> list[dict]:
+        return run_jobs(jobs, args.timeout, args.memory_mb, tmp)
+
+    def summary_line(label: str, rows: list[dict]) -> dict:
+        ok = [r for r in rows if r["status"] == "solved" and r["valid"]]
+        cpu = [r["cpu"] for r in ok]
+        ev = [r["evaluated"] for r in ok]
+        s = {"label": label, "tasks": len(rows), "solved": len(ok),
+             "cpu_median": statistics.median(cpu) if cpu else None, "cpu_max": max(cpu) if cpu else None,
+             "eval_median": statistics.median(ev) if ev else None, "eval_max": max(ev) if ev else None,
+             "peak_mb": max((r["peak_mb"] or 0) for r in rows)}
+        print(f"  {label:28} solved {s['solved']:>3}/{s['tasks']:<3} cpu median {fmt(s['cpu_median'], '.3f'):>7} "
+              f"max {fmt(s['cpu_max']):>6}  evaluations median {fmt(s['eval_median'], '.0f'):>5} max "
+              f"{fmt(s['eval_max'], '.0f'):>6}  peak RSS {s['peak_mb']:.0f} MB", flush=True)
+        return s
+
+    print(f"(a) library size: compositional reference tasks ({len(tasks)}), ground truth + distractors")
+    for extra in (0, 70, 270):
+        lib = Library(tuple(gt) + distractors(gt, env.vocabulary, extra, seed=args.seed))
+        domain = Domain(env.vocabulary, lib)
+        jobs = [{"id": t.id, "planner": "lifted", "domain": domain, "problem": t.problem, "timeout": args.timeout,
+                 "memory_mb": args.memory_mb} for t in tasks]
+        s = summary_line(f"{len(lib)} operators", point(jobs))
+        s["x"] = len(lib)
+        results["library"].append(s)
+
+    print(f"(b) map size: generated compositional tasks ({args.growth_tasks} per size, seed {args.seed})")
+    domain = Domain(env.vocabulary, gt)
+    for tiles, copies in ((15, 1), (25, 1), (49, 2), (100, 4)):
+        recs = scaled_records(tiles, copies, seed=args.seed, n_tasks=args.growth_tasks)
+        ts = records_to_tasks(recs, "compositional", "generated", f"scaled:{tiles}x{copies}")
+        jobs = [{"id": t.id, "planner": "lifted", "domain": domain, "problem": t.problem, "timeout": args.timeout,
+                 "memory_mb": args.memory_mb} for t in ts]
+        n_obj = recs[0]["nr_objects"]
+        s = summary_line(f"{tiles} tiles, {n_obj} objects", point(jobs))
+        s["x"] = tiles
+        results["map"].append(s)
+
+    print("(c) plan length: compositional reference tasks, ground truth (every task)")
+    all_tasks = list(load_tasks("compositional", source="reference", splits=None, data_root=args.data))
+    jobs = [{"id": t.id, "planner": "lifted", "domain": domain, "problem": t.problem, "timeout": args.timeout,
+             "memory_mb": args.memory_mb} for t in all_tasks]
+    rows = [r for r in point(jobs) if r["status"] == "solved" and r["valid"]]
+    by_len: dict[int, list[dict]] = {}
+    for r in rows:
+        by_len.setdefault(r["length"], []).append(r)
+    for length in sorted(by_len):
+        rs = by_len[length]
+        s = {"x": length, "tasks": len(rs), "cpu_median": statistics.median(r["cpu"] for r in rs),
+             "cpu_max": max(r["cpu"] for r in rs), "eval_median": statistics.median(r["evaluated"] for r in rs),
+             "eval_max": max(r["evaluated"] for r in rs)}
+        results["length"].append(s)
+        print(f"  plan length {length:3}: {len(rs):3} tasks, cpu median {s['cpu_median']:.3f} max {s['cpu_max']:.2f}, "
+              f"evaluations median {s['eval_median']:.0f} max {s['eval_max']}")
+    results["length_points"] = [(r["length"], r["cpu"], r["evaluated"]) for r in rows]
+    plot(results, Path(args.plots))
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=1))
+    return 0
+
+
+def plot(results: dict, out: Path) -> None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib not installed: no plots")
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    specs = [("library", "operators in the library", "planner_growth_library.png"),
+             ("map", "tiles (objects grow in proportion)", "planner_growth_map.png")]
+    for key, xlabel, name in specs:
+        pts = [s for s in results[key] if s["cpu_median"] is not None]
+        fig, ax = plt.subplots(1, 2, figsize=(9, 3.4))
+        xs = [s["x"] for s in pts]
+        ax[0].plot(xs, [s["cpu_median"] for s in pts], "o-", label="median")
+        ax[0].plot(xs, [s["cpu_max"] for s in pts], "s--", label="max")
+        ax[0].set_xlabel(xlabel)
+        ax[0].set_ylabel("CPU seconds per call")
+        ax[0].legend()
+        ax[1].plot(xs, [s["eval_median"] for s in pts], "o-", label="median")
+        ax[1].plot(xs, [s["eval_max"] for s in pts], "s--", label="max")
+        ax[1].set_xlabel(xlabel)
+        ax[1].set_ylabel("evaluations per call")
+        ax[1].legend()
+        fig.suptitle(f"ada lifted planner: cost vs {key} size")
+        fig.tight_layout()
+        fig.savefig(out / name, dpi=110)
+        plt.close(fig)
+        print(f"wrote {out / name}")
+    pts = results["length_points"]
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.4))
+    ax[0].scatter([p[0] for p in pts], [p[1] for p in pts], s=12)
+    ax[0].set_xlabel("plan length")
+    ax[0].set_ylabel("CPU seconds per call")
+    ax[1].scatter([p[0] for p in pts], [p[2] for p in pts], s=12)
+    ax[1].set_xlabel("plan length")
+    ax[1].set_ylabel("evaluations per call")
+    fig.suptitle("ada lifted planner: cost vs plan length (compositional, ground truth)")
+    fig.tight_layout()
+    fig.savefig(out / "planner_growth_length.png", dpi=110)
+    plt.close(fig)
+    print(f"wrote {out / 'planner_growth_length.png'}")
+
+
+# ----------------------------------------------------------------------------- main
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sets", nargs="+", choices=SETS, default=list(SETS))
+    ap.add_argument("--planners", nargs="+", choices=PLANNERS, default=list(PLANNERS))
+    ap.add_argument("--per-set", type=int, default=10, help="tasks per set, evenly spread (0: all)")
+    ap.add_argument("--timeout", type=float, default=60.0, help="wall-clock cap per planner call (s)")
+    ap.add_argument("--memory-mb", type=int, default=4096, help="address-space cap per planner process (MB)")
+    ap.add_argument("--give-up", type=int, default=3, help="stop a planner on a set after N cap hits in a row")
+    ap.add_argument("--pyperplan-max", type=int, default=50_000, help="pyperplan only up to this many ground actions")
+    ap.add_argument("--union-runs", nargs=2, type=Path, metavar=("MINING_RUN", "CRAFTING_RUN"), default=None,
+                    help="published-run directories (ada learn mining|crafting --llm published); default: learn them")
+    ap.add_argument("--data", default=None)
+    ap.add_argument("--json", default=None, help="write summaries and per-call rows here")
+    ap.add_argument("--quick", action="store_true", help="CI smoke: ada's lifted planner on 3 reference tasks")
+    ap.add_argument("--growth", action="store_true", help="cost vs library size, map size and plan length")
+    ap.add_argument("--growth-tasks", type=int, default=20, help="tasks per growth point")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--plots", default=str(ROOT / "docs"), help="where the growth plots go")
+    ap.add_argument("--worker", type=Path, default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.worker:
+        worker(args.worker)
+        return 0
+    from ada.paths import data_root
+
+    args.data = str(data_root(args.data))
+    with tempfile.TemporaryDirectory(prefix="ada-planners-") as tmp_name:
+        tmp = Path(tmp_name)
+        if args.quick:
+            args.sets, args.planners, args.per_set = ["mining", "compositional"], ["lifted"], 2
+            if "union" in args.sets or "alfred" in args.sets:
+                pass
+        if args.growth:
+            return growth(args, tmp)
+        if "union" in args.sets and args.union_runs is None:
+            from ada.learning import learn_benchmark
+
+            runs = [tmp / "mining-published", tmp / "crafting-published"]
+            print("learning the published-run libraries for the union (ada learn ... --llm published) ...", flush=True)
+            learn_benchmark("mining", runs[0], llm="published", iterations=2, data_root=args.data)
+            learn_benchmark("crafting", runs[1], llm="published", iterations=3, data_root=args.data)
+            args.union_runs = runs
+        return side_by_side(args, tmp)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
