@@ -1,32 +1,73 @@
-"""The project's own cassettes: answers of the simulated model (a test double), recorded through
-its local OpenAI-compatible HTTP endpoint with the real ``openai`` client and vcrpy.
+"""The project's own cassettes: the answers of the simulated model (a TEST DOUBLE, not an LLM) to the
+default ``ada learn BENCHMARK`` run, recorded through its local OpenAI-compatible HTTP endpoint with
+the real ``openai`` client, as ada cassettes (:mod:`ada.llm.tape`, gzipped).
 
-They make the default ``ada learn`` run offline with no key; the completions are the simulated
-model's, never an LLM's, and every run that uses them says so. Re-record with
-``ada cassettes record BENCHMARK`` after a prompt change (strict replay names the changed call).
+They make the default ``ada learn`` run offline with no key, and the regression tests replay them
+strictly (``tests/test_cassettes.py``): a changed prompt fails loudly, naming the request. The recorded
+model name is ``ada-simulated-test-double`` and every answer's provenance says ``simulated``, so every
+run that uses them says so. Beside each cassette, ``<name>.expected.json`` holds what the recorded
+run ended with (solved counts per iteration, the library's operator names), which a replay must
+reproduce. Re-record with ``ada cassettes record BENCHMARK`` after a prompt or behaviour change.
+
+Only benchmarks whose tasks ada generates itself are shipped: an ALFRED cassette would hold prompts
+built from the authors' ALFRED data (``../shared``), which the project never copies; ``ada cassettes
+record alfred --out DIR`` records one locally.
 """
 
 from __future__ import annotations
 
+import json
 import tempfile
 from pathlib import Path
+from typing import Any
 
-from ada.learning import default_cassette, learn_benchmark, resolve_setup
+from ada.learning import LLMOptions, default_cassette, learn_benchmark, resolve_setup
 from ada.environments import oracle_for
+
+SHIPPED = ("mining", "crafting", "crafting-exists", "compositional")
+"""Benchmarks with a cassette in ``cassettes/`` (generated tasks: nothing derived from ../shared)."""
+
+
+def expected_path(cassette: Path) -> Path:
+    """``NAME.expected.json`` beside ``NAME.json.gz``."""
+    name = cassette.name
+    for suffix in (".json.gz", ".json"):
+        if name.endswith(suffix):
+            name = name[: -len(suffix)]
+            break
+    return cassette.with_name(name + ".expected.json")
+
+
+def run_outcome(run_dir: Path) -> dict[str, Any]:
+    """What a run ended with, independent of where its answers came from: solved counts per
+    iteration, the final library's operator names, the number of tasks."""
+    summary = json.loads((Path(run_dir) / "summary.json").read_text())
+    its = summary["iterations"]
+    return {
+        "tasks": its[0]["n_tasks"] if its else 0,
+        "solved_per_iteration": [it["solved_after"] for it in its],
+        "accepted_per_iteration": [sorted(it["accepted"]) for it in its],
+        "llm_calls_per_iteration": [it["llm_calls"] for it in its],
+        "library": sorted(summary["library"]),
+    }
 
 
 def record_cassette(benchmark: str = "mining", source: str = "generated", *, seed: int = 0,
-                    iterations: int = 2, path: Path | None = None) -> Path:
-    """Run the default ``ada learn`` against the simulated model's HTTP endpoint, recording every call."""
+                    iterations: int = 2, path: Path | None = None, concurrency: int = 8) -> Path:
+    """Run the default ``ada learn`` against the simulated model's HTTP endpoint, recording every
+    answer into ``path`` (default: the project cassette) and the run's outcome beside it."""
     from ada.llm import SimulatedBackend, SimulatedServer
 
-    path = path or default_cassette(benchmark, source)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if path.exists():
-        path.unlink()
+    path = Path(path or default_cassette(benchmark, source))
     setup = resolve_setup(benchmark, llm="simulated", source=source, seed=seed, iterations=iterations)
     backend = SimulatedBackend(oracle_for(setup.benchmark, setup.tasks, setup.check_station), seed=seed)
     with SimulatedServer(backend) as srv, tempfile.TemporaryDirectory() as tmp:
-        spec = f"cassette:{path}?mode=record&url={srv.base_url}&send_tag=1"
-        learn_benchmark(benchmark, Path(tmp) / "run", llm=spec, source=source, seed=seed, iterations=iterations)
+        run = Path(tmp) / "run"
+        learn_benchmark(benchmark, run, llm=srv.spec(), source=source, seed=seed, iterations=iterations,
+                        llm_options=LLMOptions(concurrency=concurrency, record=path))
+        outcome = run_outcome(run)
+    expected_path(path).write_text(json.dumps(outcome, indent=1, sort_keys=True) + "\n")
     return path
+
+
+__all__ = ["SHIPPED", "expected_path", "record_cassette", "run_outcome"]

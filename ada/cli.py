@@ -254,12 +254,19 @@ def cassettes_record(
     source: str = typer.Option("generated", "--source"),
     seed: int = typer.Option(0, "--seed"),
     iterations: int = typer.Option(2, "--iterations"),
+    out: Optional[Path] = typer.Option(None, "--out", help="Cassette file (default: the project cassette, cassettes/BENCH-SOURCE-simulated.json.gz)."),
 ) -> None:
-    """Re-record the default cassette of BENCHMARK through the simulated model's local HTTP endpoint."""
-    from ada.cassettes import record_cassette
+    """Re-record the default run's cassette of BENCHMARK through the simulated model's local HTTP
+    endpoint (a TEST DOUBLE, not an LLM)."""
+    from ada.cassettes import expected_path, record_cassette
 
-    path = record_cassette(benchmark, source, seed=seed, iterations=iterations)
-    typer.echo(f"recorded {path} ({path.stat().st_size // 1024} KiB; simulated model, a test double)")
+    try:
+        path = record_cassette(benchmark, source, seed=seed, iterations=iterations, path=out)
+    except AdaError as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from None
+    typer.echo(f"recorded {path} ({path.stat().st_size // 1024} KiB) and {expected_path(path).name}; "
+               f"SIMULATED model, a test double — not an LLM")
 
 
 def _register_subcommands() -> None:

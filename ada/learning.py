@@ -36,7 +36,8 @@ CASSETTE_DIR = PROJECT_ROOT / "cassettes"
 
 
 def default_cassette(benchmark: str, source: str) -> Path:
-    return CASSETTE_DIR / f"{benchmark}-{source}-simulated.json"
+    """The project cassette of the default run of ``benchmark`` (an ada cassette, gzipped)."""
+    return CASSETTE_DIR / f"{benchmark}-{source}-simulated.json.gz"
 
 
 @dataclass(frozen=True)
@@ -119,7 +120,7 @@ def resolve_setup(
         path = default_cassette(benchmark, source)
         if not path.exists():
             raise ConfigError(f"no project cassette for {benchmark} ({source}) at {path}; pass --llm")
-        spec = f"cassette:{path}?send_tag=1"
+        spec = f"cassette:{path}"
         label = f"project cassette {path.name} (SIMULATED model, a test double — not an LLM)"
         return LearnSetup(benchmark, source, tasks, env, spec, label, True, base, station)
     simulated = spec_is_simulated(llm)

@@ -1,0 +1,89 @@
+"""The project cassettes (``cassettes/``): the simulated model's answers (a TEST DOUBLE, not an LLM) to
+each shipped benchmark's default ``ada learn``, replayed strictly as the regression suite.
+
+Each replay runs ``ada learn BENCHMARK`` in a fresh process whose sockets refuse to connect and in
+which constructing the in-process simulated model raises: the answers can only come from the
+cassette. The run must end exactly as the recorded run did (``NAME.expected.json``, written by
+``ada cassettes record``); a changed prompt is a replay miss that names the request.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from ada.cassettes import SHIPPED, expected_path, run_outcome
+from ada.learning import default_cassette
+from ada.llm.types import SIMULATED_MODEL
+from ada.llm.tape import read_tape
+
+ROOT = Path(__file__).resolve().parents[1]
+
+OFFLINE = textwrap.dedent("""
+    import socket, sys
+    def refuse(*a, **k):
+        raise OSError("network blocked by the cassette regression test")
+    socket.socket.connect = refuse
+    socket.create_connection = refuse
+    import ada.llm.simulated.model as m
+    def no_model(*a, **k):
+        raise AssertionError("the in-process simulated model was constructed during a cassette replay")
+    m.SimulatedBackend.__init__ = no_model
+    from ada.cli import main
+    sys.argv = ["ada"] + sys.argv[1:]
+    main()
+""")
+
+
+def replay(benchmark: str, out: Path, *extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", OFFLINE, "learn", benchmark, "--out", str(out), *extra],
+                          capture_output=True, text=True, cwd=ROOT, timeout=1800)
+
+
+def test_every_shipped_benchmark_has_a_small_labelled_cassette():
+    total = 0
+    for bench in SHIPPED:
+        path = default_cassette(bench, "generated")
+        assert path.exists(), f"{path} missing: record it with `ada cassettes record {bench}`"
+        assert expected_path(path).exists()
+        total += path.stat().st_size
+        tape = read_tape(path)
+        assert tape.simulated, path
+        models = {json.loads(json.dumps(r)).get("model") for r in tape.requests.values()}
+        assert models == {SIMULATED_MODEL}, (path, models)
+        assert all(a.provenance.simulated for a in tape.answers)
+        assert path.read_bytes()[:2] == b"\x1f\x8b"  # gzipped
+        gzip.decompress(path.read_bytes())
+    assert total < 8 * 1024 * 1024, f"cassettes/ holds {total / 1e6:.1f} MB"
+
+
+@pytest.mark.parametrize("bench", [
+    "mining",
+    pytest.param("crafting", marks=pytest.mark.slow),
+    pytest.param("crafting-exists", marks=pytest.mark.slow),
+    pytest.param("compositional", marks=pytest.mark.slow),
+])
+def test_default_run_replays_its_cassette_offline_and_ends_as_recorded(tmp_path, bench):
+    r = replay(bench, tmp_path / "run")
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert "SIMULATED" in r.stdout + r.stderr
+    expected = json.loads(expected_path(default_cassette(bench, "generated")).read_text())
+    assert run_outcome(tmp_path / "run") == expected
+    config = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert "simulated" in json.dumps(config).lower()
+
+
+def test_a_changed_prompt_fails_loudly_naming_the_request(tmp_path):
+    # the cassette holds the default run's prompts; --limit changes the goal examples the prompts
+    # show, so the strict replay misses: exit 2 and a message naming the request
+    r = replay("mining", tmp_path / "run", "--limit", "5")
+    assert r.returncode == 2, r.stdout[-2000:] + r.stderr[-2000:]
+    text = " ".join((r.stdout + r.stderr).split())
+    assert "Traceback" not in text
+    assert "strict replay" in text or "no recorded answer" in text, text
