@@ -196,8 +196,12 @@ def evaluate_cmd(
     max_evaluations: int = typer.Option(DEFAULT_MAX_EVALUATIONS, "--max-evaluations", min=1, help="Work budget: states the lifted planner may evaluate per call."),
     max_grounding: int = typer.Option(DEFAULT_MAX_GROUNDING, "--max-grounding", min=1, help="Work budget: lifted grounding steps per call."),
     safety_seconds: float = typer.Option(DEFAULT_SAFETY_SECONDS, "--safety-seconds", min=0.001, help="Wall-clock safety net per planner call; a hit is reported as non-reproducible, never as unsolved."),
+    domain: Optional[Path] = typer.Option(None, "--domain", help="Your own PDDL domain (as for ada learn --domain); with --problems."),
+    problems: Optional[str] = typer.Option(None, "--problems", help="With --domain: a folder or glob of problem files."),
+    given: Optional[list[str]] = typer.Option(None, "--given", help="With --domain: an operator of the domain that is given (repeatable)."),
+    language: Optional[Path] = typer.Option(None, "--language", help="With --domain: a TOML file of predicate templates."),
 ) -> None:
-    """Solve BENCHMARK with a fixed library and the tasks' true goals (no learning)."""
+    """Solve BENCHMARK (or your --domain/--problems) with a fixed library and the tasks' true goals (no learning)."""
     from ada.learning import evaluate_library, load_libraries, load_runs
     from ada.loop import AdaConfig
     from ada.planning.budget import PlanningBudget
@@ -205,6 +209,9 @@ def evaluate_cmd(
     if not library and not run:
         raise typer.BadParameter("give --library FILE or --run RUN_DIR (several are merged)")
     try:
+        from ada.envs.pddl.options import command_benchmark
+
+        benchmark = command_benchmark(benchmark, domain, problems, given, language)
         lib, policy = load_runs(run) if run else (None, None)
         if library:
             extra = load_libraries(library)

@@ -168,3 +168,53 @@ def test_markdown_and_html_rendering():
     assert inline_html("a **b** `c<d>` [e](f.png) <x>") == \
         'a <strong>b</strong> <code>c&lt;d&gt;</code> <a href="f.png">e</a> &lt;x&gt;'
     assert re.search(r'<td class="r">c<br>d</td>', html)
+
+
+# ----------------------------------------------------------------------------- benchmarks without paper numbers
+
+
+def _store(tmp_path, benchmarks, cells, results):
+    exp = tmp_path / "exp"
+    keys = cell_keys(cells, "test")
+    store = ExperimentDir(exp)
+    store.write_manifest({"name": "worlds", "benchmarks": list(benchmarks)}, cells, keys, "test")
+    for c in cells:
+        if c.id in results:
+            store.write_result(_result(c, keys[c.id], results[c.id], n=20))
+    return exp
+
+
+def test_benchmarks_without_paper_numbers_get_no_paper_column(tmp_path):
+    cells = [_cell(s, b, "simulated", 0) for s in ("ada", "lowlevel") for b in ("blocksworld", "gripper")]
+    exp = _store(tmp_path, ("blocksworld", "gripper"), cells,
+                 {"ada-blocksworld-simulated-s0": 20, "ada-gripper-simulated-s0": 19, "lowlevel-blocksworld-simulated-s0": 12})
+    md = write_report(exp, tmp_path / "r.md", plots=False)[0].read_text()
+    header = next(l for l in md.splitlines() if l.startswith("| System |"))
+    assert [c.strip() for c in header.strip("|").split("|")] == ["System", "Blocksworld: ours", "Gripper: ours"]
+    assert "paper" not in header and "Mining" not in header and "ALFRED: not in this experiment" not in md
+    assert _table1_row(md, "Ada") == ["Ada", "100.0 (n=1, S)", "95.0 (n=1, S)"]
+    assert _table1_row(md, "Low-level Planning Only")[1:] == ["60.0 (n=1, S)", "not computed yet"]
+    assert _table1_row(md, "Subgoal Prediction")[1:] == ["—", "—"]
+    # every entry is a test double: said above the table, and per entry (S)
+    assert "Every entry of this table comes from a TEST DOUBLE" in md
+    assert "Blocksworld, Gripper: not in the paper" in md and "paper = the paper's Table 1" not in md
+    assert md.startswith("# Table 1-style results")
+    # the cells table: no paper number either ("—", never "None")
+    row = next(l for l in md.splitlines() if l.startswith("| Ada | Blocksworld (blocksworld) |"))
+    assert row.rstrip().endswith("| — |") and "None" not in md
+
+
+def test_a_mixed_table_keeps_the_paper_columns_and_adds_the_others(tmp_path):
+    cells = [_cell("ada", "mining", "published", 0), _cell("ada", "logistics", "simulated", 0)]
+    exp = _store(tmp_path, ("mining", "logistics"), cells,
+                 {"ada-mining-published-s0": 20, "ada-logistics-simulated-s0": 20})
+    md = write_report(exp, tmp_path / "r.md", plots=False)[0].read_text()
+    header = [c.strip() for c in next(l for l in md.splitlines() if l.startswith("| System |")).strip("|").split("|")]
+    assert header == ["System", "Mining: ours", "paper", "Crafting: ours", "paper", "Compositional: ours", "paper",
+                      "ALFRED: ours", "paper", "Logistics: ours"]
+    ada = _table1_row(md, "Ada")
+    assert ada[1:3] == ["100.0 (n=1, P)", "100"] and ada[9] == "100.0 (n=1, S)"
+    assert "Entries marked **S** or **C** come from a TEST DOUBLE" in md
+    groups = aggregate(ExperimentDir(exp).outcomes(), ("mining", "logistics"))
+    assert [g.benchmark for g in groups] == ["mining", "logistics"]
+    assert groups[1].paper is None and groups[1].test_double and not groups[0].test_double

@@ -4,6 +4,7 @@
     ada baseline run lowlevel-only mining --llm published           # the published run's replay settings
     ada baseline run subgoals mining --llm simulated:0 --out r.json  # the TEST DOUBLE
     ada baseline run code-policy crafting-exists --llm openai --no-check-station
+    ada baseline run subgoals --domain keys.pddl --problems problems/ --given walk   # your own PDDL domain
 """
 
 from __future__ import annotations
@@ -28,22 +29,28 @@ def _baseline() -> None:
 @baseline_app.command("run")
 def run(
     name: str = typer.Argument(..., help="lowlevel-only | subgoals | code-policy (or llm+p, saycan, voyager)"),
-    benchmark: str = typer.Argument(..., help="mining, crafting, crafting-exists, compositional, compositional-23"),
+    benchmark: Optional[str] = typer.Argument(None, help="mining, crafting, crafting-exists, compositional, compositional-23, alfred, any registered benchmark; omit with --domain."),
     llm: str = typer.Option("simulated:0", "--llm", help="LLM spec; 'published' = the benchmark's published run with its replay settings."),
     iterations: int = typer.Option(2, "--iterations"),
     limit: Optional[int] = typer.Option(None, "--limit", help="Only the first N tasks."),
     check_station: Optional[bool] = typer.Option(None, "--check-station/--no-check-station"),
     seed: int = typer.Option(0, "--seed"),
     out: Optional[Path] = typer.Option(None, "--out", help="Write the full result as JSON."),
+    domain: Optional[Path] = typer.Option(None, "--domain", help="Your own PDDL domain (its actions are the primitive actions); with --problems."),
+    problems: Optional[str] = typer.Option(None, "--problems", help="With --domain: a folder or glob of problem files."),
+    given: Optional[list[str]] = typer.Option(None, "--given", help="With --domain: an operator the system is given (repeatable)."),
+    language: Optional[Path] = typer.Option(None, "--language", help="With --domain: a TOML file of predicate templates for the task descriptions."),
 ) -> None:
     """Run one baseline on a benchmark's training tasks and print the solved counts per round."""
     from ada.baselines.config import BaselineConfig
     from ada.baselines.run import baseline_name, run_baseline
     from ada.baselines.simulated import make_baseline_llm
     from ada.environments import environment_for, load_tasks
+    from ada.envs.pddl.options import command_benchmark
 
     try:
         key = baseline_name(name)
+        benchmark = command_benchmark(benchmark, domain, problems, given, language)
         tasks = load_tasks(benchmark)
         config = BaselineConfig(iterations=iterations, seed=seed)
         spec = llm

@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-from ada.experiments.paper import SHORT_TITLES, SYSTEM_TITLES
+from ada.experiments.paper import SYSTEM_TITLES, short_title
 from ada.experiments.results import CellResult
 
 PNG_METADATA = {"Software": None}
@@ -65,7 +65,8 @@ def _integer_x(ax, xs: Sequence[int]) -> None:
 
 SYSTEM_COLORS = {"ada": "#1f77b4", "lowlevel": "#ff7f0e", "subgoals": "#2ca02c", "codepolicy": "#d62728"}
 KIND_LINES = {"published": "-", "simulated": "--", "cassette": ":", "live": "-.", "other": ":"}
-BENCH_MARKERS = {"mining": "o", "crafting": "s", "compositional": "^", "alfred": "D"}
+BENCH_MARKERS = {"mining": "o", "crafting": "s", "compositional": "^", "alfred": "D", "blocksworld": "v",
+                 "gripper": "P", "logistics": "X"}
 
 
 def _style(g, *, marker_by_benchmark: bool = False) -> dict:
@@ -91,7 +92,7 @@ def group_label(system: str, llm_short: str) -> str:
 
 def plot_solved(groups, path: Path) -> Path | None:
     """% of tasks solved after each iteration, one panel per benchmark."""
-    benches = [b for b in SHORT_TITLES if any(g.benchmark == b and g.ok for g in groups)]
+    benches = list(dict.fromkeys(g.benchmark for g in groups if g.ok))  # the report's column order
     if not benches:
         return None
     plt = _plt()
@@ -112,7 +113,7 @@ def plot_solved(groups, path: Path) -> Path | None:
                 m = sum(r.percent for r in g.ok_results) / len(g.ok_results)
                 ax.axhline(m, linestyle=":", color=SYSTEM_COLORS.get(g.system, "black"), linewidth=1.6,
                            label=f"{group_label(g.system, g.llm_short)} (an evaluation, no learning)")
-        ax.set_title(SHORT_TITLES[bench])
+        ax.set_title(short_title(bench))
         ax.set_xlabel("iteration (0 = before learning)")
         ax.set_ylabel("% of tasks solved")
         ax.set_ylim(-3, 103)
@@ -136,7 +137,7 @@ def plot_library(groups, path: Path) -> Path | None:
         xs, m, lo, hi = _series(g.ok_results, lambda p, r: p.library_size,
                                 start=lambda r: (r.curve[0].library_size - r.curve[0].accepted) if first else 0)
         all_x += xs
-        line, = ax.plot(xs, m, label=f"{group_label(g.system, g.llm_short)} {SHORT_TITLES[g.benchmark]}",
+        line, = ax.plot(xs, m, label=f"{group_label(g.system, g.llm_short)} {short_title(g.benchmark)}",
                         **_style(g, marker_by_benchmark=True))
         if len(g.ok_results) > 1:
             ax.fill_between(xs, lo, hi, alpha=0.15, color=line.get_color())
@@ -175,7 +176,7 @@ def plot_operators(groups, path: Path) -> Path | None:
             if any(vals):
                 ax.bar(xs, vals, bottom=bottom, color=REASON_COLORS[j % len(REASON_COLORS)], label=f"rejected: {reason}")
                 bottom = [b + v for b, v in zip(bottom, vals)]
-        ax.set_title(f"{group_label(g.system, g.llm_short)}\n{SHORT_TITLES[g.benchmark]}", fontsize=8)
+        ax.set_title(f"{group_label(g.system, g.llm_short)}\n{short_title(g.benchmark)}", fontsize=8)
         ax.set_xlabel("iteration")
         ax.set_ylabel("candidates (mean over seeds)")
         _integer_x(ax, xs)
@@ -194,7 +195,7 @@ def plot_llm(groups, path: Path, model: str) -> Path | None:
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 3.8))
     all_x: list[int] = [1]
     for g in gs:
-        label = f"{group_label(g.system, g.llm_short)} {SHORT_TITLES[g.benchmark]}"
+        label = f"{group_label(g.system, g.llm_short)} {short_title(g.benchmark)}"
         length = max(len(r.curve) for r in g.ok_results)
         xs = list(range(1, length + 1))
         tok, cost, total = [], [0.0], 0.0

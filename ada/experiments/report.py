@@ -19,7 +19,14 @@ from typing import Iterable, Sequence
 
 from ada.experiments.cells import llm_kind
 from ada.experiments.config import BENCHMARKS, SYSTEMS
-from ada.experiments.paper import BENCHMARK_TITLES, PAPER_TABLE1, SHORT_TITLES, SYSTEM_TITLES
+from ada.experiments.paper import (
+    PAPER_BENCHMARKS,
+    SHORT_TITLES,
+    SYSTEM_TITLES,
+    has_paper_numbers,
+    paper_number,
+    short_title,
+)
 from ada.experiments.render import Bullets, Details, Document, Heading, Image, Para, Table, to_html, to_markdown
 from ada.experiments.results import REFERENCE_MODEL, CellResult
 from ada.experiments.store import ExperimentDir
@@ -38,6 +45,18 @@ SOURCES = {
     "live": ("L", "live LLM", "a live OpenAI-compatible endpoint"),
     "other": ("O", "other backend", "another make_llm backend (see the cell's label)"),
 }
+
+STATION_BENCHMARKS = ("mining", "crafting", "compositional")
+"""Where "station type checked" means something (Mini Minecraft's crafting stations)."""
+
+PDDL_BUILTIN = ("blocksworld", "gripper", "logistics")
+PDDL_FOOTNOTE = ("Blocksworld, Gripper, Logistics: the built-in PDDL worlds (`ada.envs.pddl`): "
+                 "seeded generated training problems (20 per world, the first N with a limit; the replication's seed draws them), the domain file's "
+                 "actions as the primitive actions and the ground truth; Ada is given the operators that move "
+                 "things about and learns the rest (docs/user-guide.md, \"Bring your own domain\").")
+
+TEST_DOUBLES = ("simulated", "cassette")
+"""LLM sources that are test doubles: their numbers are never an LLM's."""
 
 INLINE_LINES = 400
 
@@ -103,11 +122,17 @@ class Group:
 
     @property
     def paper(self) -> int | None:
-        return PAPER_TABLE1.get(self.system, {}).get(self.benchmark)
+        return paper_number(self.system, self.benchmark)
+
+    @property
+    def test_double(self) -> bool:
+        """The entry comes from a test double (the simulated model or its cassette), never an LLM."""
+        return self.kind in TEST_DOUBLES or (self.derived and any(r.simulated for r in self.ok_results))
 
 
-def aggregate(outcomes: Iterable[tuple[dict, CellResult | None]]) -> list[Group]:
-    """Groups in Table 1 order (system, benchmark, LLM source), replications sorted by seed."""
+def aggregate(outcomes: Iterable[tuple[dict, CellResult | None]], benchmarks: Sequence[str] = ()) -> list[Group]:
+    """Groups in Table 1 order (system, benchmark, LLM source), replications sorted by seed; the
+    benchmarks in ``columns(benchmarks)`` order (the paper's first, then the others as listed)."""
     buckets: dict[tuple[str, str, str], list] = {}
     counts: dict[tuple[str, str, str], int] = {}
     for cell, result in outcomes:
@@ -117,12 +142,25 @@ def aggregate(outcomes: Iterable[tuple[dict, CellResult | None]]) -> list[Group]
         if result is not None:
             buckets[k].append(result)
 
+    cols = columns([*benchmarks, *(k[1] for k in buckets)])
+
     def order(k):
         s, b, llm = k
-        return (SYSTEMS.index(s) if s in SYSTEMS else 99, BENCHMARKS.index(b) if b in BENCHMARKS else 99, llm)
+        return (SYSTEMS.index(s) if s in SYSTEMS else 99, cols.index(b), llm)
 
     return [Group(s, b, llm, tuple(sorted(buckets[(s, b, llm)], key=lambda r: r.seed)), counts[(s, b, llm)])
             for s, b, llm in sorted(buckets, key=order)]
+
+
+def columns(benchmarks: Iterable[str]) -> list[str]:
+    """Table 1's columns for an experiment over ``benchmarks``: the paper's four (in its order) if
+    any of them is in it — so a partial Table 1 still shows the paper's numbers next to the empty
+    entries — then every other benchmark (a PDDL world, a user's domain) in the order given. An
+    experiment over other benchmarks only has just those columns."""
+    seen = list(dict.fromkeys(benchmarks))
+    others = [b for b in seen if b not in PAPER_BENCHMARKS]
+    paper = list(BENCHMARKS) if any(b in PAPER_BENCHMARKS for b in seen) or not others else []
+    return paper + others
 
 
 # ----------------------------------------------------------------------------- formatting
@@ -154,19 +192,22 @@ def _audit_section(doc: Document, groups, store: ExperimentDir, fig_dir: Path, o
     from ada.audit.section import iteration_rows
 
     series = []
+    doubles = []
     for g in groups:
         if g.system != "ada" or g.derived:
             continue
+        doubles.append(g.test_double)
         for r in g.ok_results:
             if not r.library_file:
                 continue
             run_dir = store.path / Path(r.library_file).parent
             audits = read_iteration_audits(run_dir) if run_dir.exists() else ()
             if audits:
-                series.append((f"{SHORT_TITLES.get(g.benchmark, g.benchmark)} [{g.llm_short}] s{r.seed}", audits))
+                series.append((f"{short_title(g.benchmark)} [{g.llm_short}] s{r.seed}", audits))
     if not series:
         return
-    doc.add(Heading(2, "Operator audit: what did the LLM get right?"))
+    who = "the simulated model (a TEST DOUBLE, not an LLM)" if doubles and all(doubles) else "the LLM"
+    doc.add(Heading(2, f"Operator audit: what did {who} get right?"))
     doc.add(Para("Each Ada run's learned operators (the ones it started with left out) against the ground truth, "
                  "after each iteration (`ada audit RUN --iterations`; docs/audit.md): exact = equal to the "
                  "ground-truth operator up to renaming; P / R = micro-averaged syntactic precision / recall of "
@@ -186,6 +227,10 @@ def _audit_section(doc: Document, groups, store: ExperimentDir, fig_dir: Path, o
             if path is not None:
                 rel = Path(os.path.relpath(path.resolve(), out.parent.resolve())).as_posix()
                 doc.add(Image(rel, "precision / recall per iteration, and learned operators by error kind"))
+
+
+def _paper_text(g: Group) -> str:
+    return "—" if g.paper is None else str(g.paper)
 
 
 def _budget_text(r: CellResult) -> str:
@@ -249,6 +294,19 @@ def _shown(path: Path) -> str:
         return p.as_posix()
 
 
+def _run_command(store: ExperimentDir, cfg: dict) -> str | None:
+    """``ada experiment run experiments/NAME.toml [--out DIR]`` if the project's experiment file of
+    that name is the one this experiment ran (the same text as its stored ``experiment.toml``)."""
+    from ada.experiments.runner import DEFAULT_ROOT
+
+    stored = store.path / "experiment.toml"
+    mine = PROJECT_ROOT / "experiments" / f"{cfg.get('name', '')}.toml"
+    if not (stored.is_file() and mine.is_file()) or stored.read_text() != mine.read_text():
+        return None
+    out = "" if store.path.resolve() == (Path(DEFAULT_ROOT) / cfg["name"]).resolve() else f" --out {_shown(store.path)}"
+    return f"ada experiment run {_shown(mine)}{out}"
+
+
 def _published_logs(groups: Sequence[Group]) -> str | None:
     """The published runs' own per-iteration counts next to the replayed ones."""
     from ada.replay import PUBLISHED_COUNTS
@@ -276,16 +334,22 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
         raise ValueError(f"inline_libraries must be auto, all or none, got {inline_libraries!r}")
     store = ExperimentDir(exp_dir)
     manifest = store.manifest()
-    groups = aggregate(store.outcomes())
+    cfg = manifest["config"]
+    groups = aggregate(store.outcomes(), cfg.get("benchmarks") or ())
+    cols = columns([*(cfg.get("benchmarks") or ()), *(g.benchmark for g in groups)])
+    paper_cols = [b for b in cols if has_paper_numbers(b)]
+    other_cols = [b for b in cols if not has_paper_numbers(b)]
     out = Path(out)
     fig_dir = out.with_suffix("")
     shown = _shown(store.path)
     walls = _wall(store)
-    cfg = manifest["config"]
-    doc = Document(f"Table 1 — experiment `{cfg['name']}`")
+    doc = Document(f"Table 1 — experiment `{cfg['name']}`" if paper_cols else
+                   f"Table 1-style results — experiment `{cfg['name']}`")
     if cfg.get("description"):
         doc.add(Para(cfg["description"]))
-    doc.add(Para(f"Generated by `ada report {shown} --out {_shown(out)}` from the experiment directory `{shown}` "
+    run_cmd = _run_command(store, cfg)
+    made = f"`{run_cmd}` (the experiment; cached cells are reused) then " if run_cmd else ""
+    doc.add(Para(f"Generated by {made}`ada report {shown} --out {_shown(out)}` from the experiment directory `{shown}` "
                  f"(code version `{manifest['code_version']}`). Accuracy is **best-of**: a task counts as solved if "
                  f"any of the system's candidates (goals, subgoal sequences, programs) reaches the task's hidden goal "
                  f"in the simulator; % of the benchmark's tasks, mean ± standard deviation over the replications "
@@ -293,26 +357,53 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
 
     # ---- Table 1
     doc.add(Heading(2, "Table 1"))
+    doubles = [g for g in groups if g.ok and g.test_double]
+    if doubles and len(doubles) == sum(g.ok for g in groups):
+        doc.add(Para("**Every entry of this table comes from a TEST DOUBLE (the simulated model), not an LLM.** It "
+                     "answers from the environment's ground truth with seeded, injected errors: the numbers show "
+                     "that the pipeline runs end to end on these benchmarks, never how an LLM (or the method with "
+                     "one) would do."))
+    elif doubles:
+        doc.add(Para("Entries marked **S** or **C** come from a TEST DOUBLE (the simulated model), not an LLM."))
     header = ["System"]
-    for b in BENCHMARKS:
-        header += [f"{SHORT_TITLES[b]}: ours", "paper"]
+    align = ["l"]
+    for b in cols:
+        if has_paper_numbers(b):
+            header += [f"{short_title(b)}: ours", "paper"]
+            align += ["r", "r"]
+        else:  # no paper number exists: no paper column (never a made-up one)
+            header += [f"{short_title(b)}: ours"]
+            align += ["r"]
     rows = []
     systems = [s for s in SYSTEMS if any(g.system == s for g in groups)] or list(SYSTEMS)
     for s in SYSTEMS:
         row = [SYSTEM_TITLES[s]]
-        for b in BENCHMARKS:
+        for b in cols:
             gs = [g for g in groups if g.system == s and g.benchmark == b]
             row.append("\n".join(fmt_entry(g) for g in gs) if gs else "—")
-            row.append(str(PAPER_TABLE1[s][b]))
+            if has_paper_numbers(b):
+                n = paper_number(s, b)
+                row.append("—" if n is None else str(n))
         rows.append(tuple(row))
-    doc.add(Table(tuple(header), tuple(rows), ("l",) + ("r", "r") * len(BENCHMARKS)))
+    doc.add(Table(tuple(header), tuple(rows), tuple(align)))
     used = sorted({g.kind for g in groups}, key=list(SOURCES).index)
     legend = [f"**{SOURCES[k][0]}** = {SOURCES[k][1]}: {SOURCES[k][2]}." for k in used]
     if any(g.derived for g in groups):
         legend.append("**U·X** = no LLM calls: Ada's Compositional entry evaluates the union of the libraries (and "
                       "learned low-level policies) that Ada learned on Mining and Crafting from source X, with the "
                       "tasks' true goals and no further learning, as in the paper.")
-    legend.append("— = not in this experiment; paper = the paper's Table 1 (Wong et al., ICLR 2024).")
+    if any(r.audit for g in groups for r in g.ok_results):
+        legend.append("P / R = the learned operators' micro-averaged syntactic precision / recall against the "
+                      "benchmark's ground-truth operators (preconditions, add and delete effects; the given operators "
+                      "left out; mean over the replications; docs/audit.md).")
+    if paper_cols:
+        legend.append("— = not in this experiment; paper = the paper's Table 1 (Wong et al., ICLR 2024).")
+    else:
+        legend.append("— = not in this experiment.")
+    if other_cols:
+        legend.append(f"{', '.join(short_title(b) for b in other_cols)}: not in the paper — there is no paper "
+                      f"number to compare with, so the table has no paper column for "
+                      f"{'it' if len(other_cols) == 1 else 'them'}.")
     nr = sorted({g.not_run_reason for g in groups if g.not_run_reason})
     if nr:
         legend.append("¹ " + "; ".join(nr) + ". Not faked: these cells are left empty.")
@@ -321,9 +412,12 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
                       "depends on the machine, so they are counted neither solved nor unsolved here; rerun them on an "
                       "idle machine (see the Cells table).")
     if not any(g.benchmark == "alfred" for g in groups):
-        legend.append("ALFRED: not in this experiment.")
+        if paper_cols:
+            legend.append("ALFRED: not in this experiment.")
     else:
         legend.extend(alfred_footnotes(groups))
+    if any(b in other_cols for b in PDDL_BUILTIN):
+        legend.append(PDDL_FOOTNOTE)
     doc.add(Bullets(tuple(legend)))
     unused = [s for s in SYSTEMS if s not in systems]
     if unused:
@@ -335,9 +429,9 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
     for g in groups:
         rs = g.ok_results
         if not rs:
-            drows.append((SYSTEM_TITLES[g.system], SHORT_TITLES[g.benchmark], "—" if g.not_run_reason else g.llm_short,
+            drows.append((SYSTEM_TITLES[g.system], short_title(g.benchmark), "—" if g.not_run_reason else g.llm_short,
                           "—", fmt_entry(g), "", "",
-                          "", "", "", "", "", "", str(g.paper)))
+                          "", "", "", "", "", "", _paper_text(g)))
             continue
         seeds = ", ".join(str(r.seed) for r in rs)
         solved = ", ".join(f"{r.solved}/{r.n_tasks}" for r in rs)
@@ -355,12 +449,12 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
         nodes = _mean([r.work.get("lowlevel_nodes", 0) for r in rs])
         nonrep = sorted({t for r in rs for t in r.non_reproducible})
         drows.append((
-            SYSTEM_TITLES[g.system], f"{SHORT_TITLES[g.benchmark]} ({rs[0].dataset})", g.llm_short, seeds, solved,
+            SYSTEM_TITLES[g.system], f"{short_title(g.benchmark)} ({rs[0].dataset})", g.llm_short, seeds, solved,
             fmt_entry(g), _curve_text(g), _num(lib), _num(acc) if not g.derived else "—",
             _counts({k: _num(v) for k, v in rej.items()}) if not g.derived else "—",
             _num(_mean([r.llm_calls for r in rs])), f"{est}{tokens:,.0f}", f"{est}${dollars:.2f}",
             f"{evals:,.0f} / {nodes:,.0f}", _budget_text(rs[0]), ", ".join(nonrep) or "0",
-            f"{wall:.0f}", str(g.paper)))
+            f"{wall:.0f}", _paper_text(g)))
     doc.add(Table(
         ("system", "benchmark (task set)", "LLM source", "seeds", "solved per seed", "% (mean ± sd)",
          "solved after each iteration (mean)", "library size", "operators / skills accepted",
@@ -395,10 +489,11 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
         r = g.results[0]
         status = ", ".join(f"{s} {n}" for s, n in sorted(_status_counts(g).items()))
         label = "— (not run)" if not g.ok and g.not_run_reason else r.llm_label
-        label_rows.append((f"{SYSTEM_TITLES[g.system]} — {SHORT_TITLES[g.benchmark]}", status,
+        label_rows.append((f"{SYSTEM_TITLES[g.system]} — {short_title(g.benchmark)}", status,
                            label + (f" (seed {r.seed}; the other seeds alike)" if len(g.results) > 1 else ""),
                            "yes" if r.simulated else "no",
-                           "—" if r.check_station is None else ("yes" if r.check_station else "no"),
+                           "—" if r.check_station is None or r.benchmark not in STATION_BENCHMARKS
+                           else ("yes" if r.check_station else "no"),
                            "; ".join(r.notes) or ""))
     doc.add(Table(("cells", "status", "LLM source (the backend's own label)", "test double?", "station type checked",
                    "notes"), tuple(label_rows)))
@@ -438,7 +533,7 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
         for r in g.ok_results:
             for k, n in r.failures_by_reason:
                 fails[k] = fails.get(k, 0) + n
-        frows.append((SYSTEM_TITLES[g.system], SHORT_TITLES[g.benchmark], g.llm_short,
+        frows.append((SYSTEM_TITLES[g.system], short_title(g.benchmark), g.llm_short,
                       _counts(fails) if fails else "none unsolved"))
     doc.add(Para("Summed over replications: the failure of each unsolved task's last attempt."))
     doc.add(Table(("system", "benchmark", "LLM source", "unsolved tasks, by failure"), tuple(frows)))
@@ -451,7 +546,7 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
                 continue
             path = store.path / r.library_file
             link = Path(os.path.relpath(path.resolve(), out.parent.resolve())).as_posix()
-            title = f"{SYSTEM_TITLES[g.system]} — {SHORT_TITLES[g.benchmark]} [{g.llm_short}], seed {r.seed}"
+            title = f"{SYSTEM_TITLES[g.system]} — {short_title(g.benchmark)} [{g.llm_short}], seed {r.seed}"
             what = "operators" if g.system == "ada" else "skills"
             names = ", ".join(f"`{n}`" for n in r.library) if r.library else ""
             inline = inline_libraries == "all" or (inline_libraries == "auto" and g.kind != "published")
