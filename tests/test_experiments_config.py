@@ -162,9 +162,40 @@ def test_the_shipped_offline_config_is_valid():
     published = {c.id for c in cells if c.llm_kind == "published"}
     assert published == {"ada-mining-published-s0", "ada-crafting-published-s0", "ada-compositional-published-s0",
                          "lowlevel-mining-published-s0", "lowlevel-crafting-published-s0",
-                         "ada-alfred-published-s0", "lowlevel-alfred-published-s0"}
+                         "ada-alfred-published-s0", "lowlevel-alfred-published-s0", "ada-alfred-published-s0-true-goals"}
     assert all(c.llm_kind == "simulated" for c in cells if c.id not in published)
     alfred = {c.id for c in cells if c.benchmark == "alfred"}
     assert alfred == {"ada-alfred-published-s0", "ada-alfred-simulated-s0", "lowlevel-alfred-published-s0",
-                      "lowlevel-alfred-simulated-s0", "subgoals-alfred-simulated-s0", "codepolicy-alfred-simulated-s0"}
-    assert {c.seed for c in cells if c.llm_kind == "simulated" and c.benchmark != "alfred"} == {0, 1, 2}
+                      "lowlevel-alfred-simulated-s0", "subgoals-alfred-simulated-s0", "codepolicy-alfred-simulated-s0",
+                      "ada-alfred-published-s0-true-goals"}
+    by_id = {c.id: c for c in cells}
+    # both Ada Compositional entries: the paper's union (true goals) and Ada proposing the goals with the
+    # baselines' LLM source
+    assert by_id["ada-compositional-published-s0"].is_union
+    learn = by_id["ada-compositional-simulated-s0-learn"]
+    assert not learn.is_derived and learn.llm_kind == "simulated" and learn.iterations == 2
+    assert {c.llm_kind for c in cells if c.benchmark == "compositional" and c.system != "ada"} == {"simulated"}
+    assert by_id["ada-alfred-published-s0-true-goals"].depends == ("ada-alfred-published-s0",)
+    assert {c.seed for c in cells if c.llm_kind == "simulated" and c.benchmark != "alfred" and c.variant == "standard"} == {0, 1, 2}
+
+
+def test_variant_tables_add_cells_and_need_their_source_cell():
+    text = BASE.replace('benchmarks = ["mining", "crafting", "compositional"]', 'benchmarks = ["mining", "crafting", "compositional"]') + """
+[[cell]]
+system = "ada"
+benchmark = "mining"
+variant = "true-goals"
+seeds = [1]
+"""
+    cells = expand_cells(parse_config_text(text))
+    assert len(cells) == 4 * 3 * 3 + 1  # added, nothing replaced
+    [tg] = [c for c in cells if c.variant == "true-goals"]
+    assert tg.id == "ada-mining-simulated-s1-true-goals" and tg.depends == ("ada-mining-simulated-s1",)
+    assert tg.is_derived and not tg.is_union
+    assert CellSpec.from_dict(tg.to_dict()) == tg
+    # its source cell must be in the experiment
+    e = error_for(text.replace("seeds = [1]", "seeds = [7]"))
+    assert "ada-mining-simulated-s7" in str(e)
+    # variants are Ada's
+    e = error_for(BASE + '[[cell]]\nsystem = "lowlevel"\nbenchmark = "mining"\nvariant = "learn"\n')
+    assert e.key == "cell.variant"

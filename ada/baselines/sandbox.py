@@ -217,7 +217,7 @@ class _Runner:
             try:
                 proc.stdin.close()  # type: ignore[union-attr]
                 proc.wait(timeout=5)
-            except Exception:
+            except (OSError, subprocess.TimeoutExpired):  # a broken pipe, or a child that does not exit
                 proc.kill()
                 proc.wait(timeout=5)
             finally:

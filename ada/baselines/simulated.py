@@ -144,13 +144,14 @@ class _CorruptOracle:
 def minecraft_baseline_oracle(tasks: Sequence[Task], check_station: bool = True) -> BaselineOracle:
     """The Mini Minecraft ground truth for ``tasks`` (tasks without a true plan are left out)."""
     from ada.envs.minecraft import ground_truth
+    from ada.envs.minecraft.solver import UnsolvableTask
 
     gt = ground_truth(check_station)
     plans = {}
     for t in tasks:
         try:
             plans[t.id] = tuple(gt.plan(t))
-        except Exception:  # an unsolvable task: no ground-truth answer
+        except UnsolvableTask:  # no ground-truth answer
             continue
     return BaselineOracle(
         problems={t.id: t.problem for t in tasks},

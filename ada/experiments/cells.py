@@ -32,6 +32,15 @@ published runs hold no subgoal sequences, programs or compositional goals."""
 
 COMPOSITIONAL_SOURCES = ("mining", "crafting")
 
+VARIANTS = ("standard", "learn", "true-goals")
+"""What a cell measures. ``standard``: the system's cell as in the paper (Ada on Compositional: the
+union of the Mining and Crafting libraries with the tasks' true goals, no further learning);
+``learn``: Ada learns on the benchmark itself, proposing the goals with its LLM source, like the
+baselines (the like-for-like Compositional entry); ``true-goals``: no LLM calls — the library and
+low-level policy Ada learned in the standard cell of the same benchmark, LLM source and seed,
+evaluated with the tasks' true goals (``ada evaluate BENCH --run RUN``; ALFRED: what the published
+outputs can say beyond the 23 tasks they cover)."""
+
 
 @dataclass(frozen=True, slots=True)
 class CellSpec:
@@ -54,6 +63,8 @@ class CellSpec:
     reused for another)."""
     safety_seconds: float = DEFAULT_SAFETY_SECONDS
     """The wall-clock safety net per planner call (not part of the key; hits are reported)."""
+    variant: str = "standard"
+    """One of ``VARIANTS``."""
 
     @property
     def planning(self) -> PlanningBudget:
@@ -61,7 +72,8 @@ class CellSpec:
 
     @property
     def id(self) -> str:
-        return f"{self.system}-{self.benchmark}-{llm_slug(self.llm)}-s{self.seed}"
+        tail = "" if self.variant == "standard" else f"-{self.variant}"
+        return f"{self.system}-{self.benchmark}-{llm_slug(self.llm)}-s{self.seed}{tail}"
 
     @property
     def llm_kind(self) -> str:
@@ -83,7 +95,12 @@ class CellSpec:
     @property
     def is_derived(self) -> bool:
         """True for cells that evaluate other cells' learned libraries instead of learning."""
-        return self.system == "ada" and self.benchmark == "compositional"
+        return self.is_union or self.variant == "true-goals"
+
+    @property
+    def is_union(self) -> bool:
+        """Ada's standard Compositional cell: the union of the Mining and Crafting libraries."""
+        return self.system == "ada" and self.benchmark == "compositional" and self.variant == "standard"
 
     def to_dict(self) -> dict:
         return {
@@ -92,6 +109,7 @@ class CellSpec:
             "limit": self.limit, "source": self.source, "check_station": self.check_station,
             "depends": list(self.depends), "max_evaluations": self.max_evaluations,
             "max_grounding": self.max_grounding, "safety_seconds": self.safety_seconds,
+            **({} if self.variant == "standard" else {"variant": self.variant}),
         }
 
     @staticmethod
@@ -99,7 +117,7 @@ class CellSpec:
         return CellSpec(d["system"], d["benchmark"], d["dataset"], d["seed"], d["llm"], d["iterations"], d["limit"],
                         d["source"], d["check_station"], tuple(d["depends"]),
                         d.get("max_evaluations", DEFAULT_MAX_EVALUATIONS), d.get("max_grounding", DEFAULT_MAX_GROUNDING),
-                        d.get("safety_seconds", DEFAULT_SAFETY_SECONDS))
+                        d.get("safety_seconds", DEFAULT_SAFETY_SECONDS), d.get("variant", "standard"))
 
 
 def llm_kind(llm: str) -> str:
@@ -140,12 +158,20 @@ def expand_cells(config: ExperimentConfig) -> tuple[CellSpec, ...]:
                     cells.append(CellSpec(system, bench, s["dataset"], seed, llm, s["iterations"], s["limit"],
                                           config.source, s["check_station"], (), config.planning.max_evaluations,
                                           config.planning.max_grounding, config.planning.safety_seconds))
+    cells += _variant_cells(config)
     for c in cells:
         _check_supported(c, config)
     by_id = {c.id: c for c in cells}
     out = []
     for c in cells:
-        if c.is_derived:
+        if c.variant == "true-goals":
+            dep = CellSpec("ada", c.benchmark, "", c.seed, c.llm, 1).id
+            if dep not in by_id:
+                raise ExperimentConfigError(
+                    "cell", f"cell {c.id} (the library Ada learned on {c.benchmark}, evaluated with the true goals) "
+                            f"needs the cell {dep}: Ada on {c.benchmark} with llm {c.llm!r} and seed {c.seed}", source="")
+            c = replace(c, depends=(dep,))
+        elif c.is_derived:
             deps = []
             for bench in COMPOSITIONAL_SOURCES:
                 dep = CellSpec("ada", bench, "", c.seed, c.llm, 1).id
@@ -163,7 +189,33 @@ def expand_cells(config: ExperimentConfig) -> tuple[CellSpec, ...]:
 
 
 def _order(config: ExperimentConfig, c: CellSpec) -> tuple:
-    return (config.systems.index(c.system), config.benchmarks.index(c.benchmark), c.llm, c.seed)
+    return (config.systems.index(c.system), config.benchmarks.index(c.benchmark), VARIANTS.index(c.variant), c.llm,
+            c.seed)
+
+
+def _variant_cells(config: ExperimentConfig) -> list[CellSpec]:
+    """The extra cells of ``[[cell]]`` tables with a ``variant`` other than ``standard``: each adds
+    cells (it replaces nothing), with its own LLM sources, seeds and iterations (else the
+    experiment's)."""
+    out = []
+    for o in config.cells:
+        if o.variant in (None, "standard"):
+            continue
+        if o.system == "*" or o.benchmark == "*":
+            raise ExperimentConfigError("cell.variant", f"variant {o.variant!r} needs a specific system and benchmark")
+        if o.system != "ada":
+            raise ExperimentConfigError("cell.variant", f"variant {o.variant!r} is a variant of Ada's cells, not of {o.system}")
+        if o.system not in config.systems or o.benchmark not in config.benchmarks:
+            continue
+        base = _settings(config, o.system, o.benchmark)
+        for llm in (o.llm or config.llm):
+            for seed in (o.seeds or config.seeds):
+                out.append(CellSpec(o.system, o.benchmark, o.dataset or base["dataset"], seed, llm,
+                                    o.iterations or config.iterations, o.limit or config.limit, config.source,
+                                    o.check_station if o.check_station is not None else base["check_station"], (),
+                                    config.planning.max_evaluations, config.planning.max_grounding,
+                                    config.planning.safety_seconds, o.variant))
+    return out
 
 
 def _settings(config: ExperimentConfig, system: str, bench: str) -> dict:
@@ -227,5 +279,5 @@ def cell_keys(cells: Sequence[CellSpec], code: str) -> dict[str, str]:
     return keys
 
 
-__all__ = ["COMPOSITIONAL_SOURCES", "CellSpec", "PUBLISHED_CELLS", "canonical_json", "cell_key", "cell_keys",
+__all__ = ["COMPOSITIONAL_SOURCES", "VARIANTS", "CellSpec", "PUBLISHED_CELLS", "canonical_json", "cell_key", "cell_keys",
            "expand_cells", "llm_kind", "llm_slug"]

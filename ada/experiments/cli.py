@@ -67,6 +67,29 @@ def run_command(
         raise typer.Exit(1)
 
 
+@experiment_app.command("check-report")
+def check_report_command(
+    report: list[Path] = typer.Argument(..., help="Reports written by `ada report` (e.g. docs/table1.md)."),
+) -> None:
+    """Exit 1 when a report's cells were computed by other code than this (its stamped code version
+    differs): the report is stale and must be regenerated."""
+    from ada.experiments.version import report_staleness
+
+    stale = False
+    for path in report:
+        if not path.is_file():
+            typer.echo(f"error: report not found: {path}", err=True)
+            raise typer.Exit(2)
+        why = report_staleness(path)
+        if why:
+            stale = True
+            typer.echo(f"STALE: {why}")
+        else:
+            typer.echo(f"fresh: {path} matches this code")
+    if stale:
+        raise typer.Exit(1)
+
+
 @experiment_app.command("cells")
 def cells_command(
     config: Path = typer.Argument(..., help="Experiment TOML file."),

@@ -37,7 +37,7 @@ import os
 import re
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any, Mapping
+from typing import Literal, Annotated, Any, Mapping
 
 from pydantic import BeforeValidator, ValidationError, model_validator
 
@@ -188,8 +188,13 @@ class CellOverride(Settings):
     dataset: Text | None = None
     check_station: Bool | None = None
     skip: Bool | None = None
+    variant: Literal["standard", "learn", "true-goals"] | None = None
+    """``learn`` / ``true-goals`` add Ada cells of that variant (``ada.experiments.cells.VARIANTS``)
+    beside the standard ones; such a table changes no other cell."""
 
     def matches(self, system: str, benchmark: str) -> bool:
+        if self.variant not in (None, "standard"):
+            return False  # a variant table adds its own cells (cells._variant_cells)
         return self.system in ("*", system) and self.benchmark in ("*", benchmark)
 
     @model_validator(mode="after")

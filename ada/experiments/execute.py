@@ -63,6 +63,8 @@ def run_cell(cell: CellSpec, key: str, cell_dir: str | os.PathLike,
         bench = "ALFRED" if cell.benchmark == "alfred" else cell.benchmark
         return _base(cell, key, status="not-run", llm_kind=cell.llm_kind, llm_label=cell.llm, simulated=False,
                      reason=NO_ENVIRONMENT.format(bench=bench, dataset=cell.dataset), notes=(why,))
+    if cell.variant == "true-goals":
+        return _run_true_goals(cell, key, cell_dir, dict(dependencies or {}))
     if cell.is_derived:
         return _run_union(cell, key, cell_dir, dict(dependencies or {}))
     if cell.system == "ada":
@@ -126,10 +128,7 @@ def _ada_failures(run_path: Path, solved: frozenset[str]) -> tuple[tuple[str, in
     return tuple(sorted(counts.items()))
 
 
-def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | os.PathLike]) -> CellResult:
-    from ada.learning import evaluate_library, load_runs
-    from ada.loop import AdaConfig
-
+def _dependency_results(cell: CellSpec, deps: dict[str, str | os.PathLike]) -> list[tuple[str, Path, CellResult]]:
     sources = []
     for dep_id in cell.depends:
         if dep_id not in deps:
@@ -142,6 +141,44 @@ def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | o
     bad = [i for i, _, r in sources if not r.ok]
     if bad:
         raise ConfigError(f"{cell.id}: dependencies without a result: {', '.join(bad)}")
+    return sources
+
+
+def _failure_counts(res) -> tuple[tuple[str, int], ...]:
+    counts: dict[str, int] = {}
+    for _, why in res.failures:
+        k = why.split(":")[0] or "unknown"
+        counts[k] = counts.get(k, 0) + 1
+    return tuple(sorted(counts.items()))
+
+
+def _run_true_goals(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | os.PathLike]) -> CellResult:
+    """The library (and low-level policy) learned in the standard Ada cell of this benchmark, LLM
+    source and seed, evaluated with the tasks' true goals: ``ada evaluate BENCH --run RUN``."""
+    from ada.learning import evaluate_library, load_runs
+    from ada.loop import AdaConfig
+
+    [(dep_id, d, r)] = _dependency_results(cell, deps)
+    library, policy = load_runs([d / "run"])
+    station = cell.check_station if cell.check_station is not None else r.check_station is not False
+    res = evaluate_library(library, cell.dataset, source=cell.source, check_station=station, limit=cell.limit,
+                           policy=policy, config=AdaConfig(operator_retries=6, planning=cell.planning))
+    label = f"no LLM calls: the library learned in {dep_id} [{r.llm_label}], evaluated with the true goals"
+    return _base(
+        cell, key, status="ok", llm_kind="true-goals", llm_label=label, simulated=r.simulated,
+        n_tasks=res.n_tasks, solved=len(res.solved), solved_ids=tuple(sorted(res.solved)),
+        curve=(IterationPoint(0, len(res.solved), len(library)),), library=tuple(library.names()),
+        library_file=r.library_file, check_station=station, failures_by_reason=_failure_counts(res),
+        derived_from=(dep_id,), notes=(f"learned-library source: {r.llm_kind}",),
+        non_reproducible=res.non_reproducible, work=res.work.to_dict(), audit=dict(r.audit or {}),
+    )
+
+
+def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | os.PathLike]) -> CellResult:
+    from ada.learning import evaluate_library, load_runs
+    from ada.loop import AdaConfig
+
+    sources = _dependency_results(cell, deps)
     library, policy = load_runs([d / "run" for _, d, _ in sources])
     station = cell.check_station
     if station is None:
@@ -151,10 +188,6 @@ def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | o
                            config=AdaConfig(operator_retries=6, planning=cell.planning))
     lib_file = cell_dir / "library.pddl"
     lib_file.write_text("\n\n".join(o.to_pddl() for o in library) + "\n")
-    counts: dict[str, int] = {}
-    for _, why in res.failures:
-        k = why.split(":")[0] or "unknown"
-        counts[k] = counts.get(k, 0) + 1
     kinds = sorted({r.llm_kind for _, _, r in sources})
     label = ("no LLM calls: the union of the libraries learned in " +
              " and ".join(f"{i} [{r.llm_label}]" for i, _, r in sources) + ", evaluated with the true goals")
@@ -162,7 +195,7 @@ def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | o
         cell, key, status="ok", llm_kind="union", llm_label=label, simulated=any(r.simulated for _, _, r in sources),
         n_tasks=res.n_tasks, solved=len(res.solved), solved_ids=tuple(sorted(res.solved)),
         curve=(IterationPoint(0, len(res.solved), len(library)),), library=tuple(library.names()),
-        library_file=_rel(cell_dir, lib_file), check_station=station, failures_by_reason=tuple(sorted(counts.items())),
+        library_file=_rel(cell_dir, lib_file), check_station=station, failures_by_reason=_failure_counts(res),
         derived_from=tuple(i for i, _, _ in sources),
         notes=(f"learned-library sources: {', '.join(kinds)}", "tasks: the training split"),
         non_reproducible=res.non_reproducible, work=res.work.to_dict(),

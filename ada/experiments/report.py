@@ -71,6 +71,9 @@ class Group:
     results: tuple[CellResult, ...]
     expected: int
     """Cells of this group in the experiment (with or without a result)."""
+    variant: str = "standard"
+    """``ada.experiments.cells.VARIANTS``: standard, learn (Ada proposes the goals on this benchmark),
+    true-goals (a learned library evaluated with the true goals)."""
 
     @property
     def kind(self) -> str:
@@ -78,7 +81,11 @@ class Group:
 
     @property
     def derived(self) -> bool:
-        return any(r.llm_kind == "union" for r in self.results)
+        return any(r.llm_kind in ("union", "true-goals") for r in self.results)
+
+    @property
+    def true_goals(self) -> bool:
+        return self.variant == "true-goals"
 
     @property
     def ok_results(self) -> tuple[CellResult, ...]:
@@ -91,11 +98,19 @@ class Group:
     @property
     def marker(self) -> str:
         m = SOURCES[self.kind][0]
+        if self.true_goals:
+            return f"T·{m}"
+        if self.variant == "learn":
+            return f"G·{m}"
         return f"U·{m}" if self.derived else m
 
     @property
     def llm_short(self) -> str:
         s = SOURCES[self.kind][1]
+        if self.true_goals:
+            return f"{s} library, true goals"
+        if self.variant == "learn":
+            return f"{s}, Ada proposes the goals"
         return f"union of {s} libraries" if self.derived else s
 
     @property
@@ -133,10 +148,12 @@ class Group:
 def aggregate(outcomes: Iterable[tuple[dict, CellResult | None]], benchmarks: Sequence[str] = ()) -> list[Group]:
     """Groups in Table 1 order (system, benchmark, LLM source), replications sorted by seed; the
     benchmarks in ``columns(benchmarks)`` order (the paper's first, then the others as listed)."""
-    buckets: dict[tuple[str, str, str], list] = {}
-    counts: dict[tuple[str, str, str], int] = {}
+    from ada.experiments.cells import VARIANTS
+
+    buckets: dict[tuple[str, str, str, str], list] = {}
+    counts: dict[tuple[str, str, str, str], int] = {}
     for cell, result in outcomes:
-        k = (cell["system"], cell["benchmark"], cell["llm"])
+        k = (cell["system"], cell["benchmark"], cell["llm"], cell.get("variant", "standard"))
         counts[k] = counts.get(k, 0) + 1
         buckets.setdefault(k, [])
         if result is not None:
@@ -145,11 +162,11 @@ def aggregate(outcomes: Iterable[tuple[dict, CellResult | None]], benchmarks: Se
     cols = columns([*benchmarks, *(k[1] for k in buckets)])
 
     def order(k):
-        s, b, llm = k
-        return (SYSTEMS.index(s) if s in SYSTEMS else 99, cols.index(b), llm)
+        s, b, llm, v = k
+        return (SYSTEMS.index(s) if s in SYSTEMS else 99, cols.index(b), VARIANTS.index(v) if v in VARIANTS else 9, llm)
 
-    return [Group(s, b, llm, tuple(sorted(buckets[(s, b, llm)], key=lambda r: r.seed)), counts[(s, b, llm)])
-            for s, b, llm in sorted(buckets, key=order)]
+    return [Group(s, b, llm, tuple(sorted(buckets[k], key=lambda r: r.seed)), counts[k], v)
+            for k in sorted(buckets, key=order) for s, b, llm, v in [k]]
 
 
 def columns(benchmarks: Iterable[str]) -> list[str]:
@@ -388,10 +405,17 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
     doc.add(Table(tuple(header), tuple(rows), tuple(align)))
     used = sorted({g.kind for g in groups}, key=list(SOURCES).index)
     legend = [f"**{SOURCES[k][0]}** = {SOURCES[k][1]}: {SOURCES[k][2]}." for k in used]
-    if any(g.derived for g in groups):
+    if any(g.derived and not g.true_goals for g in groups):
         legend.append("**U·X** = no LLM calls: Ada's Compositional entry evaluates the union of the libraries (and "
                       "learned low-level policies) that Ada learned on Mining and Crafting from source X, with the "
                       "tasks' true goals and no further learning, as in the paper.")
+    if any(g.variant == "learn" for g in groups):
+        legend.append("**G·X** = Ada learns on this benchmark itself and proposes the goals with source X, as the "
+                      "baselines must: the like-for-like entry beside U·X.")
+    if any(g.true_goals for g in groups):
+        legend.append("**T·X** = no LLM calls: the library (and low-level policy) Ada learned on this benchmark from "
+                      "source X, evaluated with the tasks' true goals (`ada evaluate BENCH --run RUN`): what the "
+                      "learned operators can do, apart from goal proposals.")
     if any(r.audit for g in groups for r in g.ok_results):
         legend.append("P / R = the learned operators' micro-averaged syntactic precision / recall against the "
                       "benchmark's ground-truth operators (preconditions, add and delete effects; the given operators "

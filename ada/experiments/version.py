@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import re
 from functools import lru_cache
 from pathlib import Path
 
@@ -30,4 +31,28 @@ def code_version() -> str:
     return f"{__version__}+{h.hexdigest()[:16]}"
 
 
-__all__ = ["PRESENTATION_ONLY", "code_version"]
+STAMP = re.compile(r"code version `([^`]+)`")
+"""How a report names the code version of its cells (``report.py``: "... (code version `X`)")."""
+
+
+def stamped_version(report_text: str) -> str | None:
+    """The code version a generated report names, or None."""
+    m = STAMP.search(report_text)
+    return m.group(1) if m else None
+
+
+def report_staleness(report_path: str | Path) -> str | None:
+    """None when the report at ``report_path`` was generated from cells computed by this code;
+    else why not (its code version differs from :func:`code_version`, or it names none)."""
+    text = Path(report_path).read_text(encoding="utf-8")
+    stamped = stamped_version(text)
+    if stamped is None:
+        return f"{report_path} names no code version (not written by ada report?)"
+    now = code_version()
+    if stamped != now:
+        return (f"{report_path} was generated from cells of code version {stamped}; this code is {now}: "
+                f"rerun the experiment and ada report")
+    return None
+
+
+__all__ = ["PRESENTATION_ONLY", "code_version", "report_staleness", "stamped_version"]

@@ -12,6 +12,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from ada.core import Param, Predicate, TypeDecl, Vocabulary
+from ada.errors import DataNotFound
 from ada.envs.minecraft.paths import reference_file
 from ada.envs.minecraft.rules import OBJECT_TYPES
 
@@ -62,6 +63,6 @@ def domain_vocabulary(data_root: str | os.PathLike | None = None, prefer_referen
     if prefer_reference:
         try:
             return reference_vocabulary(data_root)
-        except Exception:  # DataNotFound or an unreadable file: fall back to the code
+        except DataNotFound:  # no authors' data here: the vocabulary written in code (a damaged file is an error)
             pass
     return vocabulary()
