@@ -1,7 +1,10 @@
-"""Quick smoke runs of the benchmark scripts (their figures are measured by hand, not asserted)."""
+"""Quick smoke runs of the benchmark scripts: each must exit 0 and print its figures — the rows it
+promises, with the counts that must hold whatever the machine (every task solved where the inputs
+are solvable); timings are measured by hand, never asserted."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -10,23 +13,32 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
+N = r"[\d.]+"
 SMOKES = [
-    ("minecraft_planning.py", ["--limit", "2"], True),
-    ("learn_minecraft.py", ["--limit", "5"], True),
-    ("alfred_planning.py", ["--benchmark", "alfred-223", "--limit", "3"], True),
-    ("bench_lowlevel.py", ["--tasks", "3", "--bilevel", "2"], True),
-    ("bench_minecraft_simulator.py", [], False),
+    # (script, arguments, needs ../shared/data, lines the output must contain (regular expressions))
+    ("minecraft_planning.py", ["--limit", "2"], True,
+     [rf"^{b}\s+2\s+2\s+{N}" for b in ("mining", "crafting", "crafting-exists", "compositional")]),
+    ("learn_minecraft.py", ["--limit", "5"], True,
+     [rf"^mining\s+5\s.*->.*\s{N}\s+{N}\s+[\d,]+\s+[\d,]+\s+{N}$", rf"^crafting\s+5\s.*->.*\s{N}\s+{N}\s+[\d,]+\s+[\d,]+\s+{N}$"]),
+    ("alfred_planning.py", ["--benchmark", "alfred-223", "--limit", "3"], True,
+     [r"^all\s+3\s+3\s+100\.0%", r"planning time per task: median"]),
+    ("bench_lowlevel.py", ["--tasks", "3", "--bilevel", "2"], True,
+     [rf"{b}\s*: solved 2/2" for b in ("mining", "crafting", "crafting-exists", "compositional")]
+     + [r"BFS throughput", r"bfs observe=True : \d+ expansions"]),
+    ("bench_minecraft_simulator.py", [], False,
+     [r"plans reaching the hidden goal: (\d+)/\1 ", r"load compositional\s+\d+ tasks"]),
 ]
 
 
-@pytest.mark.parametrize("script,args,needs_data", SMOKES, ids=[s[0] for s in SMOKES])
-def test_benchmark_script_runs(script, args, needs_data, request):
+@pytest.mark.parametrize("script,args,needs_data,expected", SMOKES, ids=[s[0] for s in SMOKES])
+def test_benchmark_script_prints_its_figures(script, args, needs_data, expected, request):
     if needs_data:
         request.getfixturevalue("shared_data")
     out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), *args],
                          capture_output=True, text=True, timeout=600, cwd=ROOT)
     assert out.returncode == 0, out.stderr[-3000:]
-    assert out.stdout.strip(), "a benchmark prints its figures"
+    for pattern in expected:
+        assert re.search(pattern, out.stdout, re.M), f"{script}: no line matching {pattern!r} in\n{out.stdout}"
 
 
 def test_planners_quick_prints_checked_figures(shared_data):
