@@ -157,3 +157,31 @@ def test_execute_cell_writes_its_result(tmp_path):
     d = execute_cell(cell.to_dict(), "k" * 64, str(tmp_path), {})
     stored = json.loads((tmp_path / "cells" / f"{cell.id}-{'k' * 12}" / "result.json").read_text())
     assert stored == d
+
+
+def test_variant_cells_run_and_are_reported_apart(tmp_path):
+    # a true-goals cell evaluates the library of its standard Ada cell (no LLM calls); a learn cell on
+    # Compositional learns there; the report gives each its own labelled entry
+    from ada.experiments.report import write_report
+
+    text = TINY + """
+[[cell]]
+system = "ada"
+benchmark = "mining"
+variant = "true-goals"
+[[cell]]
+system = "ada"
+benchmark = "compositional"
+variant = "learn"
+"""
+    out = tmp_path / "exp"
+    outcome = run_experiment(parse_config_text(text), out, engine="sequential")
+    by_id = outcome.results
+    tg = by_id["ada-mining-simulated-s0-true-goals"]
+    assert tg.ok and tg.llm_kind == "true-goals" and tg.derived_from == ("ada-mining-simulated-s0",)
+    assert tg.n_tasks == 3 and "true goals" in tg.llm_label
+    learn = by_id["ada-compositional-simulated-s0-learn"]
+    assert learn.ok and learn.llm_kind == "simulated" and learn.curve
+    md, _, _ = write_report(out, tmp_path / "report.md", plots=False)
+    report = md.read_text()
+    assert "T·S" in report and "G·S" in report and "U·S" in report
