@@ -9,6 +9,9 @@ the same on any machine. ``--max-evaluations`` caps every call (a task over the 
 
     .venv/bin/python benchmarks/heuristic_portfolios.py                 # train_64 train_11, cap 3000
     .venv/bin/python benchmarks/heuristic_portfolios.py --tasks train_64 --portfolios h02 h012
+
+The Crafting side of the choice is a whole replay per portfolio: ``ada learn crafting --llm published
+--iterations 3 --planner lifted:hLEVELS`` prints the evaluations of each iteration.
     .venv/bin/python benchmarks/heuristic_portfolios.py --quick         # CI smoke: one easy task
 
 The published-run libraries come from ``--runs MINING_RUN CRAFTING_RUN`` (made with ``ada learn
@@ -46,10 +49,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-evaluations", type=int, default=3000)
     ap.add_argument("--runs", nargs=2, type=Path, default=None, metavar=("MINING_RUN", "CRAFTING_RUN"))
     ap.add_argument("--work", type=Path, default=None, help="where to make the published runs if --runs is absent")
-    ap.add_argument("--quick", action="store_true", help="CI smoke: train_0, portfolios h02 and h0, cap 300")
+    ap.add_argument("--quick", action="store_true", help="CI smoke: train_0, portfolios h012 and h0, cap 300")
     a = ap.parse_args(argv)
     if a.quick:
-        a.tasks, a.portfolios, a.max_evaluations = ["train_0"], ["h02", "h0"], 300
+        a.tasks, a.portfolios, a.max_evaluations = ["train_0"], ["h012", "h0"], 300
 
     from ada.config import AdaConfig
     from ada.learning import evaluate_library, load_runs

@@ -455,7 +455,7 @@ def test_consumption_counting_produces_a_consumed_resource_once_per_consumer():
     assert LiftedPlanner().plan(d, p1).status is PlanStatus.UNSOLVABLE
 
 
-def test_the_default_portfolio_is_h_ff_and_consumption_counting():
+def test_the_default_portfolio_is_h_ff_h_1_and_consumption_counting():
     from ada.planning.budget import WorkMeter
     from ada.planning.lifted.grounding import ground
     from ada.planning.lifted.heuristic import PORTFOLIO, FFHeuristic
@@ -467,6 +467,7 @@ def test_the_default_portfolio_is_h_ff_and_consumption_counting():
                       " (:goal (and (arrow))))")
     task = normalize(d, p)
     gtask = ground(task, relevant_operators(task), WorkMeter("grounding", 10**9, float("inf")))
-    assert PORTFOLIO == (0, 2)
-    assert FFHeuristic(gtask).evaluate(gtask.init_mask)[0] == (4, 6)
+    assert PORTFOLIO == (0, 1, 2)
+    assert FFHeuristic(gtask).evaluate(gtask.init_mask)[0] == (4, 6, 6)
+    assert FFHeuristic(gtask, levels=(0, 2)).evaluate(gtask.init_mask)[0] == (4, 6)
     assert FFHeuristic(gtask, dual=False).evaluate(gtask.init_mask)[0] == 4

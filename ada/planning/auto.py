@@ -12,7 +12,7 @@ reachable action): per operator, the product of its components' reachable bindin
 variables' domains. It is counted work (the grounding budget), deterministic, and costs a fraction
 of one lifted planner call. ``AutoPlanner`` uses Fast Downward when the estimate is at most
 ``max_ground_actions`` (default :data:`DEFAULT_MAX_GROUND_ACTIONS`), else the lifted planner;
-``PlanResult.planner`` names the planner that answered (``auto>lifted-gbfs[...]``,
+``PlanResult.planner`` names the planner that answered (``auto>lifted-gbfs-h012[...]``,
 ``auto>fast-downward:lama-first``) and the message says why.
 
 An explicit planner choice is never changed: ``make_planner("fd")`` / ``make_planner("lifted")``

@@ -55,14 +55,14 @@ def _unified_planning(arg, budget):
 
 def _lifted(arg, budget):
     """``lifted``, or ``lifted:hLEVELS`` (e.g. ``lifted:h012``): the relaxed plans the search
-    alternates (0 h_FF, 1 h_1, 2 h_cc; default h02), for experiments (``docs/planner.md``)."""
+    alternates (0 h_FF, 1 h_1, 2 h_cc; default h012), for experiments (``docs/planner.md``)."""
     from ada.planning.lifted import LiftedPlanner
 
     if arg is None:
         return LiftedPlanner(budget=budget)
     if len(arg) >= 2 and arg[0] == "h" and all(c in "012" for c in arg[1:]):
         return LiftedPlanner(budget=budget, portfolio=tuple(int(c) for c in arg[1:]))
-    raise ConfigError(f"lifted:{arg}: the lifted planner takes hLEVELS (e.g. lifted:h02: h_FF and h_cc; "
+    raise ConfigError(f"lifted:{arg}: the lifted planner takes hLEVELS (e.g. lifted:h02: h_FF and h_cc only; "
                       f"levels 0 h_FF, 1 h_1, 2 h_cc)")
 
 

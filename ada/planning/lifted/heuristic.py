@@ -18,18 +18,17 @@ already consumed binding may take (``_extract``'s ``level``):
   relaxed-plan action deletes (consumes) is not used again by another consumer when an uneaten
   binding of the same projection is true now or already achieved;
 - ``h_1`` (level 1): may also pay for one not-yet-achieved alternative per consumer, outside
-  sub-plans that are themselves such repairs (the second heuristic of earlier versions; kept for
-  experiments: ``FFHeuristic(task, levels=(0, 1))``);
+  sub-plans that are themselves such repairs (the second heuristic of earlier versions);
 - ``h_cc`` (level 2, consumption counting): every consumer of a consumed binding gets its own
   supply — a free alternative if there is one, else the cheapest uneaten binding, whose relaxed
   sub-plan is extracted under the same rule. A recipe chain whose product two consumers eat (a
   stick for the sword and another for the arrow) is then counted twice, down to its raw
   materials; the delete relaxation counts it once.
 
-The search alternates ``PORTFOLIO`` = (h_FF, h_cc) (``search.py``), a portfolio in the way LAMA
-alternates h_FF with landmarks: h_FF under-counts chains of consumed resources, h_cc over-counts
-where the cheapest alternative of a full slot is a detour, and greedy search progresses on
-whichever list improves. Why these two and not three: ``docs/planner.md``, "Measured".
+The search alternates ``PORTFOLIO`` = (h_FF, h_1, h_cc) (``search.py``), a portfolio in the way
+LAMA alternates h_FF with landmarks: h_FF and h_1 under-count chains of consumed resources, h_cc
+over-counts where the cheapest alternative of a full slot is a detour, and greedy search progresses
+on whichever list improves. Why these three: ``docs/planner.md``, "Pipeline", step 6.
 
 Inequalities between variables of *different* components (injective parameters:
 ``?ingredient1 != ?ingredient2``) are not in the graph. The relaxed-plan extraction respects them
@@ -48,8 +47,9 @@ from ada.planning.lifted.grounding import GroundTask
 INF = float("inf")
 
 
-PORTFOLIO: tuple[int, ...] = (0, 2)
-"""The relaxed plans the search alternates by default: h_FF and consumption counting h_cc."""
+PORTFOLIO: tuple[int, ...] = (0, 1, 2)
+"""The relaxed plans the search alternates by default: h_FF, h_1 and consumption counting h_cc
+(why three: ``docs/planner.md``, "Pipeline", step 6)."""
 
 
 class FFHeuristic:
@@ -59,7 +59,7 @@ class FFHeuristic:
         self.task = task
         self.levels = levels if levels is not None else (PORTFOLIO if dual else (0,))
         """Which relaxed plans ``evaluate`` returns (``_extract`` levels; the first gives the helpful
-        atoms). Default: the portfolio (h_FF, h_cc); ``dual=False``: h_FF alone."""
+        atoms). Default: the portfolio (h_FF, h_1, h_cc); ``dual=False``: h_FF alone."""
         self.dual = len(self.levels) > 1
         n_atoms = len(task.atoms)
         parents: list[list[int]] = [[] for _ in range(n_atoms)]
@@ -210,7 +210,7 @@ class FFHeuristic:
         """(h, helpful-atom mask) of a state given as a bitmask over the task's atoms.
 
         ``h`` is h_FF (free alternatives for consumed bindings), or with ``dual`` the tuple of the
-        ``levels`` (default (h_FF, h_cc), the module docstring); ``INF`` for a dead end (the goal is
+        ``levels`` (default (h_FF, h_1, h_cc), the module docstring); ``INF`` for a dead end (the goal is
         delete-relaxed unreachable: every variant would be infinite). The helpful atoms are h_FF's.
         """
         if self.goal < 0:

@@ -30,7 +30,7 @@ class LiftedPlanner:
     """
 
     symmetry: bool = True  # prune states symmetric to seen ones (interchangeable objects)
-    dual_heuristic: bool = True  # alternate h_FF and consumption counting h_cc (else h_FF alone)
+    dual_heuristic: bool = True  # alternate h_FF, h_1 and consumption counting h_cc (else h_FF alone)
     budget: PlanningBudget = PlanningBudget()
     portfolio: tuple[int, ...] | None = None
     """Relaxed-plan levels to alternate instead (``heuristic.FFHeuristic``: 0 h_FF, 1 h_1, 2 h_cc),
@@ -38,13 +38,15 @@ class LiftedPlanner:
 
     @property
     def name(self) -> str:
-        """``lifted-gbfs-cc[e..,g..]`` (``-cc``: h_FF and consumption counting h_cc alternated; results
-        of the earlier ``lifted-gbfs[...]`` are not reused by plan caches), with a suffix per
-        non-default setting; the work budget is part of the name, so plan caches key on it."""
-        if self.portfolio is not None:
-            kind = "-h" + "".join(str(level) for level in self.portfolio)
+        """``lifted-gbfs-h012[e..,g..]``: the relaxed plans the search alternates (``-h012``: h_FF, h_1
+        and consumption counting h_cc; ``-single``: h_FF alone), ``-nosym`` without symmetry
+        reduction, and the work budget — so plan caches key on everything that decides a result."""
+        from ada.planning.lifted.heuristic import PORTFOLIO
+
+        if not self.dual_heuristic and self.portfolio is None:
+            kind = "-single"
         else:
-            kind = "-cc" if self.dual_heuristic else "-single"
+            kind = "-h" + "".join(str(level) for level in (self.portfolio or PORTFOLIO))
         return "lifted-gbfs" + ("" if self.symmetry else "-nosym") + kind + f"[{self.budget.key}]"
 
     def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
