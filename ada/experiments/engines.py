@@ -98,14 +98,19 @@ class DaskEngine:
         self._cluster = None
 
     def __enter__(self) -> "DaskEngine":
+        import dask
         from distributed import Client, LocalCluster
 
-        if self.scheduler:
-            self._client = Client(self.scheduler)
-        else:
-            self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                         dashboard_address=None, silence_logs=40)
-            self._client = Client(self._cluster)
+        # generous connection timeouts: on a loaded machine a worker process may take longer than
+        # Dask's 30 s default to start and connect (a timeout decides no result: it fails the run)
+        with dask.config.set({"distributed.comm.timeouts.connect": "300s", "distributed.comm.timeouts.tcp": "300s",
+                              "distributed.deploy.lost-worker-timeout": "300s"}):
+            if self.scheduler:
+                self._client = Client(self.scheduler, timeout="300s")
+            else:
+                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                             dashboard_address=None, silence_logs=40, death_timeout="300s")
+                self._client = Client(self._cluster, timeout="300s")
         return self
 
     def __exit__(self, *exc) -> None:
