@@ -27,6 +27,15 @@ SMOKES = [
      + [r"BFS throughput", r"bfs observe=True : \d+ expansions"]),
     ("bench_minecraft_simulator.py", [], False,
      [r"plans reaching the hidden goal: (\d+)/\1 ", r"load compositional\s+\d+ tasks"]),
+    # idle vs 2 CPU-bound competitors: the same results (solved ids, failures, per-task work)
+    ("determinism_under_load.py", ["evaluate", "--quick"], False,
+     [r"^\s+as is .*solved 3/3\s+non-reproducible 0", r"^\s+2 CPU-bound competitors .*solved 3/3\s+non-reproducible 0",
+      r"identical: True"]),
+    ("planner_budgets.py", ["--quick"], True,
+     [rf"^reference {b} \(ground truth\)\s+3\s+3\s+0\s+0\s+0\s" for b in ("mining", "crafting", "compositional")]
+     + [r"safety-net hits: 0"]),
+    ("llm_seam_concurrency.py", ["--quick"], False,
+     [r"^\s+8\s+[\d.]+\s+[\d.]+x\s.*\byes$", r"result: identical responses, cache, cassette and accounting"]),
 ]
 
 
