@@ -629,7 +629,7 @@ def alfred_footnotes(groups) -> list[str]:
     """What the ALFRED column's cells are: the task set, the simulator setting, and for published
     cells how much of the benchmark the published outputs cover (taken from the cells' notes)."""
     out = ["ALFRED: the paper's 223 training tasks (alfred-223) on ALFWorld's scenes in ada's symbolic simulator, "
-           "Fast Downward on relevance-pruned problems, low-level budget 50; see docs/alfred.md, \"Learning on ALFRED\"."]
+           "ada's work-budgeted lifted planner on relevance-pruned problems, low-level budget 50; see docs/alfred.md, \"Learning on ALFRED\"."]
     notes = sorted({n for g in groups if g.benchmark == "alfred" for r in g.ok_results for n in r.notes})
     for n in notes:
         if n.startswith("simulator with") or n.startswith("primitive actions only"):
