@@ -226,6 +226,8 @@ def learn_benchmark(
             run.remove_if_unstarted()
         raise
     try:
+        if resume and llm.cache is not None:  # killed after the last state.json, before the cache's rewrite
+            llm.cache.canonicalize()
         while state.iteration < setup.config.iterations and len(state.solved_ids) < len(setup.tasks):
             state, report = run_iteration(state, setup.tasks, setup.env, llm, setup.config, on_event)
             # the answers themselves say whether a test double gave them (e.g. a local HTTP endpoint)

@@ -128,9 +128,13 @@ def state_from_json(d: dict | StateRecord, source: str = "state.json") -> Learne
         policy = Policy.from_dict(r.policy)
     except (KeyError, TypeError, ValueError, AdaError) as e:
         raise FileFormatError(source, f"not a learned policy: {type(e).__name__}: {e}", key="policy") from None
+    try:
+        library = Library(tuple(parsed(f"library[{i}]", parse_operator, t) for i, t in enumerate(r.library)))
+    except ValueError as e:  # duplicate operator names
+        raise FileFormatError(source, str(e), key="library") from None
     return LearnerState(
         iteration=r.iteration,
-        library=Library(tuple(parsed(f"library[{i}]", parse_operator, t) for i, t in enumerate(r.library))),
+        library=library,
         candidates=tuple(
             Candidate(c.name, c.base, c.iteration,
                       None if c.pddl is None else parsed(f"candidates[{i}].pddl", parse_operator, c.pddl),
@@ -186,10 +190,11 @@ class RunDirectory:
 
     def remove_if_unstarted(self) -> bool:
         """Delete a run directory that holds only what ``create`` and an empty cache wrote (a start
-        that failed before any answer); anything else is left alone. True if it was removed."""
+        that failed before any answer); anything else is left alone. True if it was removed. A receipt
+        journal (``llm-cache.sqlite.pending.jsonl``) holds answers received, so its run is kept."""
         if not self.path.is_dir():
             return False
-        allowed = {CONFIG, CACHE, CACHE + "-journal", CACHE + ".pending.jsonl"}
+        allowed = {CONFIG, CACHE, CACHE + "-journal"}
         names = {p.name for p in self.path.iterdir()}
         if not names <= allowed:
             return False
@@ -249,13 +254,15 @@ class RunDirectory:
         _dump(d / "summary.json", summary_to_json(report.summary))
         if audit is not None:
             _dump(d / AUDIT, audit)
-        _dump(d / "state.json", state_to_json(state))  # last: marks the iteration complete
         _write_text(self.path / "library.pddl", library_text)
         _dump(self.path / "summary.json", {
             "llm": labels, "iterations": [summary_to_json(h) for h in state.history],
             "solved": len(state.solved), "library": list(state.library.names()),
             "non_reproducible": sorted({t for h in state.history for t in h.non_reproducible}),
         })
+        # last: marks the iteration complete (a run killed before it redoes the iteration and rewrites
+        # every file above, the top-level ones included)
+        _dump(d / "state.json", state_to_json(state))
 
     def last_state(self) -> LearnerState | None:
         """The state after the last complete iteration, or None if no iteration completed."""

@@ -229,3 +229,56 @@ def test_readme_usage_names_the_venv_binary():
     readme = (PROJECT_ROOT / "README.md").read_text()
     assert ".venv/bin/ada" in readme
     assert "llm_cache.sqlite" not in (PROJECT_ROOT / "docs/llm.md").read_text()
+
+
+# 8. Ctrl-C: exit 130 with the resume hint, no traceback; before the run started, nothing is written
+
+
+def _interrupt_at(monkeypatch, when):
+    """``ada learn`` gets a KeyboardInterrupt (Ctrl-C) at the first progress event ``when`` accepts."""
+    import ada.learning
+
+    real = ada.learning.learn_benchmark
+
+    def learn(*a, on_event=None, **k):
+        def event(kind, **info):
+            if when(kind, info):
+                raise KeyboardInterrupt
+            if on_event is not None:
+                on_event(kind, **info)
+
+        return real(*a, on_event=event, **k)
+
+    monkeypatch.setattr(ada.learning, "learn_benchmark", learn)
+
+
+def _tree(d: Path) -> dict:
+    return {str(p.relative_to(d)): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
+
+
+def test_ctrl_c_prints_the_resume_hint_and_the_resumed_run_equals_an_uninterrupted_one(tmp_path, monkeypatch):
+    args = ["learn", "--llm", "simulated:3", "--limit", "3", "--iterations", "1", "--seed", "3"]
+    with monkeypatch.context() as m:  # Ctrl-C while planning: every answer of the iteration is kept
+        _interrupt_at(m, lambda kind, info: kind == "plan" and info["done"] == 2)
+        r = ada(*args, "--out", str(tmp_path / "stopped"))
+    no_traceback(r)
+    assert r.exit_code == 130 and f"Continue with: ada learn --resume {tmp_path / 'stopped'}" in r.output, r.output
+    # 10. the resumed run equals one that was never stopped, byte for byte (token counts of the
+    # answers it found in its cache included)
+    r = ada("learn", "--resume", str(tmp_path / "stopped"))
+    no_traceback(r)
+    assert r.exit_code == 0, r.output
+    r = ada(*args, "--out", str(tmp_path / "never-stopped"))
+    assert r.exit_code == 0, r.output
+    assert _tree(tmp_path / "stopped") == _tree(tmp_path / "never-stopped")
+
+
+def test_ctrl_c_before_any_answer_leaves_nothing(tmp_path, monkeypatch):
+    _interrupt_at(monkeypatch, lambda kind, info: True)
+    r = ada("learn", *RUN, "--iterations", "1", "--out", str(tmp_path / "r"))
+    no_traceback(r)
+    assert r.exit_code == 130, r.output
+    if (tmp_path / "r").exists():  # answers were received: the hint says how to go on
+        assert "ada learn --resume" in r.output
+    else:
+        assert "nothing was written" in r.output

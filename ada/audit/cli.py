@@ -178,10 +178,15 @@ def _library_file(path, against, benchmark, as_json, semantic, tasks, source, ti
     from ada.audit.render import format_audit
     from ada.audit.truth import resolve
     from ada.core import Library
+    from ada.errors import ParseError
+    from ada.io import read_text
     from ada.pddl import parse_operators
 
-    ops = parse_operators(path.read_text(), source=str(path))
-    library = Library(tuple(ops))
+    ops = parse_operators(read_text(path, "library file"), source=str(path))
+    try:
+        library = Library(tuple(ops))
+    except ValueError as e:  # duplicate operator names
+        raise ParseError(str(e), source=str(path)) from None
     bench = benchmark or guess_benchmark(library)
     truth = resolve(None if against == "ground-truth" else against, bench)
     given = ()

@@ -53,6 +53,12 @@ _COLUMNS = ["key", "request_key", "sample", "model", "kind", "tag_key", "iterati
             "prompt_tokens", "completion_tokens", "usage_estimated", "backend", "source", "simulated"]
 
 
+def _first_line(e: BaseException, limit: int = 160) -> str:
+    """An sqlite message on one line (it may quote a stored text)."""
+    text = " ".join(str(e).split())
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
 class SqliteCache:
     """A thread-safe sqlite store of :class:`SampleReply` s by cache key."""
 
@@ -69,18 +75,52 @@ class SqliteCache:
     def _open(self) -> sqlite3.Connection:
         """Connect and check the file is an ada cache (a truncated or foreign file is a
         ``FileFormatError`` naming it; nothing is overwritten)."""
+        existed = self.path.exists() and self.path.stat().st_size > 0
         try:
             conn = sqlite3.connect(str(self.path), check_same_thread=False, isolation_level=None)
+            if existed:  # a database without the table is not ours: never add the table to it
+                tables = sorted(r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'"))
+                if "completions" not in tables:
+                    conn.close()
+                    raise FileFormatError(self.path, f"not an ada LLM cache (no table 'completions'; tables: "
+                                                     f"{', '.join(tables) or 'none'}); move it away or restore it")
             conn.execute(_SCHEMA)
             conn.execute("SELECT COUNT(*) FROM completions").fetchone()
             cols = [r[1] for r in conn.execute("PRAGMA table_info(completions)")]
         except sqlite3.DatabaseError as e:
-            raise FileFormatError(self.path, f"not a readable ada LLM cache (sqlite: {e}); move it away to start "
-                                             f"a new cache, or restore it") from None
+            raise FileFormatError(self.path, f"not a readable ada LLM cache (sqlite: {_first_line(e)}); move it away "
+                                             f"to start a new cache, or restore it") from None
         if cols != _COLUMNS:
             conn.close()
             raise FileFormatError(self.path, f"an LLM cache of another layout (columns {', '.join(cols)})")
+        if existed:
+            self._check_rows(conn)
         return conn
+
+    def _check_rows(self, conn: sqlite3.Connection) -> None:
+        """sqlite's ``quick_check``, then every row once in key order: a damaged file (broken pages or
+        index, undecodable text, a field of the wrong type) is a ``FileFormatError`` when the cache is
+        opened, before a run has used or written anything."""
+        try:
+            damage = [str(r[0]) for r in conn.execute("PRAGMA quick_check")]
+            if damage != ["ok"]:
+                conn.close()
+                raise FileFormatError(self.path, f"a damaged sqlite file ({_first_line(damage[0])}); move it away "
+                                                 f"or restore it")
+            for row in conn.execute("SELECT * FROM completions ORDER BY key"):  # every column decoded
+                key = row[0]
+                try:
+                    if not (all(isinstance(v, str) for v in row[:2] + row[3:6]) and isinstance(row[6], int)):
+                        raise ValueError("a field of the wrong type")
+                    self._reply(row[2], *row[7:15])
+                except ValueError:
+                    conn.close()
+                    raise FileFormatError(self.path, f"a corrupt row (key {str(key)[:16]}...: a field of the wrong "
+                                                     f"type); move the file away or restore it") from None
+        except sqlite3.DatabaseError as e:
+            conn.close()
+            raise FileFormatError(self.path, f"not a readable ada LLM cache (sqlite: {_first_line(e)}); move it away "
+                                             f"to start a new cache, or restore it") from None
 
     def canonicalize(self) -> None:
         """Rewrite the file with its rows in key order in one transaction, so its bytes depend only on
@@ -129,6 +169,10 @@ class SqliteCache:
 
     @staticmethod
     def _reply(sample, text, finish, pt, ct, est, backend, source, sim) -> SampleReply:
+        """The reply of a stored row; a ``ValueError`` if a field has the wrong type (a corrupt row)."""
+        if not (all(isinstance(v, str) for v in (text, finish, backend, source))
+                and all(isinstance(v, int) for v in (sample, pt, ct, est, sim))):
+            raise ValueError("a field of the wrong type")
         return SampleReply(
             completion=Completion(text, int(sample), finish),
             usage=Usage(int(pt), int(ct), bool(est)),
@@ -143,7 +187,13 @@ class SqliteCache:
                 "backend, source, simulated FROM completions WHERE key = ?",
                 (key,),
             ).fetchone()
-        return None if row is None else self._reply(*row)
+        if row is None:
+            return None
+        try:
+            return self._reply(*row)
+        except ValueError:
+            raise FileFormatError(self.path, f"a corrupt row (key {key[:16]}...: a field of the wrong type); "
+                                             f"move the file away or restore it") from None
 
     def lookup(self, key: str) -> tuple[SampleReply, bool] | None:
         """``(reply, staged)``: from the sqlite file (``staged=False``) or the journal (``True``)."""
@@ -155,7 +205,10 @@ class SqliteCache:
         row = self._journal.get(key)
         if row is None:
             return None
-        return self._reply(row[2], *row[7:15]), True
+        try:
+            return self._reply(row[2], *row[7:15]), True
+        except (ValueError, TypeError, IndexError):  # a malformed journal line: ignored, like an unreadable one
+            return None
 
     def get(self, key: str) -> SampleReply | None:
         """The answer stored (or staged) under ``key``, or None."""

@@ -169,12 +169,16 @@ def read_tape(path: str | os.PathLike[str]) -> Tape:
         raise FileFormatError(p, f"not an ada cassette (no \"format\": \"{FORMAT}\")")
     if data["format"] != FORMAT:
         raise FileFormatError(p, f"cassette format {data['format']!r}; this ada reads {FORMAT!r}", key="format")
+    requests, raw = data.get("requests", {}), data.get("answers", [])
+    if not isinstance(requests, dict) or not all(isinstance(v, dict) for v in requests.values()):
+        raise FileFormatError(p, "must be an object of request objects (request key -> content)", key="requests")
+    if not isinstance(raw, list):
+        raise FileFormatError(p, "must be a list of answers", key="answers")
     try:
-        answers = tuple(TapeAnswer.from_json(a) for a in data.get("answers", []))
-    except (KeyError, TypeError, ValueError) as err:
+        answers = tuple(TapeAnswer.from_json(a) for a in raw)
+    except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as err:
         raise FileFormatError(p, f"a malformed answer ({type(err).__name__}: {err})", key="answers") from None
-    return Tape(str(data.get("namespace", "llm")), bool(data.get("keyed_by_tag", False)),
-                dict(data.get("requests", {})), answers)
+    return Tape(str(data.get("namespace", "llm")), bool(data.get("keyed_by_tag", False)), requests, answers)
 
 
 def write_tape(path: str | os.PathLike[str], tape: Tape) -> None:
