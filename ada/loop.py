@@ -4,7 +4,8 @@
 define operators, propose goals, plan, execute, score. Each LLM step builds its requests (pure),
 has the LLM seam answer them as one batch (``LLM.answer_all``: the only side effect, cached,
 replayed or live, with concurrent requests answered in request order), then parses and repairs the
-answers (pure). Everything else is a pure function of the state, the tasks, the environment and the
+answers (pure). The goal requests depend on neither the sketches nor the definitions, so they ride
+in the decomposition's batch: an iteration waits for two rounds of LLM calls, not three. Everything else is a pure function of the state, the tasks, the environment and the
 seed; randomness (example sampling) comes from ``random.Random`` seeded by sha256 of (seed,
 iteration, purpose), so results never depend on Python's hash seed; every limit that can change an
 outcome counts work (``ada.core.work``).
@@ -62,8 +63,13 @@ def run_iteration(
     """One iteration of Ada over ``tasks`` (the training pool). Returns the new state and a report."""
     it, usage0, model = state.iteration, llm.usage(), llm.model
     pending = unsolved(state, tasks)
-    # 1. decompose: plan sketches per pending task; their unknown action names are to be defined
-    sketches = decompose(pending, llm.answer_all(decompose_requests(pending, state, env, config, model)))
+    # 1. decompose: plan sketches per pending task; their unknown action names are to be defined.
+    #    The goal requests (step 3) depend only on the state, so they travel in the same batch: one
+    #    round of LLM waiting fewer per iteration; answers come back in request order, split below.
+    asks_sketch = decompose_requests(pending, state, env, config, model)
+    asks_goal = goal_requests(pending, tasks, state, env, config, model)
+    answers = llm.answer_all(asks_sketch + asks_goal)
+    sketches = decompose(pending, answers[:len(asks_sketch)])
     on_event("decompose", iteration=it, done=len(pending), total=len(pending))
     uses = new_operator_uses(sketches, state.library, config)
     # 2. define operators: up to N repaired, distinct definitions per new name
@@ -71,8 +77,7 @@ def run_iteration(
                                  state, env, config)
     on_event("define", iteration=it, done=len(uses), total=len(uses))
     # 3. propose goals: up to K repaired candidate goals per task (supervised tasks keep their own)
-    goals = propose_goals(pending, tasks, llm.answer_all(goal_requests(pending, tasks, state, env, config, model)),
-                          env, config)
+    goals = propose_goals(pending, tasks, answers[len(asks_sketch):], env, config)
     on_event("goals", iteration=it, done=len(pending), total=len(pending))
     # 4.-5. plan and execute, best-of over each task's candidate goals, with library + candidates
     library = state.library.with_operators(c.operator for c in proposals if c.operator is not None)

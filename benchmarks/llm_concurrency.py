@@ -5,8 +5,8 @@ Runs ``ada learn mining`` (the default generated Mining tasks; ``--limit`` tasks
 answers each request after a seeded 300 ms ± 100 ms, and prints:
 
 1. the wall time of the run at ``--llm-concurrency`` 1, 8 and 32, the ratio to concurrency 1, the
-   ``ada`` process's CPU seconds, the time the endpoint spent answering the run's LLM batches (from
-   the first request of a batch to the last answer, summed over batches) and its ratio, the rest
+   ``ada`` process's CPU seconds, the time the endpoint spent answering the run's LLM requests (the
+   seconds during which at least one request was being answered) and its ratio, the rest
    (wall - LLM), the endpoint's median answer time, and a byte comparison of every file of the three
    run directories (``diff -r``); with ``--repeat R`` each level runs R times (interleaved) and the
    medians are printed;
@@ -44,15 +44,14 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from collections import Counter
 from pathlib import Path
 from typing import Any
 
-from ada.llm import SimulatedBackend, SimulatedServer
-from ada.llm.simulated.behaviour import ServerBehaviour, request_id
-from ada.llm.simulated.server import DROP
+from ada.llm import SimulatedBackend
+from ada.llm.simulated.behaviour import ServerBehaviour
+from ada.llm.simulated.server import DROP, HoldingServer
 
 ROOT = Path(__file__).resolve().parents[1]
 RUN_ADA = "import sys; from ada.cli import main; sys.argv[0] = 'ada'; main()"
@@ -74,68 +73,56 @@ SOURCE_FIELDS = {"config.json": ("llm", "setup.llm", "simulated"), "summary.json
 # ----------------------------------------------------------------------------- the endpoint
 
 
-class MeasuredServer(SimulatedServer):
-    """The simulated endpoint (a test double), also recording when each LLM batch (kind, iteration)
-    started and ended and how long each answer took, and able to hold every answer after
-    ``arm(kind, after)`` (to kill a run mid-batch)."""
+class MeasuredServer(HoldingServer):
+    """The simulated endpoint (a test double; holding a batch on ``arm``, see ``HoldingServer``),
+    also recording when each request was answered, which (kind, iteration) it belonged to and how
+    long each answer took."""
 
     def __init__(self, *a: Any, **k: Any):
         super().__init__(*a, **k)
         self._spans: dict[tuple[str, str], list[float]] = {}
+        self._intervals: list[tuple[float, float]] = []
         self._answer_s: list[float] = []
-        self._gate = threading.Event()
-        self._armed: tuple[str, int] | None = None
-        self._passed = 0
-        self.held: list[str] = []
 
     def reset_counters(self) -> None:
         super().reset_counters()
         self._spans = {}
+        self._intervals = []
         self._answer_s = []
-
-    def arm(self, kind: str, after: int) -> None:
-        """Answer the first ``after`` requests of ``kind`` at iteration 0, then hold the others."""
-        self._gate.clear()
-        self.held = []
-        self._passed = 0
-        self._armed = (kind, after)
-
-    def release(self) -> None:
-        """Let held requests go: they are hung up on (never answered)."""
-        self._armed = None
-        self._gate.set()
 
     def respond(self, body: dict[str, Any]):
         meta = body.get("metadata") or {}
         batch = (str(meta.get("ada_kind", "")), str(meta.get("ada_iteration", "")))
-        armed = self._armed
-        if armed is not None and batch == (armed[0], "0"):
-            with self._lock:
-                hold = self._passed >= armed[1]
-                if hold:
-                    self.held.append(request_id(body))
-                else:
-                    self._passed += 1
-            if hold:
-                self._gate.wait()
-                return DROP
         t0 = time.perf_counter()
         answer = super().respond(body)
         t1 = time.perf_counter()
-        with self._lock:
-            span = self._spans.setdefault(batch, [t0, t1])
-            span[0], span[1] = min(span[0], t0), max(span[1], t1)
-            if answer is not DROP and answer is not None and answer[0] == 200:
-                self._answer_s.append(t1 - t0)
+        if answer is not DROP:  # (a held request is dropped: its wait is no answering)
+            with self._lock:
+                span = self._spans.setdefault(batch, [t0, t1])
+                span[0], span[1] = min(span[0], t0), max(span[1], t1)
+                self._intervals.append((t0, t1))
+                if answer is not None and answer[0] == 200:
+                    self._answer_s.append(t1 - t0)
         return answer
 
     def counts(self) -> dict:
         with self._lock:
             return {"requests": self.requests_seen, "statuses": dict(self.statuses),
                     "answers": dict(self.answers_by_key), "requests_by_key": dict(self.requests_by_key),
-                    "max_in_flight": self.max_in_flight, "llm_s": sum(t1 - t0 for t0, t1 in self._spans.values()),
+                    "max_in_flight": self.max_in_flight, "llm_s": busy_seconds(self._intervals),
                     "batches": len(self._spans),
                     "answer_median_s": statistics.median(self._answer_s) if self._answer_s else 0.0}
+
+
+def busy_seconds(intervals: list[tuple[float, float]]) -> float:
+    """Seconds during which the endpoint was answering at least one request (the union of the
+    intervals: overlapping batches, e.g. decompositions and goals asked together, count once)."""
+    total, end = 0.0, float("-inf")
+    for t0, t1 in sorted(intervals):
+        if t1 > end:
+            total += t1 - max(t0, end)
+            end = t1
+    return total
 
 
 # ----------------------------------------------------------------------------- runs and comparisons
@@ -291,10 +278,10 @@ def main(argv: list[str] | None = None) -> int:
                 for level, rs in samples.items()}
         print(f"\n1. concurrency ({args.repeat} run(s) per level"
               + (", medians" if args.repeat > 1 else "") + f"; load after: {load()})")
-        print("   wall = the whole `ada learn` process; CPU = its user+system seconds; LLM = endpoint time from "
-              "the first request to the last answer of each batch, summed; rest = wall - LLM")
+        print("   wall = the whole `ada learn` process; CPU = its user+system seconds; LLM = seconds in which the "
+              "endpoint was answering at least one request; rest = wall - LLM; kinds = (step, iteration) pairs asked")
         print(f"{'concurrency':>11} {'wall s':>7} {'ratio':>6} {'CPU s':>6} {'LLM s':>6} {'ratio':>6} {'rest s':>6} "
-              f"{'answer':>7} {'in flight':>9} {'batches':>7} {'HTTP reqs':>9} {'answers':>7}  run dir vs c={ref}")
+              f"{'answer':>7} {'in flight':>9} {'kinds':>7} {'HTTP reqs':>9} {'answers':>7}  run dir vs c={ref}")
         for level in levels:
             r = runs[level]
             cmps = [compare(work / f"c{ref}", x["dir"]) for x in samples[level]]
@@ -312,9 +299,9 @@ def main(argv: list[str] | None = None) -> int:
         if 1 in runs and 8 in runs:
             whole, llm = runs[1]["wall"] / runs[8]["wall"], runs[1]["llm_s"] / runs[8]["llm_s"]
             bound = runs[1]["wall"] / max(runs[1]["wall"] - runs[1]["llm_s"], 1e-9)
-            print(f"speed-up at 8 vs 1: whole run {whole:.1f}x, LLM batches {llm:.1f}x (target >= 6x: "
+            print(f"speed-up at 8 vs 1: whole run {whole:.1f}x, LLM waiting {llm:.1f}x (target >= 6x: "
                   f"{'met' if whole >= 6 else 'NOT met'} for the whole run, {'met' if llm >= 6 else 'NOT met'} "
-                  f"for the LLM batches); with infinitely many calls in flight the whole run could be at most "
+                  f"for the LLM waiting); with infinitely many calls in flight the whole run could be at most "
                   f"{bound:.1f}x faster than at 1 (wall / rest at c=1: start-up and planning are not LLM calls)")
         ok_acct, line = accounting_line(runs[main_level], work / f"c{main_level}")
         ok &= ok_acct
@@ -357,9 +344,13 @@ def main(argv: list[str] | None = None) -> int:
         proc = ada(common + ["--llm-concurrency", str(main_level), "--out", str(killed)])
         journal = killed / "llm-cache.sqlite.pending.jsonl"
         deadline = time.monotonic() + 600
+        # the decompositions travel in the goals' batch: kill once all of them and ``after`` goals are
+        # answered and in the receipt journal, the rest of the batch held
+        decompositions = {k for k in runs[main_level]["answers"] if k.startswith("decompose:") and "@0#" in k}
         while time.monotonic() < deadline and proc.poll() is None:
             lines = journal.read_text().count("\n") if journal.exists() else 0
-            if lines >= after and srv.held:
+            got = srv.counts()["answers"]
+            if srv.only_held_in_flight() and decompositions <= set(got) and lines == sum(got.values()):
                 break
             time.sleep(0.05)
         else:

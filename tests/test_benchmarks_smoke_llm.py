@@ -98,7 +98,7 @@ def test_llm_concurrency_quick_prints_consistent_figures_and_identities():
     assert rows[1][3] == "1.0" and rows[1][6] == "1.0"  # ratios of the reference to itself
     assert int(rows[1][9]) == 1 and int(rows[8][9]) > 1  # sequential at 1, really concurrent at 8
     assert len({(rows[k][11], rows[k][12]) for k in rows}) == 1  # the same calls at every level
-    assert re.search(r"speed-up at 8 vs 1: whole run [\d.]+x, LLM batches [\d.]+x", text)
+    assert re.search(r"speed-up at 8 vs 1: whole run [\d.]+x, LLM waiting [\d.]+x", text)
     assert "accounting at c=8:" in text
 
     # 2. n > 1 refused, 10 % 429s: same run directory, every call accounted for

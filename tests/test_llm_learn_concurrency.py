@@ -16,7 +16,6 @@ import signal
 import socket
 import subprocess
 import sys
-import threading
 import time
 from collections import Counter
 from pathlib import Path
@@ -27,9 +26,8 @@ import pytest
 from ada.cli_learn import new_run_setup
 from ada.environments import oracle_for
 from ada.learning import LLMOptions, learn_benchmark, resolve_setup
-from ada.llm import SimulatedBackend, SimulatedServer
-from ada.llm.simulated.behaviour import request_id
-from ada.llm.simulated.server import DROP
+from ada.llm import SimulatedBackend
+from ada.llm.simulated.server import HoldingServer
 
 ROOT = Path(__file__).resolve().parents[1]
 LIMIT = 3
@@ -39,17 +37,13 @@ SOURCE_FIELDS = {"config.json": ("llm", "setup.llm", "simulated"), "summary.json
 was asked with another ``--llm`` spec than the recorded run, and stores it (``--resume`` needs it)."""
 
 
-class Endpoint(SimulatedServer):
-    """The simulated endpoint, remembering the Authorization headers it was sent, and able to hold
-    every request of a batch after the first ``after`` (``arm``), so a run can be killed mid-batch."""
+class Endpoint(HoldingServer):
+    """The simulated endpoint (holding a batch on ``arm``, see ``HoldingServer``), also remembering
+    the Authorization headers it was sent."""
 
     def __init__(self, *a: Any, **k: Any):
         super().__init__(*a, **k)
         self.auth: list[str | None] = []
-        self.held: list[str] = []
-        self._gate = threading.Event()
-        self._armed: tuple[str, int] | None = None
-        self._passed = 0
 
     def _handler(self):
         base = super()._handler()
@@ -61,29 +55,6 @@ class Endpoint(SimulatedServer):
                 super().do_POST()
 
         return Handler
-
-    def arm(self, kind: str, after: int) -> None:
-        self._gate.clear()
-        self.held, self._passed, self._armed = [], 0, (kind, after)
-
-    def release(self) -> None:
-        self._armed = None
-        self._gate.set()
-
-    def respond(self, body: dict[str, Any]):
-        meta = body.get("metadata") or {}
-        armed = self._armed
-        if armed is not None and (meta.get("ada_kind"), str(meta.get("ada_iteration"))) == (armed[0], "0"):
-            with self._lock:
-                hold = self._passed >= armed[1]
-                if hold:
-                    self.held.append(request_id(body))
-                else:
-                    self._passed += 1
-            if hold:
-                self._gate.wait()
-                return DROP  # never answered: the client is gone by then
-        return super().respond(body)
 
     def snapshot(self) -> dict:
         with self._lock:
@@ -226,13 +197,21 @@ def test_killed_concurrent_run_resumes_without_asking_anything_answered_again(en
     run = tmp_path / "killed"
     journal = run / "llm-cache.sqlite.pending.jsonl"
     after = 2  # goal answers of iteration 0 before the endpoint holds the rest of that batch
+    # the decompositions travel in the same batch as the goals: wait until all of them are answered
+    decompositions = {k for k in ref_counts["answers"] if k.startswith("decompose:") and "@0#" in k}
+
+    def settled() -> bool:  # every answer the endpoint gave is in the journal, the rest of the batch held
+        answered = endpoint.snapshot()["answers"]
+        return (journal.exists() and endpoint.only_held_in_flight() and decompositions <= set(answered)
+                and journal.read_text().count("\n") == sum(answered.values()))
+
     endpoint.reset_counters()
     endpoint.arm("goal", after)
     proc = _ada("learn", "mining", "--llm", endpoint.spec(), "--limit", str(LIMIT), "--llm-concurrency", "8",
                 "--out", str(run))
     try:
         deadline = time.monotonic() + 300  # a generous bound on reaching the held batch, not a timing assertion
-        while not (journal.exists() and journal.read_text().count("\n") >= after and endpoint.held):
+        while not settled():
             assert proc.poll() is None, proc.communicate()[0][-3000:]
             assert time.monotonic() < deadline, "the run never reached the held batch"
             time.sleep(0.05)
@@ -246,7 +225,8 @@ def test_killed_concurrent_run_resumes_without_asking_anything_answered_again(en
         endpoint.release()
     assert proc.returncode == -signal.SIGKILL
     assert held, "some calls of the batch were in flight when the run was killed"
-    assert journal.read_text().count("\n") == after  # the answers of the unfinished batch are kept
+    # the answers of the unfinished batch are kept
+    assert journal.read_text().count("\n") == sum(answered.values()) == len(decompositions) + after
     assert not (run / "iterations").exists() or not any((run / "iterations").iterdir())
 
     endpoint.reset_counters()

@@ -84,14 +84,15 @@ def test_resume_after_a_crash_asks_nothing_again(tmp_path):
 
     seen = {"n": 0}
 
-    def crash_after_defining_operators(kind, iteration, done, total, **_):
-        # after the operator batch, before the goals are asked: some answers cached, others never asked
-        if iteration == 0 and kind == "define":
+    def crash_after_decomposing(kind, iteration, done, total, **_):
+        # after the decomposition + goal batch, before the operators are asked: some answers cached,
+        # others never asked
+        if iteration == 0 and kind == "decompose":
             seen["n"] += 1
             raise Crash()
 
     with pytest.raises(Crash):
-        learn_benchmark("mining", tmp_path / "cut", on_event=crash_after_defining_operators, **kw)
+        learn_benchmark("mining", tmp_path / "cut", on_event=crash_after_decomposing, **kw)
     assert not (tmp_path / "cut/iterations/0/state.json").exists()
 
     from ada.llm import SqliteCache

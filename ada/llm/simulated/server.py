@@ -269,3 +269,47 @@ class SimulatedServer:
                     self._send(404, {"error": {"message": f"no route {self.path}", "type": "not_found"}})
 
         return Handler
+
+
+class HoldingServer(SimulatedServer):
+    """The simulated endpoint that can hold a batch: after ``arm(kind, after)`` it answers the first
+    ``after`` requests of ``kind`` at iteration 0 and holds every later one until ``release()``,
+    then hangs up on them (never answered) — so a test can kill a run in the middle of a batch.
+    ``held`` lists the request ids held."""
+
+    def __init__(self, *a: Any, **k: Any):
+        super().__init__(*a, **k)
+        self.held: list[str] = []
+        self._gate = threading.Event()
+        self._armed: tuple[str, int] | None = None
+        self._passed = 0
+
+    def arm(self, kind: str, after: int) -> None:
+        self._gate.clear()
+        with self._lock:
+            self.held, self._passed, self._armed = [], 0, (kind, after)
+
+    def release(self) -> None:
+        self._armed = None
+        self._gate.set()
+
+    def only_held_in_flight(self) -> bool:
+        """Whether requests are held and every request in flight is a held one (nothing is being
+        answered that the client could still receive)."""
+        with self._lock:
+            return bool(self.held) and self.in_flight == len(self.held)
+
+    def respond(self, body: dict[str, Any]) -> tuple[int, dict[str, Any], dict[str, str]] | None:
+        meta = body.get("metadata") or {}
+        armed = self._armed
+        if armed is not None and (str(meta.get("ada_kind", "")), str(meta.get("ada_iteration", ""))) == (armed[0], "0"):
+            with self._lock:
+                hold = self._passed >= armed[1]
+                if hold:
+                    self.held.append(request_id(body))
+                else:
+                    self._passed += 1
+            if hold:
+                self._gate.wait()
+                return DROP  # the client is gone by then
+        return super().respond(body)
