@@ -193,9 +193,9 @@ def evaluate_cmd(
     retries: int = typer.Option(6, "--retries", help="Per task, plan again without a learned operator whose step failed, this many times."),
     distinct: bool = typer.Option(True, "--distinct-parameters/--plain-parameters", help="Plan with pairwise different objects for an operator's parameters (default) or plain PDDL semantics."),
     task: Optional[list[str]] = typer.Option(None, "--task", help="Evaluate only this task id (repeatable), e.g. --task train_17."),
-    max_evaluations: int = typer.Option(DEFAULT_MAX_EVALUATIONS, "--max-evaluations", min=1, help="Work budget: states the lifted planner may evaluate per call."),
-    max_grounding: int = typer.Option(DEFAULT_MAX_GROUNDING, "--max-grounding", min=1, help="Work budget: lifted grounding steps per call."),
-    safety_seconds: float = typer.Option(DEFAULT_SAFETY_SECONDS, "--safety-seconds", min=0.001, help="Wall-clock safety net per planner call; a hit is reported as non-reproducible, never as unsolved."),
+    max_evaluations: Optional[int] = typer.Option(None, "--max-evaluations", min=1, help=f"Work budget: states the lifted planner may evaluate per call (default: the benchmark's; {DEFAULT_MAX_EVALUATIONS:,} for most)."),
+    max_grounding: Optional[int] = typer.Option(None, "--max-grounding", min=1, help=f"Work budget: lifted grounding steps per call (default {DEFAULT_MAX_GROUNDING:,})."),
+    safety_seconds: Optional[float] = typer.Option(None, "--safety-seconds", min=0.001, help=f"Wall-clock safety net per planner call (default {DEFAULT_SAFETY_SECONDS:g} s); a hit is reported as non-reproducible, never as unsolved."),
     domain: Optional[Path] = typer.Option(None, "--domain", help="Your own PDDL domain (as for ada learn --domain); with --problems."),
     problems: Optional[str] = typer.Option(None, "--problems", help="With --domain: a folder or glob of problem files."),
     given: Optional[list[str]] = typer.Option(None, "--given", help="With --domain: an operator of the domain that is given (repeatable)."),
@@ -204,7 +204,6 @@ def evaluate_cmd(
     """Solve BENCHMARK (or your --domain/--problems) with a fixed library and the tasks' true goals (no learning)."""
     from ada.learning import evaluate_library, load_libraries, load_runs
     from ada.loop import AdaConfig
-    from ada.planning.budget import PlanningBudget
 
     if not library and not run:
         raise typer.BadParameter("give --library FILE or --run RUN_DIR (several are merged)")
@@ -216,7 +215,11 @@ def evaluate_cmd(
         if library:
             extra = load_libraries(library)
             lib = extra if lib is None else lib.with_operators(o for o in extra if o.name not in lib)
-        budget = PlanningBudget(max_evaluations=max_evaluations, max_grounding=max_grounding, safety_seconds=safety_seconds)
+        from ada.envs.registry import default_budget
+
+        budget = default_budget(benchmark).updated(**{k: v for k, v in (
+            ("max_evaluations", max_evaluations), ("max_grounding", max_grounding),
+            ("safety_seconds", safety_seconds)) if v is not None})
         res = evaluate_library(lib, benchmark, source=source, splits=split, check_station=check_station,
                                planner=planner, data_root=str(data) if data else None, limit=limit, policy=policy,
                                config=AdaConfig(operator_retries=retries, planning=budget),

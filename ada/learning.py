@@ -23,6 +23,7 @@ from ada.core.env import Task
 from ada.core.work import NON_REPRODUCIBLE, Work, total_work
 from ada.environments import LearningEnvironment, environment_for, load_tasks, oracle_for
 from ada.envs.registry import benchmark as benchmark_spec
+from ada.envs.registry import default_budget
 from ada.errors import ConfigError, DataNotFound
 from ada.lowlevel.policy import Policy, PolicyRecord
 from ada.llm import LLM, make_llm
@@ -77,13 +78,15 @@ def resolve_setup(
     ``learning_budget``: the low-level node budget per step while learning (default: the
     environment's — direct execution, 1, for Mini Minecraft; ``AdaConfig.learning_budget``).
     ``max_evaluations`` / ``max_grounding`` / ``safety_seconds``: the planner's work budget and
-    safety net (``ada.planning.budget``; default: ``PlanningBudget()``). ``domain`` / ``problems`` /
+    safety net (``ada.planning.budget``; default: the benchmark's, ``ada.envs.registry.default_budget``). ``domain`` / ``problems`` /
     ``given`` / ``language``: learn on a PDDL world built from these files (``ada.envs.pddl``)."""
     if domain is not None:  # the user's own PDDL world (registered again on resume from these files)
         from ada.envs.pddl import world_from_files
 
         benchmark = world_from_files(domain, problems, given=tuple(given or ()), language=language).name
     base = (config if config is not None else AdaConfig()).updated(iterations=iterations, seed=seed)
+    if config is None:  # the benchmark's own work budget (ALFRED's), unless set below
+        base = base.updated(planning=default_budget(benchmark))
     budget = {k: v for k, v in (("max_evaluations", max_evaluations), ("max_grounding", max_grounding),
                                 ("safety_seconds", safety_seconds)) if v is not None}
     if budget:

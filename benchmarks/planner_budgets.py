@@ -14,7 +14,8 @@ no safety-net hit (``ada.planning.budget``).
 Sources: ``reference`` (every reference Mini Minecraft task, ground-truth library, the environment's
 planner), ``generated`` (freshly generated task sets, new seeds, ground-truth library), ``replay``
 (``ada learn mining|crafting --llm published``), ``union`` (``ada evaluate compositional`` with the
-published-run union), ``alfred`` (the 223 ALFRED tasks, ground-truth library), ``simulated`` (``ada
+published-run union), ``alfred`` (the 223 ALFRED tasks, ground-truth library), ``alfred-replay``
+(``ada learn alfred --llm published``: learned libraries and candidate goals; slow), ``simulated`` (``ada
 learn`` with the simulated model, a TEST DOUBLE, on the generated Mini Minecraft sets).
 """
 
@@ -70,7 +71,7 @@ def pct(xs: list[float], q: float) -> float:
     return xs[min(len(xs) - 1, int(round(q * (len(xs) - 1))))]
 
 
-def summarise(name: str, rows: list[dict]) -> dict:
+def summarise(name: str, rows: list[dict], budget: int = DEFAULT_MAX_EVALUATIONS) -> dict:
     solved = [r for r in rows if r["status"] == "solved"]
     ev = [r["evaluated"] for r in solved]
     slowest = max((r["seconds"] for r in rows), default=0.0)
@@ -84,7 +85,8 @@ def summarise(name: str, rows: list[dict]) -> dict:
         "slowest_s": round(slowest, 3),
         "slowest_solved_s": round(max((r["seconds"] for r in solved), default=0.0), 3),
     }
-    out["eval_margin"] = round(DEFAULT_MAX_EVALUATIONS / out["eval_max"], 1) if out["eval_max"] else None
+    out["budget"] = budget
+    out["eval_margin"] = round(budget / out["eval_max"], 1) if out["eval_max"] else None
     out["net_margin"] = round(DEFAULT_SAFETY_SECONDS / slowest, 1) if slowest else None
     return out
 
@@ -96,8 +98,10 @@ def plan_tasks(benchmark: str, tasks, limit: int | None) -> None:
     from ada.core.domain import Domain
     from ada.environments import environment_for
 
+    from ada.envs.registry import default_budget
+
     env = environment_for(benchmark)
-    planner = env.planner()
+    planner = env.planner(default_budget(benchmark))
     domain = Domain(env.vocabulary, env.ground_truth_library)
     for t in tasks[:limit]:
         planner.plan(domain, t.problem)
@@ -160,10 +164,21 @@ def source_union(args) -> list[tuple[str, list[dict]]]:
 def source_alfred(args) -> list[tuple[str, list[dict]]]:
     from ada.environments import load_tasks
 
+    from ada.envs.registry import default_budget
+
     tasks = load_tasks("alfred", data_root=args.data)
     with Calls() as c:
         plan_tasks("alfred", tasks, args.limit)
-    return [("ALFRED-223 (ground truth)", c.rows)]
+    return [("ALFRED-223 (ground truth)", c.rows, default_budget("alfred").max_evaluations)]
+
+
+def source_alfred_replay(args) -> list[tuple[str, list[dict], int]]:
+    from ada.envs.registry import default_budget
+
+    with Calls() as c:
+        _learn("alfred", args.work / "alfred-published", llm="published", iterations=2, data_root=args.data,
+               limit=args.limit)
+    return [("replay alfred (published GPT-3.5, alfred-dev)", c.rows, default_budget("alfred").max_evaluations)]
 
 
 def source_simulated(args) -> list[tuple[str, list[dict]]]:
@@ -178,7 +193,8 @@ def source_simulated(args) -> list[tuple[str, list[dict]]]:
 
 
 SOURCES = {"reference": source_reference, "generated": source_generated, "replay": source_replay,
-           "union": source_union, "alfred": source_alfred, "simulated": source_simulated}
+           "union": source_union, "alfred": source_alfred, "alfred-replay": source_alfred_replay,
+           "simulated": source_simulated}
 DEFAULT_SOURCES = ("reference", "generated", "replay", "union", "alfred")
 
 
@@ -196,16 +212,19 @@ def main(argv: list[str] | None = None) -> int:
         args.sources, args.limit = ["reference"], 3
     tmp = tempfile.TemporaryDirectory(prefix="ada-budgets-")
     args.work = args.work or Path(tmp.name)
-    print(f"defaults: max_evaluations {DEFAULT_MAX_EVALUATIONS:,}, max_grounding {DEFAULT_MAX_GROUNDING:,}, "
-          f"safety net {DEFAULT_SAFETY_SECONDS:g} s per call")
+    from ada.envs.registry import default_budget
+
+    print(f"defaults: max_evaluations {DEFAULT_MAX_EVALUATIONS:,} (ALFRED's own: "
+          f"{default_budget('alfred').max_evaluations:,}; a margin is against its source's budget), "
+          f"max_grounding {DEFAULT_MAX_GROUNDING:,}, safety net {DEFAULT_SAFETY_SECONDS:g} s per call")
     summaries = []
     header = (f"{'source':52} {'calls':>6} {'solved':>6} {'unsolv':>6} {'budget':>6} {'net':>4} "
               f"{'eval med':>8} {'p99':>6} {'max':>6} {'ground max':>10} {'slowest s':>9} "
               f"{'eval margin':>11} {'net margin':>10}")
     print(header)
     for s in args.sources:
-        for name, rows in SOURCES[s](args):
-            m = summarise(name, rows)
+        for name, rows, *budget in SOURCES[s](args):
+            m = summarise(name, rows, *budget)
             summaries.append(m)
             print(f"{name:52} {m['calls']:>6} {m['solved']:>6} {m['unsolvable']:>6} {m['budget_exhausted']:>6} "
                   f"{m['safety_net']:>4} {m['eval_median']:>8} {m['eval_p99']:>6} {m['eval_max']:>6} "

@@ -116,3 +116,25 @@ def test_evaluation_of_chosen_task_ids():
     assert [t.task_id for t in res.tasks] == [ids[0], ids[2]]  # the benchmark's order
     with pytest.raises(ConfigError, match="unknown task id"):
         _evaluate(task_ids=["no-such-task"])
+
+
+def test_each_benchmark_has_its_default_budget_and_a_set_budget_wins():
+    from ada.envs.alfred.learning import ALFRED_MAX_EVALUATIONS
+    from ada.envs.registry import default_budget
+    from ada.experiments.cells import expand_cells
+    from ada.experiments.config import parse_config_text
+    from ada.planning.budget import DEFAULT_MAX_EVALUATIONS
+
+    assert default_budget("mining") == PlanningBudget()
+    assert default_budget("alfred").max_evaluations == ALFRED_MAX_EVALUATIONS < DEFAULT_MAX_EVALUATIONS
+    assert default_budget("alfred").max_grounding == PlanningBudget().max_grounding
+    text = '[experiment]\nname = "b"\nsystems = ["ada"]\nbenchmarks = ["mining", "alfred"]\n'
+    cells = {c.benchmark: c for c in expand_cells(parse_config_text(text))}
+    assert cells["mining"].max_evaluations == DEFAULT_MAX_EVALUATIONS
+    assert cells["alfred"].max_evaluations == ALFRED_MAX_EVALUATIONS
+    set_ = {c.benchmark: c for c in expand_cells(parse_config_text(text + "max_evaluations = 777\n"))}
+    assert set_["mining"].max_evaluations == set_["alfred"].max_evaluations == 777
+    assert set_["alfred"].max_grounding == PlanningBudget().max_grounding
+    from ada.experiments.cells import cell_key
+
+    assert cell_key(cells["alfred"]) != cell_key(set_["alfred"])  # the budget is part of the cell's key

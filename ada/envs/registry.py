@@ -38,6 +38,18 @@ class BenchmarkSpec:
     config_defaults: dict = field(default_factory=dict)
     """Learning settings this benchmark changes from ``AdaConfig``'s defaults (e.g. ALFRED's repair
     ``balance``); an explicit configuration wins."""
+    planning_defaults: dict = field(default_factory=dict)
+    """Work-budget fields (``ada.planning.budget.PlanningBudget``) this benchmark changes from the
+    global defaults, each with its measured reason beside it (e.g. ALFRED's ``max_evaluations``);
+    a budget the user sets wins. See :func:`default_budget`."""
+
+
+def default_budget(name: str):
+    """The planner's work budget for benchmark ``name`` when the user sets none: the global defaults
+    (``ada.planning.budget``) with the benchmark's ``planning_defaults``."""
+    from ada.planning.budget import PlanningBudget
+
+    return PlanningBudget(**benchmark(name).planning_defaults)
 
 
 _REGISTRY: dict[str, BenchmarkSpec] = {}
@@ -87,4 +99,4 @@ def families() -> tuple[str, ...]:
     return tuple(dict.fromkeys(s.family for s in _REGISTRY.values()))
 
 
-__all__ = ["BUILTIN", "BenchmarkSpec", "ENTRY_POINT_GROUP", "benchmark", "families", "names", "register"]
+__all__ = ["BUILTIN", "BenchmarkSpec", "ENTRY_POINT_GROUP", "benchmark", "default_budget", "families", "names", "register"]

@@ -14,7 +14,7 @@
     source = "reference"             # tasks: the authors' datasets, or "generated" (ours, no data needed)
     engine = "local"                 # local (processes) | sequential | dask | ray
     workers = 2
-    max_evaluations = 20000          # the planner's work budgets (default: ada.planning.budget)
+    max_evaluations = 20000          # the planner's work budgets (default: each benchmark's, ada.envs.registry)
     max_grounding = 20000000
     safety_seconds = 600             # wall-clock safety net per planner call (hits: non-reproducible)
     scheduler = "tcp://host:8786"    # dask only: an existing scheduler (default: a local cluster)
@@ -226,7 +226,11 @@ class ExperimentConfig(Settings):
     description: Text = ""
     cells: tuple[CellOverride, ...] = ()
     planning: PlanningBudget = PlanningBudget()
-    """The high-level planner's work budget and safety net for every cell (``ada.planning.budget``)."""
+    """The high-level planner's work budget and safety net (``ada.planning.budget``): the fields named
+    in ``planning_set`` apply to every cell; the others are each benchmark's default
+    (``ada.envs.registry.default_budget``: ALFRED's evaluation budget is its own)."""
+    planning_set: tuple[str, ...] = ()
+    """The budget fields the experiment file sets (``max_evaluations``, ``max_grounding``, ``safety_seconds``)."""
 
     @model_validator(mode="after")
     def _consistent(self) -> "ExperimentConfig":
@@ -251,8 +255,7 @@ class ExperimentConfig(Settings):
             "benchmarks": list(self.benchmarks), "seeds": list(self.seeds), "iterations": self.iterations,
             "llm": list(self.llm), "limit": self.limit, "source": self.source, "engine": self.engine,
             "workers": self.workers, "scheduler": self.scheduler, "cell": [ov(c) for c in self.cells],
-            "max_evaluations": self.planning.max_evaluations, "max_grounding": self.planning.max_grounding,
-            "safety_seconds": self.planning.safety_seconds,
+            **{k: getattr(self.planning, k) for k in self.planning_set},
         }
 
 
@@ -312,6 +315,7 @@ def parse_config(data: Mapping[str, Any], *, source: str = "") -> ExperimentConf
             except ValueError as e:
                 raise err(f"experiment.{k}", str(e)) from None
     table["planning"] = PlanningBudget(**planning)
+    table["planning_set"] = tuple(k for k in _PLANNING_KEYS if k in planning)
     table["cells"] = list(raw_cells)
     try:
         return ExperimentConfig.model_validate(table)
@@ -331,7 +335,7 @@ def _keyed(e: ValidationError, source: str) -> ExperimentConfigError:
         msg = "missing (required)"
     elif msg == "unknown key":
         where = CellOverride.model_fields if key.startswith("cell[") else (*ExperimentConfig.model_fields, *_PLANNING_KEYS)
-        allowed = sorted(k for k in where if k not in ("cells", "planning"))
+        allowed = sorted(k for k in where if k not in ("cells", "planning", "planning_set"))
         msg = f"unknown key (allowed here: {', '.join(allowed)})"
     msg = re.sub(r" \(got .*\)$", "", msg) if "(got" in msg and "must" in msg else msg
     return ExperimentConfigError(key, msg, source=source)

@@ -12,9 +12,10 @@
   (``macros=True``): the reference semantics the LLM proposes ("heat the mug you hold at the
   microwave") need 4-8 primitive actions per step, which a 50-node BFS cannot reach (docs/alfred.md,
   "Why the macros"); ``macros=False`` gives the primitive-only simulator;
-- Fast Downward on the relevance-pruned problem (``default_planner``), behind an in-memory plan cache
-  shared by every planner the environment makes (optionally a directory: ``plan_cache_dir`` or
-  ``$ADA_PLAN_CACHE``); ``planner="lifted"`` swaps in the lifted planner;
+- the lifted planner on the relevance-pruned problem (``DEFAULT_PLANNER``), behind an in-memory plan
+  cache shared by every planner the environment makes (optionally a directory: ``plan_cache_dir`` or
+  ``$ADA_PLAN_CACHE``); ``planner="fd"`` swaps in Fast Downward; its work budget per call is
+  ``ALFRED_MAX_EVALUATIONS`` evaluations unless the user sets one;
 - the low-level budget 50 (``ALFRED_BUDGET``) and an arity limit (``ALFRED_MAX_ARITY``);
 - decomposition examples constructed on the hand-written toy kitchen (``ada.envs.alfred.toy``), so
   no benchmark task leaks into a prompt.
@@ -55,6 +56,16 @@ decided by its work budget (``ada.planning.budget``); Fast Downward (``planner="
 authors used) has no deterministic limit — only a wall-clock one, which a loaded machine can reach.
 Both solve all 223 tasks with the ground-truth library; the lifted planner in median 0.12 s a task
 (``benchmarks/alfred_planning.py --planner lifted``), Fast Downward in 0.5 s on the same machine."""
+
+
+ALFRED_MAX_EVALUATIONS = 2_000
+"""ALFRED's default work budget per planner call (``max_evaluations``), instead of the global 20,000:
+the same rule as the global default — ten times the most any solved call needed — applied to
+ALFRED's own calls: with the ground-truth library every one of the 223 tasks is solved within 199
+evaluations (``benchmarks/planner_budgets.py --sources alfred``: margin 10.1 at 2,000). ALFRED
+states are large (a scene's objects and receptacles), so an evaluation costs ~10-40 ms with a learned
+library, and a hopeless call — a wrong candidate goal that the relaxation still reaches — would
+spend minutes at 20,000 (``docs/alfred.md``, "Budgets")."""
 
 
 def is_alfred(benchmark: str) -> bool:
@@ -207,6 +218,7 @@ def _register() -> None:
             # repair keeps unrequired deletes: ALFRED's reference operators delete atoms their
             # preconditions do not require (holdsAny; a slice deletes isHot)
             config_defaults={"balance": "off"},
+            planning_defaults={"max_evaluations": ALFRED_MAX_EVALUATIONS},
         ))
 
 
