@@ -74,3 +74,21 @@ def test_a_broken_sub_command_import_is_an_error(monkeypatch):
         importlib.reload(ada.cli)
     monkeypatch.undo()
     importlib.reload(ada.cli)
+
+
+def test_compare_finds_two_runs_identical_and_names_a_changed_file(tmp_path):
+    cfg = tmp_path / "one.toml"
+    cfg.write_text(ONE.replace('systems = ["subgoals"]', 'systems = ["ada", "subgoals"]'))
+    runner = CliRunner()
+    for d in ("a", "b"):
+        r = runner.invoke(_app(), ["experiment", "run", str(cfg), "--out", str(tmp_path / d), "--engine", "sequential"])
+        assert r.exit_code == 0, r.output
+    r = runner.invoke(_app(), ["experiment", "compare", str(tmp_path / "a"), str(tmp_path / "b")])
+    assert r.exit_code == 0, r.output
+    assert "2 cell(s) identical, 0 different" in r.output and "ada-mining-simulated-s0" in r.output
+    library = next((tmp_path / "b" / "cells").glob("ada-mining-simulated-s0-*")) / "run" / "library.pddl"
+    library.write_text(library.read_text() + "\n")
+    r = runner.invoke(_app(), ["experiment", "compare", str(tmp_path / "a"), str(tmp_path / "b")])
+    assert r.exit_code == 1 and "DIFFERENT: run/library.pddl" in r.output
+    r = runner.invoke(_app(), ["experiment", "compare", str(tmp_path / "a"), str(tmp_path / "missing")])
+    assert r.exit_code == 2

@@ -3,6 +3,7 @@
 
     ada experiment run experiments/table1-offline.toml [--out DIR] [--workers N] [--engine local|dask|sequential]
     ada experiment cells experiments/table1-offline.toml        # list the cells and whether they are cached
+    ada experiment compare DIR_A DIR_B                          # the cells two runs share: byte-identical?
     ada report runs/experiments/table1-offline --out docs/table1.md
 """
 
@@ -87,6 +88,45 @@ def check_report_command(
         else:
             typer.echo(f"fresh: {path} matches this code")
     if stale:
+        raise typer.Exit(1)
+
+
+@experiment_app.command("compare")
+def compare_command(
+    a: Path = typer.Argument(..., help="Experiment directory (written by `ada experiment run`)."),
+    b: Path = typer.Argument(..., help="Another experiment directory of the same experiment."),
+) -> None:
+    """Compare the finished cells two experiment directories share (same id and cache key): their
+    result.json and every file of their run directories, byte for byte. Wall time is not part of a
+    cell's result (it is logged in executions.jsonl), so two runs of the same code — idle and
+    loaded, on two machines — must agree. Exit 1 if any shared cell differs."""
+    from ada.experiments.store import RESULT, ExperimentDir
+
+    try:
+        da, db = ExperimentDir(a), ExperimentDir(b)
+        ca = {(c["id"], c["key"]) for c in da.manifest()["cells"]}
+        cb = {(c["id"], c["key"]) for c in db.manifest()["cells"]}
+    except AdaError as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from None
+    differ = same = 0
+    for cid, key in sorted(ca & cb):
+        xa, xb = da.cell_dir(cid, key), db.cell_dir(cid, key)
+        if not (xa / RESULT).exists() or not (xb / RESULT).exists():
+            typer.echo(f"{cid:42s} not finished in both")
+            continue
+        fa = {p.relative_to(xa).as_posix(): p.read_bytes() for p in sorted(xa.rglob("*")) if p.is_file()}
+        fb = {p.relative_to(xb).as_posix(): p.read_bytes() for p in sorted(xb.rglob("*")) if p.is_file()}
+        bad = sorted(n for n in set(fa) | set(fb) if fa.get(n) != fb.get(n))
+        if bad:
+            differ += 1
+            typer.echo(f"{cid:42s} DIFFERENT: {', '.join(bad[:8])}{' ...' if len(bad) > 8 else ''}")
+        else:
+            same += 1
+            typer.echo(f"{cid:42s} identical ({len(fa)} files)")
+    only = len(ca ^ cb)
+    typer.echo(f"{same} cell(s) identical, {differ} different, {only} in only one of the two")
+    if differ:
         raise typer.Exit(1)
 
 
