@@ -61,7 +61,7 @@ def main() -> None:
              for tk in all_tasks)
     print(f"plans reaching the hidden goal: {ok}/{len(all_tasks)} ({time.perf_counter() - t:.3f} s incl. re-solving)")
     t = time.perf_counter()
-    gen_tasks = generate_benchmark("compositional", seed=0)
+    generate_benchmark("compositional", seed=0)
     print(f"generate compositional (110 tasks): {time.perf_counter() - t:.3f} s")
 
 

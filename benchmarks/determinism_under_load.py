@@ -27,6 +27,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from _published import published_runs
+
 ROOT = Path(__file__).resolve().parents[1]
 ADA = [sys.executable, "-m", "ada.cli"]
 
@@ -74,16 +76,6 @@ def tree(root: Path) -> dict[str, str]:
             for p in sorted(root.rglob("*")) if p.is_file()}
 
 
-def ensure_runs(work: Path, env) -> list[Path]:
-    out = []
-    for bench, its in (("mining", 2), ("crafting", 3)):
-        d = work / f"{bench}-published"
-        if not (d / "library.pddl").exists():
-            run(ADA + ["learn", bench, "--llm", "published", "--iterations", str(its), "--out", str(d)], env)
-        out.append(d)
-    return out
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("what", choices=("evaluate", "learn"))
@@ -105,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
             subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, check=True)
             cmd = ADA + ["evaluate", "crafting", "--library", str(gt), "--source", "generated", "--limit", "3", "--json"]
         else:
-            runs = args.runs or ensure_runs(work, env)
+            runs = args.runs or published_runs(work, env)
             cmd = ADA + ["evaluate", "compositional", *sum((["--run", str(r)] for r in runs), []),
                          "--no-check-station", "--split", "train", "--json"]
         results = []

@@ -39,7 +39,6 @@ import argparse
 import contextlib
 import io
 import json
-import os
 import random
 import re
 import shutil

@@ -21,7 +21,6 @@ mining|crafting --llm published`` into ``--work`` if not given: a few minutes).
 from __future__ import annotations
 
 import argparse
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -30,16 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-
-def published_runs(work: Path) -> list[Path]:
-    out = []
-    for bench, its in (("mining", 2), ("crafting", 3)):
-        d = work / f"{bench}-published"
-        if not (d / "library.pddl").exists():
-            subprocess.run([sys.executable, "-m", "ada.cli", "learn", bench, "--llm", "published", "--iterations",
-                            str(its), "--out", str(d)], check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
-        out.append(d)
-    return out
+from _published import published_runs  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

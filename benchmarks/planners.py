@@ -407,7 +407,7 @@ def side_by_side(args, tmp: Path) -> int:
             if s["first_error"]:
                 note += f" ({s['first_error'][:90]})"
             print(f"{set_name:16} {planner:10} {s['solved']:>4}/{s['tasks']:<4} {skipped:>4} {fmt(s['cpu_median'], '.3f'):>8} "
-                  f"{fmt(s['cpu_p95']):>7} {fmt(s['cpu_max']):>7} {'(' + fmt(s['wall_median']) + ')':>10} "
+                  f"{fmt(s['cpu_p95'], '.3f'):>7} {fmt(s['cpu_max'], '.3f'):>7} {'(' + fmt(s['wall_median']) + ')':>10} "
                   f"{fmt(s['expanded_median'], '.0f'):>8} {fmt(s['peak_mb_median'], '.0f'):>10} {fmt(s['peak_mb_max'], '.0f'):>6} "
                   f"{fmt(tr):>7} {fmt(rr):>7}  {note}", flush=True)
         print(f"{'':16} (tasks prepared in {prep:.1f} s)")

@@ -155,9 +155,8 @@ def expand_cells(config: ExperimentConfig) -> tuple[CellSpec, ...]:
                 continue
             for llm in s["llm"]:
                 for seed in s["seeds"]:
-                    cells.append(CellSpec(system, bench, s["dataset"], seed, llm, s["iterations"], s["limit"],
-                                          config.source, s["check_station"], (), config.planning.max_evaluations,
-                                          config.planning.max_grounding, config.planning.safety_seconds))
+                    cells.append(_cell(config, system, bench, s["dataset"], seed, llm, s["iterations"], s["limit"],
+                                       s["check_station"]))
     cells += _variant_cells(config)
     for c in cells:
         _check_supported(c, config)
@@ -165,7 +164,7 @@ def expand_cells(config: ExperimentConfig) -> tuple[CellSpec, ...]:
     out = []
     for c in cells:
         if c.variant == "true-goals":
-            dep = CellSpec("ada", c.benchmark, "", c.seed, c.llm, 1).id
+            dep = _ada_cell_id(c.benchmark, c)
             if dep not in by_id:
                 raise ExperimentConfigError(
                     "cell", f"cell {c.id} (the library Ada learned on {c.benchmark}, evaluated with the true goals) "
@@ -174,7 +173,7 @@ def expand_cells(config: ExperimentConfig) -> tuple[CellSpec, ...]:
         elif c.is_derived:
             deps = []
             for bench in COMPOSITIONAL_SOURCES:
-                dep = CellSpec("ada", bench, "", c.seed, c.llm, 1).id
+                dep = _ada_cell_id(bench, c)
                 if dep not in by_id:
                     raise ExperimentConfigError(
                         "experiment.benchmarks",
@@ -210,12 +209,26 @@ def _variant_cells(config: ExperimentConfig) -> list[CellSpec]:
         base = _settings(config, o.system, o.benchmark)
         for llm in (o.llm or config.llm):
             for seed in (o.seeds or config.seeds):
-                out.append(CellSpec(o.system, o.benchmark, o.dataset or base["dataset"], seed, llm,
-                                    o.iterations or config.iterations, o.limit or config.limit, config.source,
-                                    o.check_station if o.check_station is not None else base["check_station"], (),
-                                    config.planning.max_evaluations, config.planning.max_grounding,
-                                    config.planning.safety_seconds, o.variant))
+                out.append(_cell(config, o.system, o.benchmark, o.dataset or base["dataset"], seed, llm,
+                                 o.iterations or config.iterations, o.limit or config.limit,
+                                 o.check_station if o.check_station is not None else base["check_station"], o.variant))
     return out
+
+
+def _cell(config: ExperimentConfig, system: str, bench: str, dataset: str, seed: int, llm: str, iterations: int,
+          limit, check_station, variant: str = "standard") -> CellSpec:
+    """A cell of the experiment: its own settings, the experiment's task source, and the work budget:
+    the benchmark's default (``default_budget``) with the fields the experiment sets."""
+    from ada.envs.registry import default_budget
+
+    p = default_budget(bench).updated(**{k: getattr(config.planning, k) for k in config.planning_set})
+    return CellSpec(system, bench, dataset, seed, llm, iterations, limit, config.source, check_station, (),
+                    p.max_evaluations, p.max_grounding, p.safety_seconds, variant)
+
+
+def _ada_cell_id(bench: str, c: CellSpec) -> str:
+    """The id of the Ada cell on ``bench`` with ``c``'s LLM and seed (what a derived cell depends on)."""
+    return CellSpec("ada", bench, "", c.seed, c.llm, 1).id
 
 
 def _settings(config: ExperimentConfig, system: str, bench: str) -> dict:
