@@ -43,20 +43,18 @@ OFFLINE = textwrap.dedent("""
 
 def replay(benchmark: str, out: Path, *extra: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", OFFLINE, "learn", benchmark, "--out", str(out), *extra],
-                          capture_output=True, text=True, cwd=ROOT, timeout=1800)
+                          capture_output=True, text=True, cwd=ROOT, timeout=4 * 3600)  # a safety net: a loaded machine can take an hour
 
 
-def _cassette_or_skip(bench: str) -> Path:
+def _cassette(bench: str) -> Path:
     path = default_cassette(bench, "generated")
-    if bench != "mining" and not path.exists():  # the Mining cassette is the README's default: never optional
-        pytest.skip(f"{path.name} is not recorded yet: `ada cassettes record {bench}` (a full simulated run)")
+    assert path.exists(), f"{path} missing: record it with `ada cassettes record {bench}` (a full simulated run)"
     return path
 
 
 @pytest.mark.parametrize("bench", SHIPPED)
 def test_each_shipped_benchmark_has_a_small_labelled_cassette(bench):
-    path = _cassette_or_skip(bench)
-    assert path.exists(), f"{path} missing: record it with `ada cassettes record {bench}`"
+    path = _cassette(bench)
     assert expected_path(path).exists()
     tape = read_tape(path)
     assert tape.simulated, path
@@ -79,7 +77,7 @@ def test_the_cassettes_folder_stays_small():
     pytest.param("compositional", marks=pytest.mark.slow),
 ])
 def test_default_run_replays_its_cassette_offline_and_ends_as_recorded(tmp_path, bench):
-    _cassette_or_skip(bench)
+    _cassette(bench)
     r = replay(bench, tmp_path / "run")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     assert "SIMULATED" in r.stdout + r.stderr
