@@ -254,6 +254,61 @@ def evaluate_cmd(
                        f"{', '.join(sorted(nonrep))}. Rerun them with --task ID (and a larger --safety-seconds).")
 
 
+def export_file_name(task_id: str) -> str:
+    """The problem file ``ada export`` writes for ``task_id`` (ALFRED ids hold ``/``)."""
+    import re
+
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", task_id).strip("_") + ".pddl"
+
+
+@app.command("export")
+def export_cmd(
+    benchmark: str = typer.Argument(..., help="mining | crafting | crafting-exists | compositional | alfred | ... (any registered benchmark)."),
+    out: Path = typer.Option(..., "--out", "-o", help="Directory for domain.pddl, problems/*.pddl and tasks.json."),
+    task: Optional[list[str]] = typer.Option(None, "--task", help="Only this task id (repeatable), e.g. --task train_0."),
+    source: str = typer.Option("reference", "--source", help="reference | generated"),
+    split: Optional[list[str]] = typer.Option(None, "--split", help="Only these splits (default: all)."),
+    seed: int = typer.Option(0, "--seed", help="With --source generated: the generator's seed."),
+    limit: Optional[int] = typer.Option(None, "--limit", help="Only the first N tasks."),
+    data: Optional[Path] = typer.Option(None, "--data", help="Benchmark data root (default: ../shared/data or $ADA_DATA)."),
+) -> None:
+    """Write BENCHMARK's ground-truth domain and its tasks' problems as standard PDDL files — to plan
+    them with `ada plan` or any other planner. tasks.json maps each task id to its file and its
+    natural-language instruction."""
+    from dataclasses import replace
+
+    from ada.core.domain import Domain
+    from ada.environments import environment_for, load_tasks
+
+    try:
+        env = environment_for(benchmark, data_root=str(data) if data else None)
+        tasks = load_tasks(benchmark, source=source, splits=split, seed=seed, data_root=str(data) if data else None)
+    except (AdaError, OSError) as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from None
+    if task:
+        known = {t.id for t in tasks}
+        missing = [t for t in task if t not in known]
+        if missing:
+            typer.echo(f"error: no task {', '.join(map(repr, missing))} in {benchmark} ({source}); "
+                       f"e.g. {', '.join(t.id for t in tasks[:3])}", err=True)
+            raise typer.Exit(2)
+        tasks = tuple(t for t in tasks if t.id in set(task))
+    tasks = tasks[:limit] if limit is not None else tasks
+    (out / "problems").mkdir(parents=True, exist_ok=True)
+    (out / "domain.pddl").write_text(Domain(env.vocabulary, env.ground_truth_library).to_pddl())
+    index = []
+    for t in tasks:
+        name = export_file_name(t.id)
+        # the problem names the exported domain (the authors' files name an older domain version)
+        (out / "problems" / name).write_text(replace(t.problem, domain_name=env.vocabulary.name).to_pddl())
+        index.append({"id": t.id, "file": f"problems/{name}", "split": t.split, "instruction": t.language})
+    (out / "tasks.json").write_text(json.dumps(index, indent=1) + "\n")
+    typer.echo(f"wrote {out / 'domain.pddl'} ({len(env.ground_truth_library)} ground-truth operators) and "
+               f"{len(index)} problem(s) under {out / 'problems'}; plan one with: ada plan {out / 'domain.pddl'} "
+               f"{out / index[0]['file'] if index else 'PROBLEM'}")
+
+
 cassettes_app = typer.Typer(help="The project's cassettes (simulated-model answers, a test double).", no_args_is_help=True)
 app.add_typer(cassettes_app, name="cassettes")
 
