@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ada.errors import AdaError, ConfigError, ReplayMiss
+from ada.errors import AdaError, ConfigError, FileFormatError, ReplayMiss
 
 DEFAULTS = {"benchmark": "mining", "iterations": 2, "seed": 0, "source": "generated"}
 """What an option not given means for a new run (a resumed run uses its stored settings)."""
@@ -155,6 +155,24 @@ def iteration_line(s) -> str:
             + (f" | NON-REPRODUCIBLE: {len(s.non_reproducible)} task(s)" if s.non_reproducible else ""))
 
 
+def damaged_file_hint(error: FileFormatError, run_dir: Path | None) -> str | None:
+    """What to do when a file of the run directory is damaged (resuming as it is would fail the same
+    way), or None when the file is not the run directory's."""
+    if run_dir is None:
+        return None
+    try:
+        rel = Path(error.path).resolve().relative_to(Path(run_dir).resolve())
+    except ValueError:
+        return None
+    if len(rel.parts) >= 3 and rel.parts[0] == "iterations" and rel.parts[1].isdigit():
+        i = int(rel.parts[1])
+        return (f"nothing was overwritten. {rel} is damaged: remove {Path(run_dir) / 'iterations' / str(i)} and "
+                f"any later iteration directory, then ada learn --resume {run_dir} computes iteration {i} again "
+                "from the kept LLM answers (asking none again)")
+    return (f"nothing was overwritten. {rel} is damaged and the run cannot continue without it: restore it "
+            f"(e.g. from a copy of {run_dir}), then ada learn --resume {run_dir}")
+
+
 def run_learn(req: LearnRequest) -> int:
     """``ada learn``: 0 when the run finished, 2 for an error (one line), 130 when interrupted."""
     from rich.console import Console
@@ -186,6 +204,8 @@ def run_learn(req: LearnRequest) -> int:
                 raise ConfigError(f"{run_dir} already holds a run; use --resume {run_dir} or another --out")
     except AdaError as e:
         console.print(f"[red]error:[/red] {e}", highlight=False)
+        if isinstance(e, FileFormatError) and (hint := damaged_file_hint(e, run_dir)):
+            console.print(hint, highlight=False)
         return 2
     t0 = time.perf_counter()
     progress = Progress(console, terminal)
@@ -212,7 +232,10 @@ def run_learn(req: LearnRequest) -> int:
             console.print("hint: the project cassette records the default run of this benchmark (every task, the "
                           "default iterations and seed); other options ask other prompts. For such a run use "
                           "--llm simulated: the same test double, answering live.", highlight=False)
-        if RunDirectory(run_dir).exists():
+        damaged = damaged_file_hint(e, run_dir) if isinstance(e, FileFormatError) else None
+        if damaged is not None:
+            console.print(damaged, highlight=False)
+        elif RunDirectory(run_dir).exists():
             console.print(f"the answers received so far are kept; continue with: ada learn --resume {run_dir}",
                           highlight=False)
         return 2

@@ -282,3 +282,32 @@ def test_ctrl_c_before_any_answer_leaves_nothing(tmp_path, monkeypatch):
         assert "ada learn --resume" in r.output
     else:
         assert "nothing was written" in r.output
+
+
+# 11. a damaged run-directory file: the hint says what to do (resuming as it is would fail again),
+# nothing is overwritten, and following the hint gives the run that was never damaged
+@pytest.mark.parametrize("damaged", ["iterations/0/audit.json", "summary.json", "config.json"])
+def test_a_damaged_run_file_gets_a_hint_that_works(tmp_path, damaged):
+    import shutil
+
+    run = tmp_path / "r"
+    r = ada("learn", *RUN, "--iterations", "1", "--out", str(run))
+    assert r.exit_code == 0, r.output
+    intact = _tree(run)
+    f = run / damaged
+    f.write_bytes(f.read_bytes()[:40])
+    before = _tree(run)
+    r = ada("learn", "--resume", str(run))
+    no_traceback(r)
+    assert r.exit_code == 2 and damaged in r.output and "nothing was overwritten" in r.output, r.output
+    assert "continue with: ada learn" not in r.output  # resuming as it is would fail the same way
+    assert _tree(run) == before
+    if damaged.startswith("iterations/"):
+        assert f"remove {run / 'iterations' / '0'}" in r.output
+        shutil.rmtree(run / "iterations" / "0")
+    else:
+        assert "restore it" in r.output
+        f.write_bytes(intact[damaged])
+    r = ada("learn", "--resume", str(run))
+    assert r.exit_code == 0, r.output
+    assert _tree(run) == intact  # recomputed from the kept answers: nothing asked again, nothing different
