@@ -493,13 +493,15 @@ def growth(args, tmp: Path) -> int:
         ok = [r for r in rows if r["status"] == "solved" and r["valid"]]
         cpu = [r["cpu"] for r in ok]
         ev = [r["evaluated"] for r in ok]
+        worst = max(ok, key=lambda r: (r["evaluated"], r["cpu"]), default=None)
         s = {"label": label, "tasks": len(rows), "solved": len(ok),
              "cpu_median": statistics.median(cpu) if cpu else None, "cpu_max": max(cpu) if cpu else None,
              "eval_median": statistics.median(ev) if ev else None, "eval_max": max(ev) if ev else None,
-             "peak_mb": max((r["peak_mb"] or 0) for r in rows)}
+             "peak_mb": max((r["peak_mb"] or 0) for r in rows), "worst": worst["id"] if worst else None}
         print(f"  {label:28} solved {s['solved']:>3}/{s['tasks']:<3} cpu median {fmt(s['cpu_median'], '.3f'):>7} "
               f"max {fmt(s['cpu_max']):>6}  evaluations median {fmt(s['eval_median'], '.0f'):>5} max "
-              f"{fmt(s['eval_max'], '.0f'):>6}  peak RSS {s['peak_mb']:.0f} MB", flush=True)
+              f"{fmt(s['eval_max'], '.0f'):>6}  peak RSS {s['peak_mb']:.0f} MB  most evaluations: {s['worst']}",
+              flush=True)
         return s
 
     print(f"(a) library size: compositional reference tasks ({len(tasks)}), ground truth + distractors")
@@ -626,8 +628,6 @@ def main(argv: list[str] | None = None) -> int:
         tmp = Path(tmp_name)
         if args.quick:
             args.sets, args.planners, args.per_set = ["mining", "compositional"], ["lifted"], 2
-            if "union" in args.sets or "alfred" in args.sets:
-                pass
         if args.growth:
             return growth(args, tmp)
         if "union" in args.sets and args.union_runs is None:

@@ -11,6 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from ada.cli import app
+from _files import file_tree
 
 RUN = ["--llm", "simulated", "--limit", "2"]
 
@@ -252,10 +253,6 @@ def _interrupt_at(monkeypatch, when):
     monkeypatch.setattr(ada.learning, "learn_benchmark", learn)
 
 
-def _tree(d: Path) -> dict:
-    return {str(p.relative_to(d)): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
-
-
 def test_ctrl_c_prints_the_resume_hint_and_the_resumed_run_equals_an_uninterrupted_one(tmp_path, monkeypatch):
     args = ["learn", "--llm", "simulated:3", "--limit", "3", "--iterations", "1", "--seed", "3"]
     with monkeypatch.context() as m:  # Ctrl-C while planning: every answer of the iteration is kept
@@ -270,7 +267,7 @@ def test_ctrl_c_prints_the_resume_hint_and_the_resumed_run_equals_an_uninterrupt
     assert r.exit_code == 0, r.output
     r = ada(*args, "--out", str(tmp_path / "never-stopped"))
     assert r.exit_code == 0, r.output
-    assert _tree(tmp_path / "stopped") == _tree(tmp_path / "never-stopped")
+    assert file_tree(tmp_path / "stopped") == file_tree(tmp_path / "never-stopped")
 
 
 def test_ctrl_c_before_any_answer_leaves_nothing(tmp_path, monkeypatch):
@@ -293,15 +290,15 @@ def test_a_damaged_run_file_gets_a_hint_that_works(tmp_path, damaged):
     run = tmp_path / "r"
     r = ada("learn", *RUN, "--iterations", "1", "--out", str(run))
     assert r.exit_code == 0, r.output
-    intact = _tree(run)
+    intact = file_tree(run)
     f = run / damaged
     f.write_bytes(f.read_bytes()[:40])
-    before = _tree(run)
+    before = file_tree(run)
     r = ada("learn", "--resume", str(run))
     no_traceback(r)
     assert r.exit_code == 2 and damaged in r.output and "nothing was overwritten" in r.output, r.output
     assert "continue with: ada learn" not in r.output  # resuming as it is would fail the same way
-    assert _tree(run) == before
+    assert file_tree(run) == before
     if damaged.startswith("iterations/"):
         assert f"remove {run / 'iterations' / '0'}" in r.output
         shutil.rmtree(run / "iterations" / "0")
@@ -310,4 +307,4 @@ def test_a_damaged_run_file_gets_a_hint_that_works(tmp_path, damaged):
         f.write_bytes(intact[damaged])
     r = ada("learn", "--resume", str(run))
     assert r.exit_code == 0, r.output
-    assert _tree(run) == intact  # recomputed from the kept answers: nothing asked again, nothing different
+    assert file_tree(run) == intact  # recomputed from the kept answers: nothing asked again, nothing different

@@ -28,6 +28,7 @@ from ada.environments import oracle_for
 from ada.learning import LLMOptions, learn_benchmark, resolve_setup
 from ada.llm import SimulatedBackend
 from ada.llm.simulated.server import HoldingServer
+from _files import file_tree
 
 ROOT = Path(__file__).resolve().parents[1]
 LIMIT = 3
@@ -100,12 +101,8 @@ def reference(endpoint, tmp_path_factory):
     return d / "run", d / "tape.json", counts
 
 
-def _files(d: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(d)): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
-
-
 def _differing(a: Path, b: Path) -> list[str]:
-    fa, fb = _files(a), _files(b)
+    fa, fb = file_tree(a), file_tree(b)
     assert fa, f"{a} is empty"
     return sorted(n for n in set(fa) | set(fb) if fa.get(n) != fb.get(n))
 
@@ -280,5 +277,5 @@ def test_no_secret_reaches_the_cassette(endpoint, tmp_path, monkeypatch):
     text = tape.read_text()
     assert json.loads(text)["format"] == "ada-cassette/1" and len(text) > 1000
     assert key not in text and "bearer" not in text.lower() and "authorization" not in text.lower()
-    for name, data in _files(tmp_path / "run").items():
+    for name, data in file_tree(tmp_path / "run").items():
         assert key.encode() not in data, name

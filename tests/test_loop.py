@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 
@@ -12,6 +11,7 @@ from ada.learning import learn_benchmark
 from ada.llm import LLM, SimulatedBackend
 from ada.llm.simulated.rates import ErrorRates
 from ada.loop import AdaConfig, base_name, initial_state, learn, run_iteration
+from _files import file_tree
 
 
 @pytest.fixture(scope="module")
@@ -61,15 +61,11 @@ def test_learn_stops_when_everything_is_solved(small):
     assert state.iteration <= 3
 
 
-def _tree(root: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
-
-
 def test_same_seed_gives_identical_run_directories(tmp_path):
     kw = dict(llm="simulated:1", source="generated", seed=1, iterations=2, limit=6)
     learn_benchmark("mining", tmp_path / "a", **kw)
     learn_benchmark("mining", tmp_path / "b", **kw)
-    a, b = _tree(tmp_path / "a"), _tree(tmp_path / "b")
+    a, b = file_tree(tmp_path / "a"), file_tree(tmp_path / "b")
     assert a.keys() == b.keys()
     differing = [k for k in a if a[k] != b[k]]
     assert differing == []
@@ -107,7 +103,7 @@ def test_resume_after_a_crash_asks_nothing_again(tmp_path):
     n_full = len(SqliteCache(tmp_path / "full/llm-cache.sqlite"))
     assert n_after == n_full and n_before < n_full
     # resumed as if never stopped: every file byte-identical, the token counts and the cache included
-    assert _tree(tmp_path / "cut") == _tree(tmp_path / "full")
+    assert file_tree(tmp_path / "cut") == file_tree(tmp_path / "full")
 
 
 def test_run_directory_contents(tmp_path):
