@@ -308,3 +308,15 @@ def test_a_damaged_run_file_gets_a_hint_that_works(tmp_path, damaged):
     r = ada("learn", "--resume", str(run))
     assert r.exit_code == 0, r.output
     assert file_tree(run) == intact  # recomputed from the kept answers: nothing asked again, nothing different
+
+
+def test_damaged_file_hint_only_for_the_run_directorys_own_files(tmp_path):
+    from ada.cli_learn import damaged_file_hint
+    from ada.errors import FileFormatError
+
+    run = tmp_path / "r"
+    assert damaged_file_hint(FileFormatError(tmp_path / "tape.json", "cut"), run) is None  # a cassette: not the run's
+    assert damaged_file_hint(FileFormatError(run / "config.json", "cut"), None) is None
+    hint = damaged_file_hint(FileFormatError(run / "iterations" / "3" / "tasks.json", "cut"), run)
+    assert f"remove {run / 'iterations' / '3'}" in hint and "iteration 3 again" in hint
+    assert "restore it" in damaged_file_hint(FileFormatError(run / "llm-cache.sqlite", "corrupt row"), run)
