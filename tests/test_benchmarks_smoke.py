@@ -68,3 +68,30 @@ def test_planners_quick_prints_checked_figures(shared_data):
         cpu_med, p95, mx = (float(x) for x in parts[4:7])
         assert 0 < cpu_med <= p95 <= mx
         assert parts[-2:] == ["1.00", "1.00"]  # time and memory ratios of ada to itself
+
+
+def test_growth_distractors_are_llm_style_variants_of_the_library():
+    # benchmarks/planners.py --growth adds these to the ground truth (29 -> 99 -> 299 operators);
+    # they must be distinct, well-formed operators over the same vocabulary, so that only size changes
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import planners
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    from ada.core.domain import Domain, Library
+    from ada.environments import environment_for
+    from ada.pddl import parse_domain
+
+    env = environment_for("compositional")
+    gt = env.ground_truth_library
+    extra = planners.distractors(gt, env.vocabulary, 70, seed=0)
+    assert len(extra) == 70 and extra == planners.distractors(gt, env.vocabulary, 70, seed=0)  # seeded
+    names = [o.name for o in gt] + [o.name for o in extra]
+    assert len(set(names)) == len(names)
+    kinds = {o.name.rsplit("-", 1)[1].rstrip("0123456789") for o in extra}
+    assert kinds == {"copy", "extra", "missing", "swap"}
+    originals = {(o.parameters, o.precondition, o.effects) for o in gt}
+    assert sum((o.parameters, o.precondition, o.effects) in originals for o in extra) == \
+        sum(o.name.rsplit("-", 1)[1].startswith("copy") for o in extra)  # only the renamed copies equal one
+    back = parse_domain(Domain(env.vocabulary, Library(tuple(gt) + extra)).to_pddl())
+    assert [o.name for o in back.library] == names
