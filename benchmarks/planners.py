@@ -497,11 +497,12 @@ def growth(args, tmp: Path) -> int:
         s = {"label": label, "tasks": len(rows), "solved": len(ok),
              "cpu_median": statistics.median(cpu) if cpu else None, "cpu_max": max(cpu) if cpu else None,
              "eval_median": statistics.median(ev) if ev else None, "eval_max": max(ev) if ev else None,
-             "peak_mb": max((r["peak_mb"] or 0) for r in rows), "worst": worst["id"] if worst else None}
+             "peak_mb": max((r["peak_mb"] or 0) for r in rows), "worst": worst["id"] if worst else None,
+             "unsolved": [f"{r['id']} ({r['status']})" for r in rows if not (r["status"] == "solved" and r["valid"])]}
         print(f"  {label:28} solved {s['solved']:>3}/{s['tasks']:<3} cpu median {fmt(s['cpu_median'], '.3f'):>7} "
               f"max {fmt(s['cpu_max']):>6}  evaluations median {fmt(s['eval_median'], '.0f'):>5} max "
-              f"{fmt(s['eval_max'], '.0f'):>6}  peak RSS {s['peak_mb']:.0f} MB  most evaluations: {s['worst']}",
-              flush=True)
+              f"{fmt(s['eval_max'], '.0f'):>6}  peak RSS {s['peak_mb']:.0f} MB  most evaluations: {s['worst']}"
+              + (f"  unsolved: {', '.join(s['unsolved'])}" if s["unsolved"] else ""), flush=True)
         return s
 
     print(f"(a) library size: compositional reference tasks ({len(tasks)}), ground truth + distractors")
