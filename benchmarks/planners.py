@@ -4,6 +4,7 @@
     .venv/bin/python benchmarks/planners.py --per-set 0         # every task of every set (hours)
     .venv/bin/python benchmarks/planners.py --quick             # CI smoke: ada only, 3 tasks
     .venv/bin/python benchmarks/planners.py --growth            # cost vs library size, map size, plan length
+    .venv/bin/python benchmarks/planners.py --growth-call 70 train_11 --seed 1 --timeout 900   # one growth call
 
 **Side by side.** Planners: ``lifted`` (ada's lifted planner, ``ada.planning.lifted``), ``fd`` (Fast
 Downward ``lama-first`` through up-fast-downward, ``ada.planning.fast_downward``), ``pymimir`` (a
@@ -550,6 +551,28 @@ def growth(args, tmp: Path) -> int:
     return 0
 
 
+def growth_call(args) -> int:
+    """One growth point's call, in this process with the default work budget (``--growth-call EXTRA
+    TASK``: the ground truth plus EXTRA distractors of ``--seed``, on compositional reference task
+    TASK; ``--timeout`` is the safety net): status, work counts and the pipeline's timings."""
+    from ada.core.domain import Domain, Library
+    from ada.environments import environment_for, load_tasks
+    from ada.planning.lifted import LiftedPlanner
+
+    extra, task_id = int(args.growth_call[0]), args.growth_call[1]
+    env = environment_for("compositional")
+    gt = env.ground_truth_library
+    tasks = {t.id: t for t in load_tasks("compositional", source="reference", splits=None, data_root=args.data)}
+    lib = Library(tuple(gt) + distractors(gt, env.vocabulary, extra, seed=args.seed))
+    c0 = time.process_time()
+    r = LiftedPlanner().plan(Domain(env.vocabulary, lib), tasks[task_id].problem, args.timeout)
+    timings = ", ".join(f"{k} {v:.2f} s" for k, v in r.timings)
+    print(f"{task_id} with {len(lib)} operators (distractor seed {args.seed}): {r.status.value}, "
+          f"{r.evaluated or 0:,} evaluations, {r.expanded or 0:,} expansions; CPU {time.process_time() - c0:.1f} s "
+          f"({timings}){'; ' + r.message[:160] if r.message else ''}")
+    return 0
+
+
 def plot(results: dict, out: Path) -> None:
     try:
         import matplotlib
@@ -615,6 +638,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="CI smoke: ada's lifted planner on 3 reference tasks")
     ap.add_argument("--growth", action="store_true", help="cost vs library size, map size and plan length")
     ap.add_argument("--growth-tasks", type=int, default=20, help="tasks per growth point")
+    ap.add_argument("--growth-call", nargs=2, metavar=("EXTRA", "TASK"), default=None,
+                    help="plan one growth call in this process: ground truth + EXTRA distractors on TASK")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--plots", default=str(ROOT / "docs"), help="where the growth plots go")
     ap.add_argument("--worker", type=Path, default=None, help=argparse.SUPPRESS)
@@ -629,6 +654,8 @@ def main(argv: list[str] | None = None) -> int:
         tmp = Path(tmp_name)
         if args.quick:
             args.sets, args.planners, args.per_set = ["mining", "compositional"], ["lifted"], 2
+        if args.growth_call:
+            return growth_call(args)
         if args.growth:
             return growth(args, tmp)
         if "union" in args.sets and args.union_runs is None:
