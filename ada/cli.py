@@ -254,11 +254,22 @@ def evaluate_cmd(
                        f"{', '.join(sorted(nonrep))}. Rerun them with --task ID (and a larger --safety-seconds).")
 
 
-def export_file_name(task_id: str) -> str:
-    """The problem file ``ada export`` writes for ``task_id`` (ALFRED ids hold ``/``)."""
+def export_file_names(task_ids) -> list[str]:
+    """The problem files ``ada export`` writes for ``task_ids``: each id with the characters a file
+    name cannot hold replaced by ``_`` (ALFRED ids hold ``/``); two ids that would share a name get
+    ``-2``, ``-3``, ... so no problem overwrites another."""
     import re
 
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", task_id).strip("_") + ".pddl"
+    names, used = [], set()
+    for tid in task_ids:
+        stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", tid).strip("_")
+        name, k = f"{stem}.pddl", 1
+        while name in used:
+            k += 1
+            name = f"{stem}-{k}.pddl"
+        used.add(name)
+        names.append(name)
+    return names
 
 
 @app.command("export")
@@ -280,26 +291,26 @@ def export_cmd(
     from ada.core.domain import Domain
     from ada.environments import environment_for, load_tasks
 
+    root = str(data) if data else None
     try:
-        env = environment_for(benchmark, data_root=str(data) if data else None)
-        tasks = load_tasks(benchmark, source=source, splits=split, seed=seed, data_root=str(data) if data else None)
+        env = environment_for(benchmark, data_root=root)
+        tasks = load_tasks(benchmark, source=source, splits=split, seed=seed, data_root=root)
     except (AdaError, OSError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None
     if task:
-        known = {t.id for t in tasks}
-        missing = [t for t in task if t not in known]
+        wanted = set(task)
+        missing = [i for i in task if i not in {t.id for t in tasks}]
         if missing:
             typer.echo(f"error: no task {', '.join(map(repr, missing))} in {benchmark} ({source}); "
                        f"e.g. {', '.join(t.id for t in tasks[:3])}", err=True)
             raise typer.Exit(2)
-        tasks = tuple(t for t in tasks if t.id in set(task))
+        tasks = tuple(t for t in tasks if t.id in wanted)
     tasks = tasks[:limit] if limit is not None else tasks
     (out / "problems").mkdir(parents=True, exist_ok=True)
     (out / "domain.pddl").write_text(Domain(env.vocabulary, env.ground_truth_library).to_pddl())
     index = []
-    for t in tasks:
-        name = export_file_name(t.id)
+    for t, name in zip(tasks, export_file_names([t.id for t in tasks])):
         # the problem names the exported domain (the authors' files name an older domain version)
         (out / "problems" / name).write_text(replace(t.problem, domain_name=env.vocabulary.name).to_pddl())
         index.append({"id": t.id, "file": f"problems/{name}", "split": t.split, "instruction": t.language})

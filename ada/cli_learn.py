@@ -155,10 +155,10 @@ def iteration_line(s) -> str:
             + (f" | NON-REPRODUCIBLE: {len(s.non_reproducible)} task(s)" if s.non_reproducible else ""))
 
 
-def damaged_file_hint(error: FileFormatError, run_dir: Path | None) -> str | None:
-    """What to do when a file of the run directory is damaged (resuming as it is would fail the same
-    way), or None when the file is not the run directory's."""
-    if run_dir is None:
+def damaged_file_hint(error: AdaError, run_dir: Path | None) -> str | None:
+    """What to do when ``error`` says a file of the run directory is damaged (resuming as it is would
+    fail the same way), or None for any other error or a file that is not the run directory's."""
+    if run_dir is None or not isinstance(error, FileFormatError):
         return None
     try:
         rel = Path(error.path).resolve().relative_to(Path(run_dir).resolve())
@@ -204,7 +204,7 @@ def run_learn(req: LearnRequest) -> int:
                 raise ConfigError(f"{run_dir} already holds a run; use --resume {run_dir} or another --out")
     except AdaError as e:
         console.print(f"[red]error:[/red] {e}", highlight=False)
-        if isinstance(e, FileFormatError) and (hint := damaged_file_hint(e, run_dir)):
+        if hint := damaged_file_hint(e, run_dir):
             console.print(hint, highlight=False)
         return 2
     t0 = time.perf_counter()
@@ -232,8 +232,7 @@ def run_learn(req: LearnRequest) -> int:
             console.print("hint: the project cassette records the default run of this benchmark (every task, the "
                           "default iterations and seed); other options ask other prompts. For such a run use "
                           "--llm simulated: the same test double, answering live.", highlight=False)
-        damaged = damaged_file_hint(e, run_dir) if isinstance(e, FileFormatError) else None
-        if damaged is not None:
+        if damaged := damaged_file_hint(e, run_dir):
             console.print(damaged, highlight=False)
         elif RunDirectory(run_dir).exists():
             console.print(f"the answers received so far are kept; continue with: ada learn --resume {run_dir}",

@@ -5,7 +5,7 @@ import json
 
 from typer.testing import CliRunner
 
-from ada.cli import app, export_file_name
+from ada.cli import app, export_file_names
 from ada.environments import environment_for, load_tasks
 from ada.pddl import parse_domain, parse_problem
 
@@ -58,9 +58,11 @@ def test_export_unknown_benchmark_is_a_clear_error(tmp_path):
 
 
 def test_file_names_are_safe_and_distinct():
-    a = export_file_name("train/pick_and_place_simple-Pencil-None-Dresser-330/trial_T2019")
+    [a] = export_file_names(["train/pick_and_place_simple-Pencil-None-Dresser-330/trial_T2019"])
     assert "/" not in a and a.endswith(".pddl")
-    assert export_file_name("train_0") == "train_0.pddl"
+    assert export_file_names(["train_0"]) == ["train_0.pddl"]
+    # ids that map to one name get distinct files: no problem overwrites another
+    assert export_file_names(["a/b", "a_b", "a b", "c"]) == ["a_b.pddl", "a_b-2.pddl", "a_b-3.pddl", "c.pddl"]
 
 
 def test_alfred_task_exported_and_planned_by_the_planner_that_fits(shared_data, tmp_path):

@@ -320,3 +320,6 @@ def test_damaged_file_hint_only_for_the_run_directorys_own_files(tmp_path):
     hint = damaged_file_hint(FileFormatError(run / "iterations" / "3" / "tasks.json", "cut"), run)
     assert f"remove {run / 'iterations' / '3'}" in hint and "iteration 3 again" in hint
     assert "restore it" in damaged_file_hint(FileFormatError(run / "llm-cache.sqlite", "corrupt row"), run)
+    from ada.errors import ConfigError
+
+    assert damaged_file_hint(ConfigError("not a file error"), run) is None
