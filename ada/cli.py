@@ -184,6 +184,7 @@ def evaluate_cmd(
     library: Optional[list[Path]] = typer.Option(None, "--library", "-l", help="Library file(s) (PDDL); several are merged."),
     run: Optional[list[Path]] = typer.Option(None, "--run", "-r", help="Run directory(ies): their libraries and learned low-level policies, merged."),
     source: str = typer.Option("reference", "--source", help="reference | generated"),
+    seed: int = typer.Option(0, "--seed", help="With --source generated: the generator's seed (which task set)."),
     split: Optional[list[str]] = typer.Option(None, "--split", help="Only these splits (default: all)."),
     check_station: bool = typer.Option(True, "--check-station/--no-check-station"),
     planner: Optional[str] = typer.Option(None, "--planner", help="Default: the benchmark's (ada's work-budgeted lifted planner for Mini Minecraft, ALFRED and PDDL worlds)."),
@@ -217,10 +218,9 @@ def evaluate_cmd(
             lib = extra if lib is None else lib.with_operators(o for o in extra if o.name not in lib)
         from ada.envs.registry import default_budget
 
-        budget = default_budget(benchmark).updated(**{k: v for k, v in (
-            ("max_evaluations", max_evaluations), ("max_grounding", max_grounding),
-            ("safety_seconds", safety_seconds)) if v is not None})
-        res = evaluate_library(lib, benchmark, source=source, splits=split, check_station=check_station,
+        budget = default_budget(benchmark).with_limits(max_evaluations=max_evaluations, max_grounding=max_grounding,
+                                                       safety_seconds=safety_seconds)
+        res = evaluate_library(lib, benchmark, source=source, seed=seed, splits=split, check_station=check_station,
                                planner=planner, data_root=str(data) if data else None, limit=limit, policy=policy,
                                config=AdaConfig(operator_retries=retries, planning=budget),
                                distinct_parameters=distinct, task_ids=task)
@@ -289,23 +289,16 @@ def export_cmd(
     from dataclasses import replace
 
     from ada.core.domain import Domain
-    from ada.environments import environment_for, load_tasks
+    from ada.environments import environment_for, load_tasks, select_tasks
 
     root = str(data) if data else None
     try:
         env = environment_for(benchmark, data_root=root)
-        tasks = load_tasks(benchmark, source=source, splits=split, seed=seed, data_root=root)
+        tasks = select_tasks(load_tasks(benchmark, source=source, splits=split, seed=seed, data_root=root),
+                             task, f"{benchmark} ({source})")
     except (AdaError, OSError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None
-    if task:
-        wanted = set(task)
-        missing = [i for i in task if i not in {t.id for t in tasks}]
-        if missing:
-            typer.echo(f"error: no task {', '.join(map(repr, missing))} in {benchmark} ({source}); "
-                       f"e.g. {', '.join(t.id for t in tasks[:3])}", err=True)
-            raise typer.Exit(2)
-        tasks = tuple(t for t in tasks if t.id in wanted)
     tasks = tasks[:limit] if limit is not None else tasks
     (out / "problems").mkdir(parents=True, exist_ok=True)
     (out / "domain.pddl").write_text(Domain(env.vocabulary, env.ground_truth_library).to_pddl())

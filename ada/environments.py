@@ -14,6 +14,7 @@ import os
 from typing import Sequence
 
 from ada.core.env import Task
+from ada.errors import ConfigError
 from ada.envs.base import LearningEnvironment, TaskOracle
 from ada.envs.registry import benchmark as _spec
 from ada.envs.registry import names as known_benchmarks
@@ -42,6 +43,21 @@ def load_tasks(
     """The tasks of ``benchmark``: ``source`` ``reference`` (the authors' task lists) or ``generated``
     (a seeded generator, where the benchmark has one; ALFRED has only its reference lists)."""
     return _spec(benchmark).tasks(source=source, data_root=data_root, splits=splits, seed=seed)
+
+
+def select_tasks(tasks: Sequence[Task], task_ids: Sequence[str] | None, benchmark: str) -> tuple[Task, ...]:
+    """Only the tasks with these ids (in the benchmark's order); no ids: all of them. An id the
+    benchmark does not have is a ``ConfigError`` that names a few it has."""
+    tasks = tuple(tasks)
+    if not task_ids:
+        return tasks
+    known = {t.id for t in tasks}
+    unknown = [i for i in task_ids if i not in known]
+    if unknown:
+        raise ConfigError(f"unknown task id(s) for {benchmark}: {', '.join(unknown)} "
+                          f"(e.g. {', '.join(t.id for t in tasks[:3])})")
+    wanted = set(task_ids)
+    return tuple(t for t in tasks if t.id in wanted)
 
 
 def oracle_for(benchmark: str, tasks: Sequence[Task], check_station: bool = True) -> TaskOracle:

@@ -21,7 +21,7 @@ from typing import Callable, Sequence
 from ada.core.domain import Library
 from ada.core.env import Task
 from ada.core.work import NON_REPRODUCIBLE, Work, total_work
-from ada.environments import LearningEnvironment, environment_for, load_tasks, oracle_for
+from ada.environments import LearningEnvironment, environment_for, load_tasks, oracle_for, select_tasks
 from ada.envs.registry import benchmark as benchmark_spec
 from ada.envs.registry import default_budget
 from ada.errors import ConfigError, DataNotFound
@@ -85,12 +85,10 @@ def resolve_setup(
 
         benchmark = world_from_files(domain, problems, given=tuple(given or ()), language=language).name
     base = (config if config is not None else AdaConfig()).updated(iterations=iterations, seed=seed)
-    if config is None:  # the benchmark's own work budget (ALFRED's), unless set below
-        base = base.updated(planning=default_budget(benchmark))
-    budget = {k: v for k, v in (("max_evaluations", max_evaluations), ("max_grounding", max_grounding),
-                                ("safety_seconds", safety_seconds)) if v is not None}
-    if budget:
-        base = base.updated(planning=base.planning.updated(**budget))
+    # the benchmark's own work budget (ALFRED's) unless a configuration is given; the limits set win
+    planning = default_budget(benchmark) if config is None else base.planning
+    base = base.updated(planning=planning.with_limits(max_evaluations=max_evaluations, max_grounding=max_grounding,
+                                                      safety_seconds=safety_seconds))
     if learning_budget is not None:
         if learning_budget < 1:
             raise ConfigError(f"learning budget must be at least 1 node, got {learning_budget}")
@@ -344,23 +342,18 @@ def evaluate_library(
     check_station: bool = True, planner: str | None = None, data_root=None, limit: int | None = None,
     config: AdaConfig = AdaConfig(operator_retries=6), on_task: Callable = lambda *a, **k: None,
     policy: Policy | None = None, distinct_parameters: bool = True, task_ids: Sequence[str] | None = None,
+    seed: int = 0,
 ) -> EvaluationResult:
     """Solve every task with a fixed library (and, if given, a learned low-level policy) and the
     tasks' true goals: no LLM, no learning of operators. The low-level policy keeps being updated
     from task to task, as during learning. ``distinct_parameters`` (default on) plans with
     injective parameter semantics (``ada.planning.distinct``): a learned recipe naming one object
     for two ingredients is then not applicable. ``task_ids``: only these tasks (in the benchmark's
-    order; an unknown id is a ``ConfigError``). The planner's work budget is ``config.planning``;
+    order; an unknown id is a ``ConfigError``). ``seed``: which generated task set (with
+    ``source="generated"``; the reference lists have one). The planner's work budget is ``config.planning``;
     a task whose planner call hits the wall-clock safety net is reported as non-reproducible."""
-    tasks = load_tasks(benchmark, source=source, data_root=data_root, splits=splits)
-    if task_ids:
-        known = {t.id for t in tasks}
-        unknown = [i for i in task_ids if i not in known]
-        if unknown:
-            raise ConfigError(f"unknown task id(s) for {benchmark}: {', '.join(unknown)} "
-                              f"(e.g. {', '.join(t.id for t in tasks[:3])})")
-        wanted = set(task_ids)
-        tasks = tuple(t for t in tasks if t.id in wanted)
+    tasks = load_tasks(benchmark, source=source, data_root=data_root, splits=splits, seed=seed)
+    tasks = select_tasks(tasks, task_ids, benchmark)
     tasks = tasks[:limit]
     env = environment_for(benchmark, distinct_parameters=distinct_parameters,
                           **_env_kwargs(check_station, planner, data_root))

@@ -14,7 +14,7 @@ whole process's high-water mark: interpreter, imports, data and planner included
     .venv/bin/python benchmarks/minecraft_planning.py --union RUN_MINING RUN_CRAFTING --seeds 101 102 103 104 105
 
 ``--union``: what ``ada evaluate compositional --run RUN_MINING --run RUN_CRAFTING --no-check-station``
-does (bi-level planning and execution with the union of the two run directories' libraries and
+does (with `--source generated --seed S` for a fresh set: bi-level planning and execution with the union of the two run directories' libraries and
 policies, injective parameters, default work budgets), on the reference compositional set and on
 freshly generated compositional sets (``--seeds``; the reference sizes). Per set: tasks solved, the
 lifted planner's calls, their outcomes, and the planner time per task (all its calls: CPU and wall
@@ -121,8 +121,6 @@ def fast_downward_once(data: Path, timeout: float) -> str:
 
 def union_sets(runs: list[Path], seeds: list[int], data: Path, limit: int | None) -> bool:
     """Evaluate the union of the run directories' libraries on compositional sets (see --union)."""
-    import ada.learning as learning
-    from ada.environments import load_tasks
     from ada.learning import evaluate_library, load_runs
     from ada.planning.lifted.planner import LiftedPlanner
 
@@ -149,14 +147,8 @@ def union_sets(runs: list[Path], seeds: list[int], data: Path, limit: int | None
     try:
         for source, seed in [("reference", 0)] + [("generated", s) for s in seeds]:
             calls.clear()
-            # evaluate_library loads seed 0 of a generated set; the seed is given to its load_tasks here
-            learning.load_tasks = lambda *a, **k: load_tasks(*a, **{**k, "seed": seed})  # type: ignore[assignment]
-            try:
-                res = evaluate_library(lib, "compositional", source=source, check_station=False, policy=policy,
-                                       data_root=data, limit=limit,
-                                       on_task=done)
-            finally:
-                learning.load_tasks = load_tasks  # type: ignore[assignment]
+            res = evaluate_library(lib, "compositional", source=source, seed=seed, check_station=False,
+                                   policy=policy, data_root=data, limit=limit, on_task=done)
             per_task: dict[str, list[dict]] = {}
             for c in calls:
                 per_task.setdefault(c["task"], []).append(c)

@@ -48,7 +48,7 @@ def test_exported_files_are_standard_pddl(tmp_path):
 def test_export_unknown_task_is_a_clear_error_and_writes_nothing(tmp_path):
     out = tmp_path / "none"
     r = runner.invoke(app, ["export", "mining", "--source", "generated", "--task", "nope", "--out", str(out)])
-    assert r.exit_code == 2 and "no task 'nope'" in r.output
+    assert r.exit_code == 2 and "unknown task id(s) for mining (generated): nope" in r.output
     assert not out.exists()
 
 
@@ -74,3 +74,29 @@ def test_alfred_task_exported_and_planned_by_the_planner_that_fits(shared_data, 
     r = runner.invoke(app, ["plan", str(out / "domain.pddl"), str(out / entry["file"])])
     assert r.exit_code == 0, r.output
     assert "auto>fast-downward" in r.output and "plan valid" in r.output
+
+
+def test_evaluate_seed_picks_the_generated_task_set(tmp_path, monkeypatch):
+    """``ada evaluate --source generated --seed S`` evaluates seed S's task set (default: seed 0)."""
+    import ada.learning as learning
+    from ada.envs.minecraft import ground_truth_library
+
+    lib = tmp_path / "lib.pddl"
+    lib.write_text("\n".join(o.to_pddl() for o in ground_truth_library()))
+    loaded = []
+    real = learning.load_tasks
+
+    def load_tasks(*a, **k):
+        tasks = real(*a, **k)
+        loaded.append((k.get("seed"), [t.problem for t in tasks[:2]]))
+        return tasks
+
+    monkeypatch.setattr(learning, "load_tasks", load_tasks)
+    for seed in ([], ["--seed", "7"]):
+        r = runner.invoke(app, ["evaluate", "mining", "--library", str(lib), "--source", "generated", *seed,
+                                "--limit", "2", "--json"])
+        assert r.exit_code == 0, r.output
+        assert json.loads(r.output)["solved"] == 2
+    (s0, p0), (s7, p7) = loaded
+    assert (s0, s7) == (0, 7) and p0 != p7
+    assert p7 == [t.problem for t in real("mining", source="generated", seed=7, splits=None)[:2]]

@@ -138,3 +138,21 @@ def test_each_benchmark_has_its_default_budget_and_a_set_budget_wins():
     from ada.experiments.cells import cell_key
 
     assert cell_key(cells["alfred"]) != cell_key(set_["alfred"])  # the budget is part of the cell's key
+
+
+def test_search_stopped_by_the_safety_net_reports_the_work_it_did(monkeypatch):
+    from types import SimpleNamespace
+
+    from ada.core.domain import Domain
+    from ada.envs.minecraft import generate_benchmark, ground_truth_library, vocabulary
+    import ada.planning.lifted.search as search
+
+    domain = Domain(vocabulary(), ground_truth_library())
+    # a task whose search needs more than one clock check (the search looks every 32 evaluations)
+    problem, need = next((t.problem, r.evaluated) for t in generate_benchmark("compositional", seed=0)
+                         if (r := LiftedPlanner().plan(domain, t.problem)).evaluated > 40)
+    ticks = iter([0.0])  # the first look at the clock is before the deadline, every later one after it
+    monkeypatch.setattr(search, "time", SimpleNamespace(perf_counter=lambda: next(ticks, float("inf"))))
+    r = LiftedPlanner().plan(domain, problem)
+    assert r.status is PlanStatus.TIMEOUT and r.non_reproducible
+    assert r.evaluated == 32 < need and r.expanded > 0 and r.generated > 0

@@ -55,6 +55,11 @@ class PlanningBudget(Settings):
         a call that hits it is never cached)."""
         return f"e{self.max_evaluations},g{self.max_grounding}"
 
+    def with_limits(self, **limits) -> "PlanningBudget":
+        """This budget with the limits a user set (``max_evaluations=``, ``max_grounding=``,
+        ``safety_seconds=``); a ``None`` is "not set", so that limit stays as it is."""
+        return self.updated(**{k: v for k, v in limits.items() if v is not None})
+
 
 class WorkLimitReached(Exception):
     """Raised inside a planner when a work budget is used up (turned into ``PlanStatus.LIMIT``)."""
@@ -66,7 +71,13 @@ class WorkLimitReached(Exception):
 
 
 class SafetyNetReached(Exception):
-    """Raised inside a planner when the wall-clock safety net is reached (``PlanStatus.TIMEOUT``)."""
+    """Raised inside a planner when the wall-clock safety net is reached (``PlanStatus.TIMEOUT``).
+    ``progress`` (optional): the work done until then (a search raises it with its counts so far,
+    so a stopped call still reports how far it got)."""
+
+    def __init__(self, *args, progress=None) -> None:
+        super().__init__(*args)
+        self.progress = progress
 
 
 class WorkMeter:

@@ -102,6 +102,7 @@ class FFHeuristic:
             bind_nodes: list[list[int]] = []
             for ci, comp in enumerate(gop.components):
                 nodes = []
+                deletes, adds = _templates(s, comp.vars)
                 for vals, ids in zip(comp.values, comp.atom_ids):
                     if len(ids) == 1:
                         b = ids[0]
@@ -114,24 +115,28 @@ class FFHeuristic:
                     nodes.append(b)
                     if pairs:  # only read for effects with cross-component inequalities
                         bind_vals.setdefault((oi, ci, b), []).append(tuple(vals))
-                    eaten = _consumed(s, comp.vars, vals, ids, task.atom_id)
+                    eaten = _consumed(deletes, adds, comp.vars, vals, ids, task.atom_id) if deletes else ()
                     if eaten:
                         key = (oi, ci, b)
                         consumed[key] = tuple(sorted(set(consumed.get(key, ())) | set(eaten)))
                 bind_nodes.append(nodes)
             proj_nodes: dict[tuple[int, tuple[int, ...], tuple[str, ...]], int] = {}
+            # (component, projected variables) -> projected key -> its bindings' nodes, in binding
+            # order: built in one pass per component and variable tuple (not one pass per key)
+            proj_index: dict[tuple[int, tuple[int, ...]], dict[tuple[str, ...], list[int]]] = {}
 
             def proj(ci: int, tvars: tuple[int, ...], key: tuple[str, ...]) -> int:
                 k = (ci, tvars, key)
                 node = proj_nodes.get(k)
                 if node is None:
-                    comp = gop.components[ci]
-                    positions = [comp.vars.index(v) for v in tvars]
-                    members = [
-                        bind_nodes[ci][bi]
-                        for bi, vals in enumerate(comp.values)
-                        if all(vals[p] == x for p, x in zip(positions, key))
-                    ]
+                    index = proj_index.get((ci, tvars))
+                    if index is None:
+                        comp = gop.components[ci]
+                        positions = [comp.vars.index(v) for v in tvars]
+                        index = proj_index[(ci, tvars)] = {}
+                        for bi, vals in enumerate(comp.values):
+                            index.setdefault(tuple(vals[p] for p in positions), []).append(bind_nodes[ci][bi])
+                    members = index.get(key, [])
                     if len(members) == 1:
                         node = members[0]
                     else:
@@ -408,26 +413,32 @@ def _compatible(options, ci, pairs, picked):
     return None
 
 
-def _consumed(schema, comp_vars, values, ids, atom_id) -> tuple[int, ...]:
-    """Atoms of one component binding that the operator deletes and does not re-add."""
+def _templates(schema, comp_vars) -> tuple[tuple, tuple]:
+    """The operator's delete and add effects whose variables all belong to one component
+    (``comp_vars``): the only ones a binding of that component instantiates on its own."""
+    inside = set(comp_vars)
+
+    def fits(args) -> bool:
+        return all(not isinstance(a, int) or a in inside for a in args)
+
+    return (
+        tuple(e for e in schema.delete if fits(e[1])),
+        tuple(e for e in schema.add if fits(e[1])),
+    )
+
+
+def _consumed(deletes, adds, comp_vars, values, ids, atom_id) -> tuple[int, ...]:
+    """Atoms of one component binding that the operator deletes and does not re-add
+    (``deletes``/``adds``: the component's effect templates, ``_templates``)."""
     val = dict(zip(comp_vars, values))
 
-    def inst(args):
-        if all(not isinstance(a, int) or a in val for a in args):
-            return tuple(a if isinstance(a, str) else val[a] for a in args)
-        return None
+    def inst(pred, args):
+        return (pred, *(a if isinstance(a, str) else val[a] for a in args))
 
-    added = set()
-    for pred, args in schema.add:
-        g = inst(args)
-        if g is not None:
-            added.add((pred, *g))
+    added = {inst(pred, args) for pred, args in adds}
     out = []
-    for pred, args in schema.delete:
-        g = inst(args)
-        if g is None:
-            continue
-        atom = (pred, *g)
+    for pred, args in deletes:
+        atom = inst(pred, args)
         i = atom_id.get(atom)
         if i is not None and i in ids and atom not in added:
             out.append(i)

@@ -15,7 +15,7 @@ from ada.planning.lifted.heuristic import INF, FFHeuristic
 from ada.planning.lifted.normalize import normalize
 from ada.planning.lifted.pigeonhole import prune_never_applicable
 from ada.planning.lifted.relevance import relevant_operators
-from ada.planning.lifted.search import greedy_search
+from ada.planning.lifted.search import SearchOutcome, greedy_search
 from ada.planning.lifted.symmetry import Canonicalizer, interchangeable_classes
 from ada.planning.lifted.successors import Action, SuccessorGenerator
 
@@ -97,7 +97,9 @@ class LiftedPlanner:
                                     canonical, max_evaluations=self.budget.max_evaluations)
             searched.append(outcome)
             lap("search")
-        except SafetyNetReached:
+        except SafetyNetReached as e:
+            if isinstance(e.progress, SearchOutcome):  # the search's counts when the net stopped it
+                searched.append(e.progress)
             lap("search")
             return result(PlanStatus.TIMEOUT, message=f"safety net: no answer within {net:g} s (non-reproducible)")
         except WorkLimitReached as e:

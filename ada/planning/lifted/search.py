@@ -75,7 +75,7 @@ def greedy_search(
     limit = max_evaluations if max_evaluations is not None else -1
     while True:
         if (evaluated & 31) == 0 and time.perf_counter() > deadline:
-            raise SafetyNetReached()
+            raise SafetyNetReached(progress=SearchOutcome(None, expanded, evaluated, generated))
         if evaluated == limit:
             return SearchOutcome(None, expanded, evaluated, generated, limited=True)
         qi = -1
