@@ -72,8 +72,9 @@ def run(cmd: list[str], env: dict[str, str]) -> tuple[float, subprocess.Complete
 
 
 def tree(root: Path) -> dict[str, str]:
-    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(root.rglob("*")) if p.is_file()}
+    from ada.experiments.store import file_tree
+
+    return {name: hashlib.sha256(data).hexdigest() for name, data in file_tree(root).items()}
 
 
 def main(argv: list[str] | None = None) -> int:

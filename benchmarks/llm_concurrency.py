@@ -154,7 +154,9 @@ def run_ada(args: list[str], *, blocked: bool = False) -> tuple[float, str, floa
 
 
 def files(d: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(d)): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
+    from ada.experiments.store import file_tree
+
+    return file_tree(d)
 
 
 def _get(d: Any, dotted: str) -> Any:

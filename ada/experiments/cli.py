@@ -100,7 +100,7 @@ def compare_command(
     result.json and every file of their run directories, byte for byte. Wall time is not part of a
     cell's result (it is logged in executions.jsonl), so two runs of the same code — idle and
     loaded, on two machines — must agree. Exit 1 if any shared cell differs."""
-    from ada.experiments.store import RESULT, ExperimentDir
+    from ada.experiments.store import RESULT, ExperimentDir, file_tree
 
     try:
         da, db = ExperimentDir(a), ExperimentDir(b)
@@ -115,8 +115,7 @@ def compare_command(
         if not (xa / RESULT).exists() or not (xb / RESULT).exists():
             typer.echo(f"{cid:42s} not finished in both")
             continue
-        fa = {p.relative_to(xa).as_posix(): p.read_bytes() for p in sorted(xa.rglob("*")) if p.is_file()}
-        fb = {p.relative_to(xb).as_posix(): p.read_bytes() for p in sorted(xb.rglob("*")) if p.is_file()}
+        fa, fb = file_tree(xa), file_tree(xb)
         bad = sorted(n for n in set(fa) | set(fb) if fa.get(n) != fb.get(n))
         if bad:
             differ += 1

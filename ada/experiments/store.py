@@ -156,3 +156,10 @@ class ExperimentDir:
 
 
 __all__ = ["ExperimentDir", "append_jsonl", "cell_dirname", "dump_json", "read_jsonl"]
+
+
+def file_tree(root: str | os.PathLike) -> dict[str, bytes]:
+    """Every file under ``root`` as {relative POSIX path: bytes}, sorted: what "byte-identical run
+    directories" compares (``ada experiment compare``, the determinism benchmarks, the tests)."""
+    root = Path(root)
+    return {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
