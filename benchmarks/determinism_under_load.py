@@ -127,7 +127,9 @@ def main(argv: list[str] | None = None) -> int:
         dirs.append((d, wall, n))
     (d0, w0, _), (d1, w1, n1) = dirs
     t0, t1 = tree(d0), tree(d1)
-    differ = sorted(k for k in t0.keys() | t1.keys() if t0.get(k) != t1.get(k))
+    from ada.experiments.store import differing_files
+
+    differ = differing_files(t0, t1)
     summary = json.loads((d0 / "summary.json").read_text())
     print(f"command: {' '.join(cmd[2:-2])}")
     print(f"  as is: {w0:.1f} s; with {n1} CPU-bound competitors: {w1:.1f} s (slow-down {w1 / w0:.2f}x)")

@@ -153,12 +153,6 @@ def run_ada(args: list[str], *, blocked: bool = False) -> tuple[float, str, floa
     return wall, out, cpu
 
 
-def files(d: Path) -> dict[str, bytes]:
-    from ada.experiments.store import file_tree
-
-    return file_tree(d)
-
-
 def _get(d: Any, dotted: str) -> Any:
     for part in dotted.split("."):
         d = d.get(part) if isinstance(d, dict) else None
@@ -175,8 +169,10 @@ def _drop(d: dict, dotted: str) -> None:
 def compare(a: Path, b: Path) -> dict:
     """``diff -r`` of two run directories (bytes of every file), and for files that differ only in
     the LLM-source fields, which of those fields differ."""
-    fa, fb = files(a), files(b)
-    differing = sorted(n for n in set(fa) | set(fb) if fa.get(n) != fb.get(n))
+    from ada.experiments.store import differing_files, file_tree
+
+    fa, fb = file_tree(a), file_tree(b)
+    differing = differing_files(fa, fb)
     source_only, fields = True, []
     for name in differing:
         if name not in SOURCE_FIELDS or name not in fa or name not in fb:

@@ -14,8 +14,8 @@ whole process's high-water mark: interpreter, imports, data and planner included
     .venv/bin/python benchmarks/minecraft_planning.py --union RUN_MINING RUN_CRAFTING --seeds 101 102 103 104 105
 
 ``--union``: what ``ada evaluate compositional --run RUN_MINING --run RUN_CRAFTING --no-check-station``
-does (with `--source generated --seed S` for a fresh set: bi-level planning and execution with the union of the two run directories' libraries and
-policies, injective parameters, default work budgets), on the reference compositional set and on
+does (for a fresh set with ``--source generated --seed S``: bi-level planning and execution with the
+union of the two run directories' libraries and policies, injective parameters, default work budgets), on the reference compositional set and on
 freshly generated compositional sets (``--seeds``; the reference sizes). Per set: tasks solved, the
 lifted planner's calls, their outcomes, and the planner time per task (all its calls: CPU and wall
 clock, median and max) and evaluations per call (max). The run directories come from ``ada learn

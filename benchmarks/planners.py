@@ -556,16 +556,22 @@ def growth_call(args) -> int:
     TASK``: the ground truth plus EXTRA distractors of ``--seed``, on compositional reference task
     TASK; ``--timeout`` is the safety net): status, work counts and the pipeline's timings."""
     from ada.core.domain import Domain, Library
-    from ada.environments import environment_for, load_tasks
+    from ada.environments import environment_for, load_tasks, select_tasks
     from ada.planning.lifted import LiftedPlanner
 
     extra, task_id = int(args.growth_call[0]), args.growth_call[1]
     env = environment_for("compositional")
     gt = env.ground_truth_library
-    tasks = {t.id: t for t in load_tasks("compositional", source="reference", splits=None, data_root=args.data)}
+    from ada.errors import ConfigError
+
+    try:
+        (task,) = select_tasks(load_tasks("compositional", source="reference", splits=None, data_root=args.data),
+                               [task_id], "compositional (reference)")
+    except ConfigError as e:
+        raise SystemExit(f"error: {e}") from None
     lib = Library(tuple(gt) + distractors(gt, env.vocabulary, extra, seed=args.seed))
     c0 = time.process_time()
-    r = LiftedPlanner().plan(Domain(env.vocabulary, lib), tasks[task_id].problem, args.timeout)
+    r = LiftedPlanner().plan(Domain(env.vocabulary, lib), task.problem, args.timeout)
     timings = ", ".join(f"{k} {v:.2f} s" for k, v in r.timings)
     print(f"{task_id} with {len(lib)} operators (distractor seed {args.seed}): {r.status.value}, "
           f"{r.evaluated or 0:,} evaluations, {r.expanded or 0:,} expansions; CPU {time.process_time() - c0:.1f} s "

@@ -29,6 +29,7 @@ from ada.learning import LLMOptions, learn_benchmark, resolve_setup
 from ada.llm import SimulatedBackend
 from ada.llm.simulated.server import HoldingServer
 from _files import file_tree
+from ada.experiments.store import differing_files
 
 ROOT = Path(__file__).resolve().parents[1]
 LIMIT = 3
@@ -104,7 +105,7 @@ def reference(endpoint, tmp_path_factory):
 def _differing(a: Path, b: Path) -> list[str]:
     fa, fb = file_tree(a), file_tree(b)
     assert fa, f"{a} is empty"
-    return sorted(n for n in set(fa) | set(fb) if fa.get(n) != fb.get(n))
+    return differing_files(fa, fb)
 
 
 def _without(d: dict, dotted: str) -> dict:

@@ -100,7 +100,7 @@ def compare_command(
     result.json and every file of their run directories, byte for byte. Wall time is not part of a
     cell's result (it is logged in executions.jsonl), so two runs of the same code — idle and
     loaded, on two machines — must agree. Exit 1 if any shared cell differs."""
-    from ada.experiments.store import RESULT, ExperimentDir, file_tree
+    from ada.experiments.store import RESULT, ExperimentDir, differing_files, file_tree
 
     try:
         da, db = ExperimentDir(a), ExperimentDir(b)
@@ -115,8 +115,8 @@ def compare_command(
         if not (xa / RESULT).exists() or not (xb / RESULT).exists():
             typer.echo(f"{cid:42s} not finished in both")
             continue
-        fa, fb = file_tree(xa), file_tree(xb)
-        bad = sorted(n for n in set(fa) | set(fb) if fa.get(n) != fb.get(n))
+        fa = file_tree(xa)
+        bad = differing_files(fa, file_tree(xb))
         if bad:
             differ += 1
             typer.echo(f"{cid:42s} DIFFERENT: {', '.join(bad[:8])}{' ...' if len(bad) > 8 else ''}")

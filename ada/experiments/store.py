@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Iterable, Mapping
 
 from ada.errors import DataNotFound
 from ada.experiments.cells import CellSpec
@@ -155,11 +155,18 @@ class ExperimentDir:
         return read_jsonl(self.path / RUNS)
 
 
-__all__ = ["ExperimentDir", "append_jsonl", "cell_dirname", "dump_json", "read_jsonl"]
-
-
 def file_tree(root: str | os.PathLike) -> dict[str, bytes]:
     """Every file under ``root`` as {relative POSIX path: bytes}, sorted: what "byte-identical run
     directories" compares (``ada experiment compare``, the determinism benchmarks, the tests)."""
     root = Path(root)
     return {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+def differing_files(a: Mapping[str, object], b: Mapping[str, object]) -> list[str]:
+    """The paths whose contents differ between two ``file_tree``-style mappings (a file present in
+    one only counts as differing), sorted."""
+    return sorted(n for n in a.keys() | b.keys() if a.get(n) != b.get(n))
+
+
+__all__ = ["ExperimentDir", "append_jsonl", "cell_dirname", "differing_files", "dump_json", "file_tree", "read_jsonl"]
+
