@@ -164,7 +164,9 @@ def brute_force(domain: Domain, problem: Problem, max_states: int = 20000) -> Pl
 
 # ----------------------------------------------------------------------------- against brute force
 
-PLANNERS = [LiftedPlanner(), LiftedPlanner(symmetry=False, dual_heuristic=False)]
+# the second interleaves FIFO and LIFO from the first evaluation (these small tasks rarely reach the
+# default first slice), so both tie-breaking rules and their interleaving meet brute force
+PLANNERS = [LiftedPlanner(), LiftedPlanner(symmetry=False, dual_heuristic=False, first_slice=1)]
 
 
 def check_against_brute_force(domain: Domain, problem: Problem) -> None:

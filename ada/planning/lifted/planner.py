@@ -15,7 +15,7 @@ from ada.planning.lifted.heuristic import INF, FFHeuristic
 from ada.planning.lifted.normalize import normalize
 from ada.planning.lifted.pigeonhole import prune_never_applicable
 from ada.planning.lifted.relevance import relevant_operators
-from ada.planning.lifted.search import SearchOutcome, greedy_search
+from ada.planning.lifted.search import FIRST_SLICE, SearchOutcome, greedy_search
 from ada.planning.lifted.symmetry import Canonicalizer, interchangeable_classes
 from ada.planning.lifted.successors import Action, SuccessorGenerator
 
@@ -33,21 +33,27 @@ class LiftedPlanner:
     dual_heuristic: bool = True  # alternate h_FF, h_1 and consumption counting h_cc (else h_FF alone)
     budget: PlanningBudget = PlanningBudget()
     portfolio: tuple[int, ...] | None = None
+    first_slice: int = FIRST_SLICE
+    """Evaluations the FIFO search runs alone before the LIFO search joins it (``search.py``); 0: the
+    FIFO search alone."""
     """Relaxed-plan levels to alternate instead (``heuristic.FFHeuristic``: 0 h_FF, 1 h_1, 2 h_cc),
     for experiments (``benchmarks/heuristic_portfolios.py``); None: ``heuristic.PORTFOLIO``."""
 
     @property
     def name(self) -> str:
-        """``lifted-gbfs-h012[e..,g..]``: the relaxed plans the search alternates (``-h012``: h_FF, h_1
-        and consumption counting h_cc; ``-single``: h_FF alone), ``-nosym`` without symmetry
-        reduction, and the work budget — so plan caches key on everything that decides a result."""
+        """``lifted-gbfs-h012-fl128[e..,g..]``: the relaxed plans the search alternates (``-h012``: h_FF,
+        h_1 and consumption counting h_cc; ``-single``: h_FF alone), the tie-breaking (``-fl128``: FIFO
+        alone for 128 evaluations, then interleaved with LIFO; ``-fifo``: FIFO alone), ``-nosym``
+        without symmetry reduction, and the work budget — so plan caches key on everything that
+        decides a result."""
         from ada.planning.lifted.heuristic import PORTFOLIO
 
         if not self.dual_heuristic and self.portfolio is None:
             kind = "-single"
         else:
             kind = "-h" + "".join(str(level) for level in (self.portfolio or PORTFOLIO))
-        return "lifted-gbfs" + ("" if self.symmetry else "-nosym") + kind + f"[{self.budget.key}]"
+        ties = f"-fl{self.first_slice}" if self.first_slice > 0 else "-fifo"
+        return "lifted-gbfs" + ("" if self.symmetry else "-nosym") + kind + ties + f"[{self.budget.key}]"
 
     def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
         start = time.perf_counter()
@@ -94,7 +100,8 @@ class LiftedPlanner:
                 if classes:
                     canonical = Canonicalizer(gtask, classes)
             outcome = greedy_search(gtask.init_mask, gtask.goal_id, successors, heuristic, deadline,
-                                    canonical, max_evaluations=self.budget.max_evaluations)
+                                    canonical, max_evaluations=self.budget.max_evaluations,
+                                    first_slice=self.first_slice)
             searched.append(outcome)
             lap("search")
         except SafetyNetReached as e:
