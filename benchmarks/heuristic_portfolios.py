@@ -62,9 +62,11 @@ def main(argv: list[str] | None = None) -> int:
                                      config=AdaConfig(operator_retries=6, planning=PlanningBudget(max_evaluations=cap)))
                 t = r.tasks[0]
                 ev = t.work.evaluations
-                cells.append(f"{ev:,}" if t.solved else f">{cap:,}" if t.failure else f"{ev:,}?")
+                cells.append(f"{ev:,}" if t.solved else f"net@{ev:,}" if t.non_reproducible
+                             else f">{cap:,}" if t.failure else f"{ev:,}?")
             print(f"{pf:<10}" + "".join(f"{c:>14}" for c in cells), flush=True)
-    print("(evaluations over all planner calls of the task; '>CAP': not solved within the cap)")
+    print("(evaluations over all planner calls of the task; '>CAP': not solved within the cap; 'net@N': "
+          "stopped by the wall-clock safety net after N evaluations, non-reproducible: rerun on a less loaded machine)")
     return 0
 
 
