@@ -8,6 +8,7 @@ rule needs is known exactly: FIFO sweeps the tree breadth-first, LIFO dives into
 from __future__ import annotations
 
 import time
+from types import SimpleNamespace
 
 import pytest
 
@@ -110,23 +111,14 @@ def test_an_exhausted_space_is_unsolvable_not_limited():
         assert 63 <= out.evaluated <= 2 * 63
 
 
-def test_the_safety_net_reports_the_work_of_both_searches():
-    tree = Tree(DEPTH + 4, set())
-    clock = iter(range(10**6))
+def test_the_safety_net_reports_the_work_of_both_searches(monkeypatch):
     import ada.planning.lifted.search as search_module
 
-    class FakeTime:
-        @staticmethod
-        def perf_counter():
-            return next(clock)
-
-    real = search_module.time
-    search_module.time = FakeTime
-    try:
-        with pytest.raises(SafetyNetReached) as err:
-            greedy_search(tree.state(1), 0, tree, Plateau(), 5, first_slice=1)
-    finally:
-        search_module.time = real
+    tree = Tree(DEPTH + 4, set())
+    clock = iter(range(10**6))
+    monkeypatch.setattr(search_module, "time", SimpleNamespace(perf_counter=lambda: next(clock)))
+    with pytest.raises(SafetyNetReached) as err:
+        greedy_search(tree.state(1), 0, tree, Plateau(), 5, first_slice=1)
     progress = err.value.progress
     assert progress.evaluated > 0 and progress.actions is None
 
