@@ -170,17 +170,22 @@ class FactIndex:
 
 
 def join(lits: tuple[Template, ...], out_vars: tuple[int, ...], domains, facts: FactIndex,
-         meter: WorkMeter) -> list[tuple[str, ...]]:
-    """All bindings of ``out_vars`` satisfying the literals over ``facts`` (backtracking join).
-    Every search node of the join is one unit of ``meter`` (the grounding budget)."""
+         meter: WorkMeter, delta: FactIndex | None = None, delta_at: int = -1) -> list[tuple[str, ...]]:
+    """All bindings of ``out_vars`` satisfying the literals over ``facts`` (backtracking join);
+    with ``delta``, literal ``delta_at`` is matched against ``delta``'s facts only (one term of a
+    semi-naive join: ``relaxed_reachability``). Every search node of the join is one unit of
+    ``meter`` (the grounding budget)."""
     results: list[tuple[str, ...]] = []
     assign: dict[int, str] = {}
     dom_sets = {v: set(domains[v]) for lit in lits for v in lit[1] if isinstance(v, int)}
-    by_pred, by_arg = facts.by_pred, facts.by_arg
+    index = [(facts.by_pred, facts.by_arg)] * len(lits)
+    if delta is not None:
+        index[delta_at] = (delta.by_pred, delta.by_arg)
     charge = meter.charge
 
-    def candidates(lit: Template):
-        pred, args = lit
+    def candidates(li: int):
+        pred, args = lits[li]
+        by_pred, by_arg = index[li]
         best = None
         for i, a in enumerate(args):
             val = a if isinstance(a, str) else assign.get(a)
@@ -192,7 +197,7 @@ def join(lits: tuple[Template, ...], out_vars: tuple[int, ...], domains, facts: 
                         break
         return by_pred.get(pred, ()) if best is None else best
 
-    def rec(remaining: tuple[Template, ...]) -> None:
+    def rec(remaining: tuple[int, ...]) -> None:
         if not remaining:
             results.append(tuple(assign[v] for v in out_vars))
             if len(results) > MAX_INSTANCES:
@@ -200,13 +205,13 @@ def join(lits: tuple[Template, ...], out_vars: tuple[int, ...], domains, facts: 
             return
         charge()
         best_i, best_c = 0, None
-        for i, lit in enumerate(remaining):
-            c = candidates(lit)
+        for i, li in enumerate(remaining):
+            c = candidates(li)
             if best_c is None or len(c) < len(best_c):
                 best_i, best_c = i, c
                 if not c:
                     return
-        pred, args = remaining[best_i]
+        pred, args = lits[remaining[best_i]]
         rest = remaining[:best_i] + remaining[best_i + 1:]
         for fact in best_c or ():
             if len(fact) != len(args):
@@ -234,14 +239,12 @@ def join(lits: tuple[Template, ...], out_vars: tuple[int, ...], domains, facts: 
             for a in newly:
                 del assign[a]
 
-    rec(lits)
+    rec(tuple(range(len(lits))))
     return results
 
 
-def _instances(schema: Schema, template: Template, bindings: list[list[tuple[str, ...]]], meter: WorkMeter):
-    """Ground instances of an effect template: (atom, ((component, key), ...)); each instance is one
-    unit of ``meter``."""
-    pred, args = template
+def _touched(schema: Schema, args) -> tuple[dict[int, list[int]], list[int]]:
+    """An effect's variables: per component the ones it uses (in order), and the free ones."""
     touched: dict[int, list[int]] = {}
     free_vars: list[int] = []
     for a in args:
@@ -252,65 +255,118 @@ def _instances(schema: Schema, template: Template, bindings: list[list[tuple[str
                     free_vars.append(a)
             elif a not in touched.setdefault(c, []):
                 touched[c].append(a)
+    return touched, free_vars
+
+
+def _atom(pred: str, args, comp_ids, touched, free_vars, combo) -> Tup:
+    """The effect atom of one instance: ``combo`` holds a key per touched component, then a value
+    per free variable."""
+    value: dict[int, str] = {}
+    for c, key in zip(comp_ids, combo):
+        for v, x in zip(touched[c], key):
+            value[v] = x
+    for v, x in zip(free_vars, combo[len(comp_ids):]):
+        value[v] = x
+    return (pred, *(a if isinstance(a, str) else value[a] for a in args))
+
+
+def _new_atoms(schema: Schema, template: Template, bindings: list[list[tuple[str, ...]]],
+               done: list[set[tuple[str, ...]]] | None, meter: WorkMeter):
+    """``(atoms, done)``: the atoms of an effect template's instances that use a component key not
+    in ``done`` (per touched component, the keys its instances were enumerated with before; None:
+    never enumerated), and ``done`` updated — the semi-naive step of ``relaxed_reachability``. With
+    ``c`` the first touched component whose key is new, an instance is enumerated once: old keys
+    before ``c``, a new key at ``c``, any key after it. Each instance is one unit of ``meter``."""
+    pred, args = template
+    touched, free_vars = _touched(schema, args)
     comp_ids = list(touched)
     keysets = []
-    size = 1
     for c in comp_ids:
         positions = [schema.var_pos[v] for v in touched[c]]
-        keys = list(dict.fromkeys(tuple(b[p] for p in positions) for b in bindings[c]))
-        keysets.append(keys)
-        size *= len(keys)
-    for v in free_vars:
-        size *= len(schema.domains[v])
-    if size > MAX_INSTANCES:
-        raise GroundingTooLarge(f"effect {pred} of {schema.op.source or schema.op.name} has {size} instances")
-    meter.charge(size)
-    for combo in itertools.product(*keysets, *(schema.domains[v] for v in free_vars)):
-        value: dict[int, str] = {}
-        for c, key in zip(comp_ids, combo):
-            for v, x in zip(touched[c], key):
-                value[v] = x
-        for v, x in zip(free_vars, combo[len(comp_ids):]):
-            value[v] = x
-        atom = (pred, *(a if isinstance(a, str) else value[a] for a in args))
-        yield atom, tuple((c, tuple(touched[c]), key) for c, key in zip(comp_ids, combo))
+        keysets.append(list(dict.fromkeys(tuple(b[p] for p in positions) for b in bindings[c])))
+    if done is None:
+        pieces = [keysets]
+        done = [set(ks) for ks in keysets]
+    else:
+        pieces = []
+        for j in range(len(comp_ids)):
+            new = [k for k in keysets[j] if k not in done[j]]
+            if new:
+                old = [[k for k in keysets[i] if k in done[i]] for i in range(j)]
+                pieces.append([*old, new, *keysets[j + 1:]])
+        for j, ks in enumerate(keysets):
+            done[j].update(ks)
+    free_doms = [schema.domains[v] for v in free_vars]
+    out: list[Tup] = []
+    for piece in pieces:
+        size = 1
+        for ks in (*piece, *free_doms):
+            size *= len(ks)
+        if size > MAX_INSTANCES:
+            raise GroundingTooLarge(f"effect {pred} of {schema.op.source or schema.op.name} has {size} instances")
+        meter.charge(size)
+        for combo in itertools.product(*piece, *free_doms):
+            out.append(_atom(pred, args, comp_ids, touched, free_vars, combo))
+    return out, done
 
 
 def relaxed_reachability(task: NormalTask, schemas: list[Schema], meter: WorkMeter):
     """Delete-relaxed reachability from the initial state, component by component, to a fixpoint:
     ``(facts, bindings, rounds)`` with ``bindings[schema][component]`` the reachable bindings.
 
-    A component is joined again only when one of its predicates got new facts, and an operator's
-    effect instances are enumerated again only when one of its components got new bindings (the
-    bindings only grow, so an unchanged count means unchanged bindings)."""
+    Semi-naive: after the first round, a component is joined only against the facts the previous
+    round added (``delta``) — once per literal whose predicate got new facts, that literal matched
+    against the new facts and the others against all — since a binding not found before must use a
+    new fact. An operator's effect instances are enumerated again only when one of its components
+    got new bindings, and then only for the instances that use a new binding (``_new_atoms``).
+    Each component's bindings end sorted, so their order (which breaks the
+    heuristic's ties) depends on the reachable set only, not on how the joins enumerated it."""
     facts = FactIndex()
     for a in sorted(task.init):
         facts.add(a)
     bindings: list[list[list[tuple[str, ...]]]] = [[[] for _ in s.components] for s in schemas]
-    changed: set[str] | None = None  # None: first round
+    known: list[list[set[tuple[str, ...]]]] = [[set() for _ in s.components] for s in schemas]
+    # per operator and add effect: the component keys its instances were enumerated with (None: not yet)
+    enumerated: list[list[list[set[tuple[str, ...]]] | None]] = [[None] * len(s.add) for s in schemas]
+    delta: FactIndex | None = None  # None: first round
     rounds = 0
     while True:
         rounds += 1
         meter.check_clock()
-        grown = [changed is None] * len(schemas)
+        grown = [delta is None] * len(schemas)
         for si, s in enumerate(schemas):
             for ci, comp in enumerate(s.components):
-                if changed is None or any(l[0] in changed for l in comp.literals):
+                if delta is None:
                     b = join(comp.literals, comp.vars, s.domains, facts, meter)
-                    if len(b) != len(bindings[si][ci]):
-                        grown[si] = True
                     bindings[si][ci] = b
-        new: list[Tup] = []
+                    known[si][ci] = set(b)
+                    continue
+                seen_b, out = known[si][ci], bindings[si][ci]
+                for li, lit in enumerate(comp.literals):
+                    if lit[0] not in delta.by_pred:
+                        continue
+                    for b in join(comp.literals, comp.vars, s.domains, facts, meter, delta, li):
+                        if b not in seen_b:
+                            seen_b.add(b)
+                            out.append(b)
+                            grown[si] = True
+        new = FactIndex()
         for si, s in enumerate(schemas):
             if not grown[si] or not all(bindings[si]) or any(not s.domains[v] for v in s.free):
                 continue
-            for t in s.add:
-                for atom, _ in _instances(s, t, bindings[si], meter):
-                    if atom not in facts.seen and facts.add(atom):
-                        new.append(atom)
-        if not new:
+            for ti, t in enumerate(s.add):
+                atoms, enumerated[si][ti] = _new_atoms(s, t, bindings[si], enumerated[si][ti], meter)
+                for atom in atoms:
+                    if atom not in facts.seen:
+                        new.add(atom)
+        if not new.seen:
             break
-        changed = {a[0] for a in new}
+        for atom in new.seen:
+            facts.add(atom)
+        delta = new
+    for comps in bindings:
+        for b in comps:
+            b.sort()
     return facts, bindings, rounds
 
 
@@ -357,15 +413,64 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
 
     static_true = {a for a in task.init if not fluent(a)}
 
-    # 3. ground relevance (worklist over (atom, polarity))
-    achievers: dict[tuple[Tup, bool], list[tuple[int, tuple]]] = {}
+    # 3. ground relevance (worklist over (atom, polarity)); an atom's achievers (the effect
+    # instances adding it, or deleting it) are found by matching it against the effect templates
+    # of its predicate, not by enumerating every instance
+    templates: dict[tuple[str, bool], list[tuple[int, tuple, dict[int, list[int]], list[int]]]] = {}
     for si, s in enumerate(schemas):
         if not all(bindings[si]) or any(not s.domains[v] for v in s.free):
             continue
         for polarity, temps in ((True, s.add), (False, s.delete)):
-            for t in temps:
-                for atom, keys in _instances(s, t, bindings[si], meter):
-                    achievers.setdefault((atom, polarity), []).append((si, keys))
+            for pred, targs in temps:
+                touched, free_vars = _touched(s, targs)
+                templates.setdefault((pred, polarity), []).append((si, targs, touched, free_vars))
+    proj_index: dict[tuple[int, int, tuple[int, ...]], dict[tuple[str, ...], list[int]]] = {}
+    dom_sets: dict[tuple[int, int], set[str]] = {}
+
+    def projection(si: int, ci: int, tvars: tuple[int, ...]) -> dict[tuple[str, ...], list[int]]:
+        """Component ``ci``'s bindings by their values of ``tvars``."""
+        pidx = proj_index.get((si, ci, tvars))
+        if pidx is None:
+            positions = [schemas[si].var_pos[v] for v in tvars]
+            pidx = {}
+            for bi, b in enumerate(bindings[si][ci]):
+                pidx.setdefault(tuple(b[p] for p in positions), []).append(bi)
+            proj_index[(si, ci, tvars)] = pidx
+        return pidx
+
+    def achievers(k: tuple[Tup, bool]) -> list[tuple[int, tuple]]:
+        """The effect instances that add (or delete) the atom: (operator, ((component, its touched
+        variables, their values), ...)) for every template the atom matches, on reachable bindings."""
+        atom, polarity = k
+        out = []
+        for si, targs, touched, free_vars in templates.get((atom[0], polarity), ()):
+            meter.charge()
+            if len(targs) != len(atom) - 1:
+                continue
+            value: dict[int, str] = {}
+            for a, v in zip(targs, atom[1:]):
+                if (a if isinstance(a, str) else value.setdefault(a, v)) != v:
+                    break  # another constant, or a repeated variable with two values
+            else:
+                ok = True
+                for v in free_vars:
+                    ds = dom_sets.get((si, v))
+                    if ds is None:
+                        ds = dom_sets[(si, v)] = set(schemas[si].domains[v])
+                    if value[v] not in ds:
+                        ok = False
+                        break
+                keys = []
+                for ci, tvars in touched.items() if ok else ():
+                    key = tuple(value[v] for v in tvars)
+                    if key not in projection(si, ci, tuple(tvars)):
+                        ok = False
+                        break
+                    keys.append((ci, tuple(tvars), key))
+                if ok:
+                    out.append((si, tuple(keys)))
+        return out
+
     needed: dict[tuple[Tup, bool], None] = {}
     work: list[tuple[Tup, bool]] = []
 
@@ -378,7 +483,6 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
     marked: list[list[bytearray]] = [[bytearray(len(b)) for b in bs] for bs in bindings]
     all_marked: list[list[bool]] = [[False] * len(bs) for bs in bindings]
     op_relevant = [False] * len(schemas)
-    proj_index: dict[tuple[int, int, tuple[int, ...]], dict[tuple[str, ...], list[int]]] = {}
 
     def mark(si: int, ci: int, bi: int) -> None:
         if marked[si][ci][bi]:
@@ -411,20 +515,13 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
     while work:
         meter.charge()
         k = work.pop()
-        for si, keys in achievers.get(k, ()):
+        for si, keys in achievers(k):
             make_relevant(si)
             s = schemas[si]
             touched = set()
             for ci, tvars, key in keys:
                 touched.add(ci)
-                pidx = proj_index.get((si, ci, tvars))
-                if pidx is None:
-                    positions = [s.var_pos[v] for v in tvars]
-                    pidx = {}
-                    for bi, b in enumerate(bindings[si][ci]):
-                        pidx.setdefault(tuple(b[p] for p in positions), []).append(bi)
-                    proj_index[(si, ci, tvars)] = pidx
-                for bi in pidx.get(key, ()):
+                for bi in projection(si, ci, tvars).get(key, ()):
                     mark(si, ci, bi)
             for ci in range(len(s.components)):
                 if ci not in touched and not all_marked[si][ci]:
