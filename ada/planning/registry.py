@@ -59,21 +59,20 @@ def _lifted(arg, budget):
     h012); ``fifo`` the FIFO search alone, ``flN`` FIFO alone for N evaluations and then interleaved
     with LIFO (default fl128)."""
     from ada.planning.lifted import LiftedPlanner
-    from ada.planning.lifted.search import FIRST_SLICE
 
-    portfolio, first_slice = None, FIRST_SLICE
+    options: dict = {}  # only what the spec names: LiftedPlanner's defaults hold otherwise
     for part in (arg.split(":") if arg else ()):
         if len(part) >= 2 and part[0] == "h" and all(c in "012" for c in part[1:]):
-            portfolio = tuple(int(c) for c in part[1:])
+            options["portfolio"] = tuple(int(c) for c in part[1:])
         elif part == "fifo":
-            first_slice = 0
+            options["first_slice"] = 0
         elif part.startswith("fl") and part[2:].isdigit() and int(part[2:]) > 0:
-            first_slice = int(part[2:])
+            options["first_slice"] = int(part[2:])
         else:
             raise ConfigError(f"lifted:{arg}: the lifted planner takes hLEVELS (e.g. lifted:h02: h_FF and h_cc "
                               f"only; levels 0 h_FF, 1 h_1, 2 h_cc), fifo (the FIFO search alone) or flN (FIFO "
                               f"alone for N evaluations, then interleaved with LIFO), joined by ':'")
-    return LiftedPlanner(budget=budget, portfolio=portfolio, first_slice=first_slice)
+    return LiftedPlanner(budget=budget, **options)
 
 
 register_planner("fast-downward", _fast_downward, aliases=("fd",),

@@ -416,16 +416,30 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
     # 3. ground relevance (worklist over (atom, polarity)); an atom's achievers (the effect
     # instances adding it, or deleting it) are found by matching it against the effect templates
     # of its predicate, not by enumerating every instance
-    templates: dict[tuple[str, bool], list[tuple[int, tuple, dict[int, list[int]], list[int]]]] = {}
+    # per (predicate, polarity, arity): (operator, constants as (position, value), positions a
+    # repeated variable holds, free variables' (position, domain), per touched component
+    # (component, its variables, their positions)) — positions in the atom tuple
+    templates: dict[tuple[str, bool, int], list[tuple]] = {}
     for si, s in enumerate(schemas):
         if not all(bindings[si]) or any(not s.domains[v] for v in s.free):
             continue
         for polarity, temps in ((True, s.add), (False, s.delete)):
             for pred, targs in temps:
                 touched, free_vars = _touched(s, targs)
-                templates.setdefault((pred, polarity), []).append((si, targs, touched, free_vars))
+                first: dict[int, int] = {}
+                consts, repeats = [], []
+                for i, a in enumerate(targs, 1):
+                    if isinstance(a, str):
+                        consts.append((i, a))
+                    elif a in first:
+                        repeats.append((first[a], i))
+                    else:
+                        first[a] = i
+                free = tuple((first[v], frozenset(s.domains[v])) for v in free_vars)
+                comps = tuple((ci, tuple(tv), tuple(first[v] for v in tv)) for ci, tv in touched.items())
+                templates.setdefault((pred, polarity, len(targs)), []).append(
+                    (si, tuple(consts), tuple(repeats), free, comps))
     proj_index: dict[tuple[int, int, tuple[int, ...]], dict[tuple[str, ...], list[int]]] = {}
-    dom_sets: dict[tuple[int, int], set[str]] = {}
 
     def projection(si: int, ci: int, tvars: tuple[int, ...]) -> dict[tuple[str, ...], list[int]]:
         """Component ``ci``'s bindings by their values of ``tvars``."""
@@ -442,33 +456,21 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
         """The effect instances that add (or delete) the atom: (operator, ((component, its touched
         variables, their values), ...)) for every template the atom matches, on reachable bindings."""
         atom, polarity = k
+        cands = templates.get((atom[0], polarity, len(atom) - 1), ())
+        meter.charge(len(cands))
         out = []
-        for si, targs, touched, free_vars in templates.get((atom[0], polarity), ()):
-            meter.charge()
-            if len(targs) != len(atom) - 1:
+        for si, consts, repeats, free, comps in cands:
+            if any(atom[i] != c for i, c in consts) or any(atom[i] != atom[j] for i, j in repeats) \
+                    or any(atom[i] not in d for i, d in free):
                 continue
-            value: dict[int, str] = {}
-            for a, v in zip(targs, atom[1:]):
-                if (a if isinstance(a, str) else value.setdefault(a, v)) != v:
-                    break  # another constant, or a repeated variable with two values
+            keys = []
+            for ci, tvars, pos in comps:
+                key = tuple(atom[i] for i in pos)
+                if key not in projection(si, ci, tvars):
+                    break
+                keys.append((ci, tvars, key))
             else:
-                ok = True
-                for v in free_vars:
-                    ds = dom_sets.get((si, v))
-                    if ds is None:
-                        ds = dom_sets[(si, v)] = set(schemas[si].domains[v])
-                    if value[v] not in ds:
-                        ok = False
-                        break
-                keys = []
-                for ci, tvars in touched.items() if ok else ():
-                    key = tuple(value[v] for v in tvars)
-                    if key not in projection(si, ci, tuple(tvars)):
-                        ok = False
-                        break
-                    keys.append((ci, tuple(tvars), key))
-                if ok:
-                    out.append((si, tuple(keys)))
+                out.append((si, tuple(keys)))
         return out
 
     needed: dict[tuple[Tup, bool], None] = {}

@@ -103,6 +103,7 @@ class FFHeuristic:
             for ci, comp in enumerate(gop.components):
                 nodes = []
                 deletes, adds = _templates(s, comp.vars)
+                eats = _consumer(deletes, adds, comp.vars, task.atom_id) if deletes else None
                 for vals, ids in zip(comp.values, comp.atom_ids):
                     if len(ids) == 1:
                         b = ids[0]
@@ -115,7 +116,7 @@ class FFHeuristic:
                     nodes.append(b)
                     if pairs:  # only read for effects with cross-component inequalities
                         bind_vals.setdefault((oi, ci, b), []).append(tuple(vals))
-                    eaten = _consumed(deletes, adds, comp.vars, vals, ids, task.atom_id) if deletes else ()
+                    eaten = eats(vals, ids) if eats else ()
                     if eaten:
                         key = (oi, ci, b)
                         consumed[key] = tuple(sorted(set(consumed.get(key, ())) | set(eaten)))
@@ -427,19 +428,25 @@ def _templates(schema, comp_vars) -> tuple[tuple, tuple]:
     )
 
 
-def _consumed(deletes, adds, comp_vars, values, ids, atom_id) -> tuple[int, ...]:
-    """Atoms of one component binding that the operator deletes and does not re-add
-    (``deletes``/``adds``: the component's effect templates, ``_templates``)."""
-    val = dict(zip(comp_vars, values))
+def _consumer(deletes, adds, comp_vars, atom_id):
+    """A function of one binding of a component (its values and fluent atom ids): the atoms of
+    it that the operator deletes and does not re-add (``deletes``/``adds``: the component's effect
+    templates, ``_templates``)."""
+    pos = {v: i for i, v in enumerate(comp_vars)}
 
-    def inst(pred, args):
-        return (pred, *(a if isinstance(a, str) else val[a] for a in args))
+    def compile_(templates):  # an int: a position in the binding; a str: a constant
+        return [(pred, tuple(pos[a] if isinstance(a, int) else a for a in args)) for pred, args in templates]
 
-    added = {inst(pred, args) for pred, args in adds}
-    out = []
-    for pred, args in deletes:
-        atom = inst(pred, args)
-        i = atom_id.get(atom)
-        if i is not None and i in ids and atom not in added:
-            out.append(i)
-    return tuple(out)
+    dels, adds_ = compile_(deletes), compile_(adds)
+
+    def eaten(values, ids) -> tuple[int, ...]:
+        added = {(pred, *(values[x] if type(x) is int else x for x in spec)) for pred, spec in adds_}
+        out = []
+        for pred, spec in dels:
+            atom = (pred, *(values[x] if type(x) is int else x for x in spec))
+            i = atom_id.get(atom)
+            if i is not None and i in ids and atom not in added:
+                out.append(i)
+        return tuple(out)
+
+    return eaten

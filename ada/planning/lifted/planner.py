@@ -33,11 +33,11 @@ class LiftedPlanner:
     dual_heuristic: bool = True  # alternate h_FF, h_1 and consumption counting h_cc (else h_FF alone)
     budget: PlanningBudget = PlanningBudget()
     portfolio: tuple[int, ...] | None = None
+    """Relaxed-plan levels to alternate instead (``heuristic.FFHeuristic``: 0 h_FF, 1 h_1, 2 h_cc),
+    for experiments (``benchmarks/heuristic_portfolios.py``); None: ``heuristic.PORTFOLIO``."""
     first_slice: int = FIRST_SLICE
     """Evaluations the FIFO search runs alone before the LIFO search joins it (``search.py``); 0: the
     FIFO search alone."""
-    """Relaxed-plan levels to alternate instead (``heuristic.FFHeuristic``: 0 h_FF, 1 h_1, 2 h_cc),
-    for experiments (``benchmarks/heuristic_portfolios.py``); None: ``heuristic.PORTFOLIO``."""
 
     @property
     def name(self) -> str:

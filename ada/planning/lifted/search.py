@@ -173,13 +173,12 @@ def greedy_search(
     representative, while the stored states and actions stay the real ones.
     """
     limit = max_evaluations if max_evaluations is not None else 1 << 62
-    first = first_slice
     a = GreedySearch(init, goal_bit, successors, heuristic, canonical)
-    if first <= 0:
+    if first_slice <= 0:
         out = a.run(limit, deadline)
         return out if out is not None else a.outcome(limited=True)
     b = GreedySearch(init, goal_bit, successors, heuristic, canonical, lifo=True)
-    slice_ = first
+    slice_ = first_slice
     while True:
         for s in (a, b):
             until = min(slice_, s.evaluated + limit - a.evaluated - b.evaluated)
