@@ -11,6 +11,7 @@ whole process's high-water mark: interpreter, imports, data and planner included
     .venv/bin/python benchmarks/minecraft_planning.py            # full sweep (~ a few minutes)
     .venv/bin/python benchmarks/minecraft_planning.py --limit 5  # CI smoke
     .venv/bin/python benchmarks/minecraft_planning.py --fd       # + Fast Downward on one mining task
+    .venv/bin/python benchmarks/minecraft_planning.py --phases   # + the planner's phases (prune, ground, heuristic, search)
     .venv/bin/python benchmarks/minecraft_planning.py --union RUN_MINING RUN_CRAFTING --seeds 101 102 103 104 105
 
 ``--union``: what ``ada evaluate compositional --run RUN_MINING --run RUN_CRAFTING --no-check-station``
@@ -64,6 +65,8 @@ def run_benchmark(data: Path, bench: str, limit: int | None, timeout: float) -> 
         tasks = tasks[:limit]
     planner = LiftedPlanner()
     times, cpus, lengths, failures, expanded = [], [], [], [], []
+    phases: dict[str, float] = {}  # the planner's own timings, summed over the tasks
+    evaluations = 0
     for r in tasks:
         problem = parse_problem(r["problem_pddl"], source=f"{bench}/{r['split']}/{r['problem_id']}")
         t0, c0 = time.perf_counter(), time.process_time()
@@ -71,6 +74,9 @@ def run_benchmark(data: Path, bench: str, limit: int | None, timeout: float) -> 
         dt = time.perf_counter() - t0
         times.append(dt)
         cpus.append(time.process_time() - c0)
+        for phase, seconds in res.timings:
+            phases[phase] = phases.get(phase, 0.0) + seconds
+        evaluations += res.evaluated or 0
         valid = res.solved and validate_plan(domain, problem, res.plan).valid
         if valid:
             lengths.append(len(res.plan))
@@ -92,6 +98,8 @@ def run_benchmark(data: Path, bench: str, limit: int | None, timeout: float) -> 
         "mean_plan_length": statistics.mean(lengths) if lengths else 0.0,
         "median_expanded": statistics.median(expanded) if expanded else 0,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "phases_s": {k: round(v, 2) for k, v in phases.items()},
+        "evaluations": evaluations,
         "failures": failures,
     }
 
@@ -177,6 +185,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--benchmarks", default=",".join(DATASETS), help="comma-separated subset")
     ap.add_argument("--fd", action="store_true", help="also time Fast Downward on one mining task")
     ap.add_argument("--json", action="store_true", help="print one JSON line per benchmark")
+    ap.add_argument("--phases", action="store_true",
+                    help="also print, per benchmark, the planner's phases (wall seconds summed over the tasks) "
+                         "and its evaluations")
     ap.add_argument("--union", nargs=2, type=Path, default=None, metavar=("RUN_MINING", "RUN_CRAFTING"),
                     help="evaluate the union of two published-run directories on compositional sets")
     ap.add_argument("--seeds", type=int, nargs="*", default=[], help="with --union: generated compositional seeds")
@@ -209,6 +220,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{bench:16} {r['tasks']:5d} {r['solved']:6d} {r['median_s']:9.3f} {r['p95_s']:7.3f} "
                   f"{r['max_s']:7.2f} {r['cpu_median_s']:8.3f} {r['cpu_p95_s']:6.3f} {r['cpu_max_s']:6.2f} {ratio:7.1f} "
                   f"{r['mean_plan_length']:5.1f} {r['median_expanded']:5.0f} {r['peak_rss_mb']:11.1f}")
+            if args.phases:
+                parts = "  ".join(f"{k} {v:.1f}" for k, v in r["phases_s"].items())
+                print(f"    phases, s summed over tasks: {parts}; evaluations {r['evaluations']:,}")
         for f in r["failures"]:
             print(f"    not solved: {f}")
         ok = ok and r["solved"] == r["tasks"]
