@@ -75,6 +75,32 @@ def test_cache_hits_in_memory_and_on_disk(example, tmp_path):
     assert plan_key("x", dom, prob) != plan_key("x", dom, prob.with_goal(parse_formula("(hand-empty)")))
 
 
+def test_plan_key_follows_the_planning_code(example, tmp_path, monkeypatch):
+    """A cache directory shared across code versions must not return an older planner's plan: the
+    key holds the hash of ada/core and ada/planning, and that hash follows their bytes alone."""
+    from ada.planning import cache
+
+    dom, prob = example
+    before = plan_key("x", dom, prob)
+    for sub in ("core", "planning", "envs"):
+        (tmp_path / sub).mkdir()
+        (tmp_path / sub / "m.py").write_text("X = 1\n")
+    monkeypatch.setattr(cache, "_CODE", tmp_path)
+    cache.planning_code_version.cache_clear()
+    try:
+        v1 = cache.planning_code_version()
+        assert plan_key("x", dom, prob) != before
+        cache.planning_code_version.cache_clear()
+        (tmp_path / "envs" / "m.py").write_text("X = 2\n")  # outside the planning code: same key
+        assert cache.planning_code_version() == v1
+        cache.planning_code_version.cache_clear()
+        (tmp_path / "planning" / "m.py").write_text("X = 2\n")
+        v2 = cache.planning_code_version()
+        assert v2 != v1 and len(v2) == 16
+    finally:
+        cache.planning_code_version.cache_clear()
+
+
 def test_unified_planning_route_matches(example):
     dom, prob = example
     r = make_planner("up").plan(dom, prob, 60)

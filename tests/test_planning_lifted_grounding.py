@@ -156,3 +156,46 @@ def test_new_atoms_as_bindings_grow_add_up_to_every_instance(seed, growth_seed):
                 atoms, done = _new_atoms(s, t, now, done, _meter())
                 got.update(atoms)
                 assert got == _brute_instances(s, t, now)
+
+
+def _effects_task(rng: random.Random):
+    """A random typed domain whose effects mix variables of two types (one a subtype) and constants."""
+    preds = [(f"p{i}", rng.randint(1, 2)) for i in range(3)]
+    terms = ["?x", "?y", "k0", "k1"]
+    ops = []
+    for k in range(rng.randint(1, 4)):
+        effs = []
+        for _ in range(rng.randint(1, 3)):
+            name, arity = rng.choice(preds)
+            atom = f"({name} {' '.join(rng.choice(terms) for _ in range(arity))})"
+            effs.append(atom if rng.random() < 0.6 else f"(not {atom})")
+        ops.append(f"(:action a{k} :parameters (?x - {rng.choice(['t', 'u'])} ?y - {rng.choice(['t', 'u', 'object'])}) "
+                   f":precondition (and) :effect (and {' '.join(effs)}))")
+    decl = " ".join(f"({n} {' '.join(f'?a{j}' for j in range(a))})" for n, a in preds)
+    domain = (f"(define (domain e) (:requirements :strips :typing) (:types t - object u - t) "
+              f"(:constants k0 - t k1 - u) (:predicates {decl}) {' '.join(ops)})")
+    objs = [f"o{i} - {rng.choice(['t', 'u', 'object'])}" for i in range(rng.randint(1, 3))]
+    problem = f"(define (problem e) (:domain e) (:objects {' '.join(objs)}) (:init) (:goal (and)))"
+    return parse_domain(domain), parse_problem(problem)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 10**6))
+def test_fluent_classifier_agrees_with_may_unify(seed):
+    """The compiled fluent test says what ``may_unify`` against every effect says, for every ground
+    atom over the task's objects and constants (constants and types in effects included)."""
+    from ada.planning.lifted.grounding import fluent_classifier
+    from ada.planning.lifted.relevance import constant_checker, may_unify
+
+    domain, problem = _effects_task(random.Random(seed))
+    task = normalize(domain, problem)
+    const_ok = constant_checker(task)
+    fluent = fluent_classifier(task.operators, const_ok)
+    names = sorted({o for o, _ in task.objects} | {"k0", "k1"})
+    for pred in ("p0", "p1", "p2"):
+        for arity in (1, 2):
+            for args in itertools.product(names, repeat=arity):
+                atom = (pred, *args)
+                want = any(may_unify(atom, {}, e, dict(zip(op.variables, op.var_types)), const_ok)
+                           for op in task.operators for e in (*op.add, *op.delete))
+                assert fluent(atom) == want, atom

@@ -34,7 +34,7 @@ def run(
     iterations: int = typer.Option(2, "--iterations"),
     limit: Optional[int] = typer.Option(None, "--limit", help="Only the first N tasks."),
     check_station: Optional[bool] = typer.Option(None, "--check-station/--no-check-station"),
-    seed: int = typer.Option(0, "--seed"),
+    seed: int = typer.Option(0, "--seed", help="Seeds the system's own sampling (prompt examples, goal samples); the simulated test double's seed is --llm simulated:N."),
     out: Optional[Path] = typer.Option(None, "--out", help="Write the full result as JSON."),
     domain: Optional[Path] = typer.Option(None, "--domain", help="Your own PDDL domain (its actions are the primitive actions); with --problems."),
     problems: Optional[str] = typer.Option(None, "--problems", help="With --domain: a folder or glob of problem files."),

@@ -2,9 +2,11 @@
 
 Only definitive outcomes (solved, unsolvable, work budget exhausted) are cached; a safety-net
 timeout or an error is asked again. The key is computed from the planner's name — which holds its
-result-deciding settings, work budgets included — and the canonical PDDL text, so equal models and
-settings hit the same entry in any process, and a result found with one budget is never reused
-for another.
+result-deciding settings, work budgets included —, the version of the planning code
+(:func:`planning_code_version`) and the canonical PDDL text, so equal models and settings hit the
+same entry in any process, a result found with one budget is never reused for another, and a
+directory shared across code versions never returns an older planner's plan (a grounding or
+search change can move ties, hence which valid plan is returned, without renaming the planner).
 On disk, one JSON file per entry under a directory (safe to share between runs).
 """
 
@@ -14,6 +16,7 @@ import hashlib
 import json
 import os
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from pathlib import Path
 
 from ada.core.domain import Domain
@@ -23,9 +26,26 @@ from ada.planning.base import Planner, PlanResult, PlanStatus
 _CACHEABLE = (PlanStatus.SOLVED, PlanStatus.UNSOLVABLE, PlanStatus.LIMIT)
 
 
+_CODE = Path(__file__).resolve().parents[1]
+_PLANNING_SOURCES = ("core", "planning")
+"""The packages (under ``ada/``) whose code decides a planner's result: the task model and its
+PDDL text, and the planners."""
+
+
+@lru_cache(maxsize=1)
+def planning_code_version() -> str:
+    """sha256 (16 hex digits) of the sorted paths and bytes of ``ada/core/**/*.py`` and
+    ``ada/planning/**/*.py``: any edit that may change which plan a planner returns changes it."""
+    h = hashlib.sha256()
+    for sub in _PLANNING_SOURCES:
+        for p in sorted((_CODE / sub).rglob("*.py")):
+            h.update(p.relative_to(_CODE).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
 def plan_key(planner_name: str, domain: Domain, problem: Problem) -> str:
     h = hashlib.sha256()
-    for part in (planner_name, domain.to_pddl(), problem.to_pddl()):
+    for part in (planner_name, planning_code_version(), domain.to_pddl(), problem.to_pddl()):
         h.update(part.encode())
         h.update(b"\0")
     return h.hexdigest()

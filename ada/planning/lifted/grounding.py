@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from ada.core.formula import is_variable
 from ada.planning.budget import WorkMeter
 from ada.planning.lifted.normalize import GOAL_ATOM, NormalOperator, NormalTask, Tup
-from ada.planning.lifted.relevance import constant_checker, may_unify
+from ada.planning.lifted.relevance import constant_checker
 
 # Literal templates: (predicate, args) where an int arg is a variable index and a str a constant.
 Template = tuple[str, tuple["int | str", ...]]
@@ -243,7 +243,7 @@ def join(lits: tuple[Template, ...], out_vars: tuple[int, ...], domains, facts: 
     return results
 
 
-def _touched(schema: Schema, args) -> tuple[dict[int, list[int]], list[int]]:
+def touched_variables(schema: Schema, args) -> tuple[dict[int, list[int]], list[int]]:
     """An effect's variables: per component the ones it uses (in order), and the free ones."""
     touched: dict[int, list[int]] = {}
     free_vars: list[int] = []
@@ -258,16 +258,19 @@ def _touched(schema: Schema, args) -> tuple[dict[int, list[int]], list[int]]:
     return touched, free_vars
 
 
-def _atom(pred: str, args, comp_ids, touched, free_vars, combo) -> Tup:
-    """The effect atom of one instance: ``combo`` holds a key per touched component, then a value
-    per free variable."""
-    value: dict[int, str] = {}
-    for c, key in zip(comp_ids, combo):
-        for v, x in zip(touched[c], key):
-            value[v] = x
-    for v, x in zip(free_vars, combo[len(comp_ids):]):
-        value[v] = x
-    return (pred, *(a if isinstance(a, str) else value[a] for a in args))
+def instance_spec(args, comp_ids: list[int], touched: dict[int, list[int]], free_vars: list[int]) -> list:
+    """Where each argument of an effect instance's atom comes from, for instances enumerated as
+    ``combo`` in ``itertools.product(*keys per touched component, *free variables' domains)``: a
+    constant (str), ``(j, i)`` — the i-th value of ``combo[j]`` (a touched component's key) — or
+    ``(j, -1)`` — ``combo[j]`` itself (a free variable's value). The atom is then
+    ``(pred, *(x if type(x) is str else combo[x[0]] if x[1] < 0 else combo[x[0]][x[1]] for x in spec))``."""
+    where: dict[int, tuple[int, int]] = {}
+    for j, c in enumerate(comp_ids):
+        for i, v in enumerate(touched[c]):
+            where[v] = (j, i)
+    for j, v in enumerate(free_vars, len(comp_ids)):
+        where[v] = (j, -1)
+    return [a if isinstance(a, str) else where[a] for a in args]
 
 
 def _new_atoms(schema: Schema, template: Template, bindings: list[list[tuple[str, ...]]],
@@ -278,7 +281,7 @@ def _new_atoms(schema: Schema, template: Template, bindings: list[list[tuple[str
     ``c`` the first touched component whose key is new, an instance is enumerated once: old keys
     before ``c``, a new key at ``c``, any key after it. Each instance is one unit of ``meter``."""
     pred, args = template
-    touched, free_vars = _touched(schema, args)
+    touched, free_vars = touched_variables(schema, args)
     comp_ids = list(touched)
     keysets = []
     for c in comp_ids:
@@ -297,6 +300,7 @@ def _new_atoms(schema: Schema, template: Template, bindings: list[list[tuple[str
         for j, ks in enumerate(keysets):
             done[j].update(ks)
     free_doms = [schema.domains[v] for v in free_vars]
+    spec = instance_spec(args, comp_ids, touched, free_vars)
     out: list[Tup] = []
     for piece in pieces:
         size = 1
@@ -306,8 +310,36 @@ def _new_atoms(schema: Schema, template: Template, bindings: list[list[tuple[str
             raise GroundingTooLarge(f"effect {pred} of {schema.op.source or schema.op.name} has {size} instances")
         meter.charge(size)
         for combo in itertools.product(*piece, *free_doms):
-            out.append(_atom(pred, args, comp_ids, touched, free_vars, combo))
+            out.append((pred, *(x if type(x) is str else combo[x[0]] if x[1] < 0 else combo[x[0]][x[1]]
+                                for x in spec)))
     return out, done
+
+
+def fluent_classifier(ops: tuple[NormalOperator, ...], const_ok):
+    """A cached test of whether a ground atom is *fluent*: it may unify (``relevance.may_unify``)
+    with an add or delete effect of one of ``ops`` (``const_ok``: ``relevance.constant_checker``).
+    Each effect is compiled once per distinct shape to its arity, its constants and its variables'
+    types by position."""
+    shapes: dict[str, dict[tuple, None]] = {}
+    for op in ops:
+        types = dict(zip(op.variables, op.var_types))
+        for e in (*op.add, *op.delete):
+            consts = tuple((i, a) for i, a in enumerate(e[1:], 1) if not is_variable(a))
+            typed = tuple((i, types.get(a, ())) for i, a in enumerate(e[1:], 1) if is_variable(a))
+            shapes.setdefault(e[0], {})[(len(e), consts, typed)] = None
+    cache: dict[Tup, bool] = {}
+
+    def fluent(atom: Tup) -> bool:
+        r = cache.get(atom)
+        if r is None:
+            n = len(atom)
+            r = any(n == arity and all(atom[i] == c for i, c in consts)
+                    and all(const_ok(atom[i], t) for i, t in typed)
+                    for arity, consts, typed in shapes.get(atom[0], ()))
+            cache[atom] = r
+        return r
+
+    return fluent
 
 
 def relaxed_reachability(task: NormalTask, schemas: list[Schema], meter: WorkMeter):
@@ -397,19 +429,7 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
     facts, bindings, rounds = relaxed_reachability(task, schemas, meter)
 
     # 2. fluent vs static atoms
-    eff_patterns: dict[str, list[tuple[Tup, dict]]] = {}
-    for op in ops:
-        types = dict(zip(op.variables, op.var_types))
-        for e in (*op.add, *op.delete):
-            eff_patterns.setdefault(e[0], []).append((e, types))
-    fluent_cache: dict[Tup, bool] = {}
-
-    def fluent(atom: Tup) -> bool:
-        r = fluent_cache.get(atom)
-        if r is None:
-            r = any(may_unify(atom, {}, p, pt, const_ok) for p, pt in eff_patterns.get(atom[0], ()))
-            fluent_cache[atom] = r
-        return r
+    fluent = fluent_classifier(ops, const_ok)
 
     static_true = {a for a in task.init if not fluent(a)}
 
@@ -425,7 +445,7 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
             continue
         for polarity, temps in ((True, s.add), (False, s.delete)):
             for pred, targs in temps:
-                touched, free_vars = _touched(s, targs)
+                touched, free_vars = touched_variables(s, targs)
                 first: dict[int, int] = {}
                 consts, repeats = [], []
                 for i, a in enumerate(targs, 1):
@@ -486,16 +506,18 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
     all_marked: list[list[bool]] = [[False] * len(bs) for bs in bindings]
     op_relevant = [False] * len(schemas)
 
+    # per schema and component: its literals with each variable replaced by its position in a
+    # binding (``var_pos``), constants kept
+    comp_lits = [[[(pred, tuple(s.var_pos[a] if isinstance(a, int) else a for a in args))
+                   for pred, args in comp.literals] for comp in s.components] for s in schemas]
+
     def mark(si: int, ci: int, bi: int) -> None:
-        if marked[si][ci][bi]:
-            return
+        """Mark binding ``bi`` of component ``ci`` relevant (the caller checked it was not) and
+        need its fluent atoms true."""
         marked[si][ci][bi] = 1
-        s = schemas[si]
         b = bindings[si][ci][bi]
-        comp = s.components[ci]
-        val = dict(zip(comp.vars, b))
-        for pred, args in comp.literals:
-            atom = (pred, *(a if isinstance(a, str) else val[a] for a in args))
+        for pred, spec in comp_lits[si][ci]:
+            atom = (pred, *(b[x] if type(x) is int else x for x in spec))
             if fluent(atom):
                 need(atom, True)
 
@@ -523,13 +545,17 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
             touched = set()
             for ci, tvars, key in keys:
                 touched.add(ci)
+                seen_ci = marked[si][ci]
                 for bi in projection(si, ci, tvars).get(key, ()):
-                    mark(si, ci, bi)
+                    if not seen_ci[bi]:
+                        mark(si, ci, bi)
             for ci in range(len(s.components)):
                 if ci not in touched and not all_marked[si][ci]:
                     all_marked[si][ci] = True
+                    seen_ci = marked[si][ci]
                     for bi in range(len(bindings[si][ci])):
-                        mark(si, ci, bi)
+                        if not seen_ci[bi]:
+                            mark(si, ci, bi)
 
     # 4. the ground task: fluent relevant atoms get ids
     table = sorted({a for a, _ in needed if fluent(a)})
@@ -542,13 +568,13 @@ def ground(task: NormalTask, ops: tuple[NormalOperator, ...], meter: WorkMeter) 
         comps: list[GroundComponent] = []
         for ci, comp in enumerate(s.components):
             vals, masks, ids_ = [], [], []
+            lits = comp_lits[si][ci]
             for bi, b in enumerate(bindings[si][ci]):
                 if not marked[si][ci][bi]:
                     continue
-                val = dict(zip(comp.vars, b))
                 ids = []
-                for pred, args in comp.literals:
-                    atom = (pred, *(a if isinstance(a, str) else val[a] for a in args))
+                for pred, spec in lits:
+                    atom = (pred, *(b[x] if type(x) is int else x for x in spec))
                     i = atom_id.get(atom)
                     if i is not None:
                         ids.append(i)

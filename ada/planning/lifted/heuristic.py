@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import itertools
 
-from ada.planning.lifted.grounding import GroundTask
+from ada.planning.lifted.grounding import GroundTask, Schema, instance_spec, touched_variables
 
 INF = float("inf")
 
@@ -77,6 +77,10 @@ class FFHeuristic:
         # ((component, position), (component, position)) pairs
         cross_neq: dict[int, tuple[tuple[tuple[int, int], tuple[int, int]], ...]] = {}
 
+        atom_id = task.atom_id
+        mask_bits = bin(task.relevant_add_mask)[:1:-1]
+        relevant_add = [c == "1" for c in mask_bits] + [False] * (n_atoms - len(mask_bits))
+
         def new_node(and_node: bool, w: int = 0) -> int:
             parents.append([])
             n_children.append(0)
@@ -103,7 +107,7 @@ class FFHeuristic:
             for ci, comp in enumerate(gop.components):
                 nodes = []
                 deletes, adds = _templates(s, comp.vars)
-                eats = _consumer(deletes, adds, comp.vars, task.atom_id) if deletes else None
+                eats = _consumer(deletes, adds, s, task.atom_id) if deletes else None
                 for vals, ids in zip(comp.values, comp.atom_ids):
                     if len(ids) == 1:
                         b = ids[0]
@@ -132,10 +136,9 @@ class FFHeuristic:
                 if node is None:
                     index = proj_index.get((ci, tvars))
                     if index is None:
-                        comp = gop.components[ci]
-                        positions = [comp.vars.index(v) for v in tvars]
+                        positions = [s.var_pos[v] for v in tvars]
                         index = proj_index[(ci, tvars)] = {}
-                        for bi, vals in enumerate(comp.values):
+                        for bi, vals in enumerate(gop.components[ci].values):
                             index.setdefault(tuple(vals[p] for p in positions), []).append(bind_nodes[ci][bi])
                     members = index.get(key, [])
                     if len(members) == 1:
@@ -147,52 +150,45 @@ class FFHeuristic:
                     proj_nodes[k] = node
                 return node
 
+            n_comp = len(gop.components)
+            w_eff = 0 if s.op.is_goal else 1
             for pred, args in s.add:
-                touched: dict[int, list[int]] = {}
-                free_vars: list[int] = []
-                for a in args:
-                    if isinstance(a, int):
-                        c = s.var_comp[a]
-                        if c == -1:
-                            if a not in free_vars:
-                                free_vars.append(a)
-                        elif a not in touched.setdefault(c, []):
-                            touched[c].append(a)
+                touched, free_vars = touched_variables(s, args)
                 comp_ids = list(touched)
                 keysets = []
                 for c in comp_ids:
                     comp = gop.components[c]
-                    positions = [comp.vars.index(v) for v in touched[c]]
+                    positions = [s.var_pos[v] for v in touched[c]]
                     keysets.append(list(dict.fromkeys(tuple(b[p] for p in positions) for b in comp.values)))
+                spec = instance_spec(args, comp_ids, touched, free_vars)
+                # per component: the index of its key in combo and its touched variables, or None
+                slots = [(comp_ids.index(ci), tuple(touched[ci])) if ci in touched else None for ci in range(n_comp)]
+                constrained = tuple(ci in touched for ci in range(n_comp))
                 for combo in itertools.product(*keysets, *(s.domains[v] for v in free_vars)):
-                    value: dict[int, str] = {}
-                    for c, key in zip(comp_ids, combo):
-                        value.update(zip(touched[c], key))
-                    value.update(zip(free_vars, combo[len(comp_ids):]))
-                    atom = (pred, *(a if isinstance(a, str) else value[a] for a in args))
-                    aid = task.atom_id.get(atom)
-                    if aid is None or not (task.relevant_add_mask >> aid) & 1:
+                    atom = (pred, *(x if type(x) is str else combo[x[0]] if x[1] < 0 else combo[x[0]][x[1]]
+                                    for x in spec))
+                    aid = atom_id.get(atom)
+                    if aid is None or not relevant_add[aid]:
                         continue
-                    e = new_node(True, 0 if s.op.is_goal else 1)
+                    e = new_node(True, w_eff)
                     children = []
-                    constrained = []
-                    for ci in range(len(gop.components)):
-                        if ci in touched:
-                            key = tuple(value[v] for v in touched[ci])
-                            ch = proj(ci, tuple(touched[ci]), key)
-                            constrained.append(True)
-                        else:
-                            ch = proj(ci, (), ())
-                            constrained.append(False)
+                    for ci, slot in enumerate(slots):
+                        k = (ci, (), ()) if slot is None else (ci, slot[1], combo[slot[0]])
+                        ch = proj_nodes.get(k)
+                        if ch is None:
+                            ch = proj(*k)
                         children.append(ch)
-                        edge(ch, e)
+                        parents[ch].append(e)
+                    n_children[e] = n_comp
                     if not children:
                         sources.append(e)
-                    edge(e, aid)
-                    eff_info[e] = (oi, tuple(children), tuple(constrained))
-        self.parents = [tuple(p) for p in parents]
+                    parents[e].append(aid)
+                    n_children[aid] += 1
+                    eff_info[e] = (oi, tuple(children), constrained)
+        self.parents = parents
         # the same, with OR parents encoded as ~p (one sign test instead of a lookup per edge)
-        self._signed_parents = [tuple(q if is_and[q] else ~q for q in p) for p in parents]
+        signed = [q if a else ~q for q, a in enumerate(is_and)]
+        self._signed_parents = [tuple(map(signed.__getitem__, p)) for p in parents]
         self.n_children = n_children
         self.weight = weight
         self.is_and = is_and
@@ -206,7 +202,7 @@ class FFHeuristic:
         for child, ps in enumerate(parents):
             for p in ps:
                 kids[p].append(child)
-        self.children = [tuple(k) for k in kids]
+        self.children = kids
         self.sources = sources
         self.n_nodes = len(parents)
         self.goal = task.goal_id
@@ -428,19 +424,22 @@ def _templates(schema, comp_vars) -> tuple[tuple, tuple]:
     )
 
 
-def _consumer(deletes, adds, comp_vars, atom_id):
+def _consumer(deletes, adds, schema: Schema, atom_id):
     """A function of one binding of a component (its values and fluent atom ids): the atoms of
     it that the operator deletes and does not re-add (``deletes``/``adds``: the component's effect
-    templates, ``_templates``)."""
-    pos = {v: i for i, v in enumerate(comp_vars)}
+    templates, ``_templates``, whose variables are all the component's: ``schema.var_pos`` gives
+    their positions in its bindings)."""
+    pos = schema.var_pos
 
     def compile_(templates):  # an int: a position in the binding; a str: a constant
         return [(pred, tuple(pos[a] if isinstance(a, int) else a for a in args)) for pred, args in templates]
 
-    dels, adds_ = compile_(deletes), compile_(adds)
+    dels = compile_(deletes)
+    deleted_preds = {pred for pred, _ in deletes}
+    adds_ = compile_(t for t in adds if t[0] in deleted_preds)  # only these can re-add a deleted atom
 
     def eaten(values, ids) -> tuple[int, ...]:
-        added = {(pred, *(values[x] if type(x) is int else x for x in spec)) for pred, spec in adds_}
+        added = {(pred, *(values[x] if type(x) is int else x for x in spec)) for pred, spec in adds_} if adds_ else ()
         out = []
         for pred, spec in dels:
             atom = (pred, *(values[x] if type(x) is int else x for x in spec))

@@ -41,27 +41,33 @@ def _any_constant(_const: str, _types: tuple[str, ...]) -> bool:
     return True
 
 
-def _may_add(pattern: Tup, adds: Adds) -> bool:
+def _may_add(pattern: Tup, adds: Adds, memo: dict) -> bool:
     """Whether an add effect may make an instance of ``pattern`` (constants must match; types are
-    not consulted)."""
-    return any(may_unify(e, {}, pattern, {}, _any_constant) for e in adds.get(pattern[0], ()))
+    not consulted). ``memo`` caches the answer by the pattern's shape (predicate and constants by
+    position: all the answer depends on)."""
+    shape = tuple(None if is_variable(a) else a for a in pattern)
+    r = memo.get(shape)
+    if r is None:
+        r = memo[shape] = any(may_unify(e, {}, pattern, {}, _any_constant) for e in adds.get(pattern[0], ()))
+    return r
 
 
-def _domain(op: NormalOperator, i: int, task: NormalTask, adds: Adds) -> frozenset[str]:
+def _domain(op: NormalOperator, i: int, task: NormalTask, adds: Adds, memo: dict) -> frozenset[str]:
     var = op.variables[i]
     dom = set(task.objects_of_types(op.var_types[i]))
     for lit in op.pos:
         args = lit[1:]
         if var not in args or any(is_variable(a) and a != var for a in args):
             continue
-        if _may_add(lit, adds):
+        if _may_add(lit, adds, memo):
             continue
         dom = {o for o in dom if (lit[0], *(o if a == var else a for a in args)) in task.init}
     return frozenset(dom)
 
 
-def never_applicable(op: NormalOperator, task: NormalTask, adds: Adds | None = None) -> bool:
-    """Whether ``op``'s inequalities between variables cannot all hold in ``task``'s objects."""
+def never_applicable(op: NormalOperator, task: NormalTask, adds: Adds | None = None, memo: dict | None = None) -> bool:
+    """Whether ``op``'s inequalities between variables cannot all hold in ``task``'s objects
+    (``adds``: :func:`_adds_by_predicate` of the task, ``memo``: a dict shared by calls on it)."""
     if not op.neq:
         return False
     index = {v: i for i, v in enumerate(op.variables)}
@@ -75,8 +81,10 @@ def never_applicable(op: NormalOperator, task: NormalTask, adds: Adds | None = N
         return False
     if adds is None:
         adds = _adds_by_predicate(task)
+    if memo is None:
+        memo = {}
     constrained = sorted({i for i, _ in differ})
-    domains = {i: _domain(op, i, task, adds) for i in constrained}
+    domains = {i: _domain(op, i, task, adds, memo) for i in constrained}
     for d in sorted({domains[i] for i in constrained}, key=lambda s: (len(s), sorted(s))):
         inside = [i for i in constrained if domains[i] <= d]
         if len(inside) <= len(d):
@@ -94,7 +102,8 @@ def never_applicable(op: NormalOperator, task: NormalTask, adds: Adds | None = N
 def prune_never_applicable(task: NormalTask) -> NormalTask:
     """``task`` without the operators :func:`never_applicable` proves dead (goal operators included)."""
     adds = _adds_by_predicate(task)
-    kept = tuple(o for o in task.operators if not never_applicable(o, task, adds))
+    memo: dict = {}
+    kept = tuple(o for o in task.operators if not never_applicable(o, task, adds, memo))
     if len(kept) == len(task.operators):
         return task
     return NormalTask(kept, task.objects, task.init, task.is_subtype, task._typed)
