@@ -439,22 +439,111 @@ RECIPES = """
 """
 
 
-def test_consumption_counting_produces_a_consumed_resource_once_per_consumer():
-    # the sword and the arrow each eat a stick: the delete relaxation lets one stick (one chop, one
-    # carve) serve both (h_FF = 4); consumption counting produces a second one down to its raw
+RECIPES_LONG = RECIPES.replace("(domain recipes)", "(domain recipes-long)").replace(
+    "(raw ?x - thing) (wood ?x - thing)", "(raw ?x - thing) (log ?x - thing) (wood ?x - thing)").replace(
+    ":effect (and (wood ?x) (not (raw ?x))))",
+    ":effect (and (log ?x) (not (raw ?x))))\n  (:action saw :parameters (?x - thing)"
+    " :precondition (and (log ?x)) :effect (and (wood ?x) (not (log ?x))))")
+"""RECIPES with a longer way to a stick: raw, log (chop), wood (saw), stick (carve)."""
+
+
+@pytest.mark.parametrize("domain, init, want, length", [
+    # the sword and the arrow each eat a stick: the delete relaxation lets one stick (one chop,
+    # one carve) serve both (h_FF = 4); consumption counting produces a second one down to its raw
     # material (h_cc = 6 = the real plan's length; h_1 too here: one repair level suffices)
-    d = parse_domain(RECIPES)
-    p = parse_problem("(define (problem r) (:domain recipes) (:objects a b - thing) (:init (raw a) (raw b))"
+    (RECIPES, "(raw a) (raw b)", (4, 6, 6), 6),
+    # one stick in hand, a raw thing three steps from a second one: the goal's h_add is 2 (forge
+    # and fletch with the same stick), so the propagation stops before the second stick has a cost
+    # (3); h_cc resumes it and pays for that stick (2 + 3 = 5, the real plan's length), h_FF and
+    # h_1 (a repair bounded by the goal's cost) keep 2. Before 2026-12-24 h_cc said 2 as well.
+    (RECIPES_LONG, "(stick a) (raw b)", (2, 2, 5), 5),
+])
+def test_consumption_counting_produces_a_consumed_resource_once_per_consumer(domain, init, want, length):
+    d = parse_domain(domain)
+    p = parse_problem(f"(define (problem r) (:domain {d.name}) (:objects a b - thing) (:init {init})"
                       " (:goal (and (arrow))))")
-    assert _heuristic_at(d, p) == (4, 6, 6)
+    assert _heuristic_at(d, p) == want
     res = LiftedPlanner().plan(d, p)
-    assert res.solved and len(res.plan) == 6 and validate_plan(d, p, res.plan).valid
-    # one raw thing only: a second stick cannot be made; h_cc still finite (it is not a dead-end
-    # test), and the search proves the task unsolvable
+    assert res.solved and len(res.plan) == length and validate_plan(d, p, res.plan).valid
+
+
+def test_consumption_counting_is_not_a_dead_end_test():
+    # one raw thing only: a second stick cannot be made; h_cc still finite, and the search proves
+    # the task unsolvable
+    d = parse_domain(RECIPES)
     p1 = parse_problem("(define (problem r) (:domain recipes) (:objects a - thing) (:init (raw a))"
                        " (:goal (and (arrow))))")
     assert _heuristic_at(d, p1) != float("inf")
     assert LiftedPlanner().plan(d, p1).status is PlanStatus.UNSOLVABLE
+
+
+def _ground(domain: Domain, problem: Problem):
+    from ada.planning.budget import WorkMeter
+    from ada.planning.lifted.grounding import ground
+    from ada.planning.lifted.normalize import normalize
+    from ada.planning.lifted.pigeonhole import prune_never_applicable
+    from ada.planning.lifted.relevance import relevant_operators
+
+    task = prune_never_applicable(normalize(domain, problem))
+    gtask = ground(task, relevant_operators(task), WorkMeter("grounding", 10**9, float("inf")))
+    return gtask if gtask.goal_id >= 0 else None
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1))
+def test_resumed_propagation_gives_what_a_complete_one_gives(seed):
+    """h_cc computes costs above the goal's only when it needs them (``heuristic._Rest``): its
+    value must equal the one computed after propagating every cost first, on states along random
+    walks; and the portfolio's other members must not depend on whether h_cc ran before them."""
+    from ada.planning.lifted import heuristic as H
+
+    rng = random.Random(seed)
+    domain, problem = random_task(rng) if rng.random() < 0.3 else _recipe_task(rng)
+    complete_run = H._Rest.run
+    for state in _walk_states(domain, problem, rng, 6):
+        gtask = _ground(domain, Problem(problem.name, problem.domain_name, problem.objects, state, problem.goal))
+        if gtask is None:
+            continue
+        lazy = H.FFHeuristic(gtask, levels=(2,)).evaluate(gtask.init_mask)
+        try:
+            H._Rest.run = lambda self, goal, last=H.INF: complete_run(self, -1, last)  # never stop at the goal
+            complete = H.FFHeuristic(gtask, levels=(2,)).evaluate(gtask.init_mask)
+        finally:
+            H._Rest.run = complete_run
+        assert lazy == complete
+        default = H.FFHeuristic(gtask).evaluate(gtask.init_mask)
+        if default[0] != H.INF:
+            reordered = H.FFHeuristic(gtask, levels=(2, 1, 0)).evaluate(gtask.init_mask)[0]
+            assert reordered == tuple(reversed(default[0]))
+
+
+RECIPES_DRY = RECIPES_LONG.replace("recipes-long", "recipes-dry").replace(
+    "(sword) (arrow))", "(sword) (arrow) (wet ?x - thing) (damp ?x - thing) (dry ?x - thing))").replace(
+    ":precondition (and (stick ?x))", ":precondition (and (stick ?x) (dry ?x))").replace(
+    ":precondition (and (stick ?x) (sword))", ":precondition (and (stick ?x) (dry ?x) (sword))").replace(
+    "(:action chop", "(:action wring :parameters (?x - thing) :precondition (and (wet ?x))"
+    " :effect (and (damp ?x) (not (wet ?x))))\n  (:action air :parameters (?x - thing)"
+    " :precondition (and (damp ?x)) :effect (and (dry ?x) (not (damp ?x))))\n  (:action chop")
+"""RECIPES_LONG where forging and fletching also need the stick dry (two steps from wet): a
+binding of two atoms whose cost is a sum, so an alternative's cost can be final before a cheaper
+one's is computed."""
+
+
+def _recipe_task(rng: random.Random) -> tuple[Domain, Problem]:
+    """RECIPES_LONG or RECIPES_DRY with a random stock — one stick and things raw, logs, wood or
+    sticks, wet, damp or dry — and a random goal: a second supply often costs more than the rest
+    of the plan."""
+    dry = rng.random() < 0.5
+    d = parse_domain(RECIPES_DRY if dry else RECIPES_LONG)
+    names = [f"t{i}" for i in range(rng.randint(2, 4))]
+    facts = [f"({'stick' if i == 0 else rng.choice(['raw', 'raw', 'log', 'wood', 'stick'])} {n})"
+             for i, n in enumerate(names)]
+    if dry:
+        facts += [f"({rng.choice(['wet', 'damp', 'dry'])} {n})" for n in names]
+    goal = rng.choice(["(arrow)", "(arrow)", "(sword)", "(arrow) (sword)"])
+    p = parse_problem(f"(define (problem r) (:domain {d.name}) (:objects {' '.join(names)} - thing)"
+                      f" (:init {' '.join(facts)}) (:goal (and {goal})))")
+    return d, p
 
 
 def test_the_default_portfolio_is_h_ff_h_1_and_consumption_counting():

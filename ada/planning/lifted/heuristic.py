@@ -18,12 +18,18 @@ already consumed binding may take (``_extract``'s ``level``):
   relaxed-plan action deletes (consumes) is not used again by another consumer when an uneaten
   binding of the same projection is true now or already achieved;
 - ``h_1`` (level 1): may also pay for one not-yet-achieved alternative per consumer, outside
-  sub-plans that are themselves such repairs (the second heuristic of earlier versions);
+  sub-plans that are themselves such repairs (the second heuristic of earlier versions) — among
+  the alternatives whose cost the propagation had reached when the goal's cost became final
+  (about the goal's cost at most): a bounded repair;
 - ``h_cc`` (level 2, consumption counting): every consumer of a consumed binding gets its own
-  supply — a free alternative if there is one, else the cheapest uneaten binding, whose relaxed
-  sub-plan is extracted under the same rule. A recipe chain whose product two consumers eat (a
-  stick for the sword and another for the arrow) is then counted twice, down to its raw
-  materials; the delete relaxation counts it once.
+  supply — a free alternative if there is one, else the cheapest uneaten binding by its ``h_add``
+  cost, whose relaxed sub-plan is extracted under the same rule. A recipe chain whose product two
+  consumers eat (a stick for the sword and another for the arrow) is then counted twice, down to
+  its raw materials; the delete relaxation counts it once. The propagation stops when the goal's
+  cost is final, so the second supply — often dearer than the whole rest of the plan — has no
+  cost yet: h_cc then resumes the propagation bucket by bucket (``_Rest``) until the cheapest
+  alternative is known. (Before 2026-12-24 it took such alternatives for unreachable and kept the
+  eaten binding, counting the stick once; ``docs/planner.md``, "Pipeline", step 6.)
 
 The search alternates ``PORTFOLIO`` = (h_FF, h_1, h_cc) (``search.py``), a portfolio in the way
 LAMA alternates h_FF with landmarks: h_FF and h_1 under-count chains of consumed resources, h_cc
@@ -61,6 +67,7 @@ class FFHeuristic:
         """Which relaxed plans ``evaluate`` returns (``_extract`` levels; the first gives the helpful
         atoms). Default: the portfolio (h_FF, h_1, h_cc); ``dual=False``: h_FF alone."""
         self.dual = len(self.levels) > 1
+        self._order = sorted(range(len(self.levels)), key=lambda j: self.levels[j] >= 2)
         n_atoms = len(task.atoms)
         parents: list[list[int]] = [[] for _ in range(n_atoms)]
         n_children: list[int] = [0] * n_atoms
@@ -222,7 +229,7 @@ class FFHeuristic:
         best: list[int] = [-1] * n
         remaining = self.n_children[:]
         acc = [0] * n
-        signed, weight = self._signed_parents, self.weight
+        weight = self.weight
         # integer costs: a bucket queue (generalised Dijkstra; OR nodes inherit their child's cost)
         first: list[int] = []
         bits = bin(state)[:1:-1]
@@ -239,47 +246,21 @@ class FFHeuristic:
                 buckets.append([])
             buckets[c].append(s)
         goal = self.goal
-        cur = 0
-        done = False
-        while cur < len(buckets) and not done:
-            bucket = buckets[cur]
-            k = 0
-            while k < len(bucket):
-                node = bucket[k]
-                k += 1
-                if cost[node] != cur:
-                    continue
-                if node == goal:
-                    done = True
-                    break
-                for p in signed[node]:
-                    if p >= 0:  # AND node: all children needed
-                        a = acc[p] + cur
-                        acc[p] = a
-                        r = remaining[p] - 1
-                        remaining[p] = r
-                        if r == 0:
-                            cp = a + weight[p]
-                            if cp < cost[p]:
-                                cost[p] = cp
-                                while len(buckets) <= cp:
-                                    buckets.append([])
-                                buckets[cp].append(p)
-                    else:  # OR node: its first child popped is its cheapest
-                        p = ~p
-                        if cur < cost[p]:
-                            cost[p] = cur
-                            best[p] = node
-                            bucket.append(p)
-            cur += 1
+        rest = _Rest(self, cost, best, remaining, acc, buckets)
+        rest.run(goal)
         if cost[goal] == INF:
             return INF, 0
-        h0, helpful = self._extract(cost, best, self.levels[0])
+        levels = self.levels
         if not self.dual:
-            return h0, helpful
-        return (h0, *(self._extract(cost, best, lv)[0] for lv in self.levels[1:])), helpful
+            return self._extract(cost, best, levels[0], rest)
+        # h_cc's extractions last: they may compute costs above the goal's, which the others must
+        # not see (each relaxed plan depends on the state alone, not on the portfolio's order)
+        out: list = [None] * len(levels)
+        for j in self._order:
+            out[j] = self._extract(cost, best, levels[j], rest)
+        return tuple(r[0] for r in out), out[0][1]
 
-    def _extract(self, cost: list[float], best: list[int], level: int) -> tuple[int, int]:
+    def _extract(self, cost: list[float], best: list[int], level: int, rest: "_Rest | None" = None) -> tuple[int, int]:
         """(relaxed plan length, helpful-atom mask) from the best supporters.
 
         Consumption-aware: a binding whose atoms a relaxed-plan action deletes (a stick eaten by a
@@ -290,7 +271,9 @@ class FFHeuristic:
         other binding (its relaxed sub-plan is extracted) outside sub-plans that are themselves
         such repairs, inside them only free alternatives (h_1); 2 pays everywhere, recursively
         (h_cc, consumption counting: a consumed resource is produced once per consumer, down to
-        its raw materials)."""
+        its raw materials), for the cheapest alternative by its ``h_add`` cost — computing costs
+        above the goal's through ``rest`` when it needs them. The inequality repair below takes the
+        cheapest compatible binding under the same rule."""
         weight, is_and = self.weight, self.is_and
         goal = self.goal
         eff_info = self.eff_info
@@ -330,21 +313,29 @@ class FFHeuristic:
                     b = best[ch]
                     cb = cons.get((oi, ci, b))
                     if cb and not eaten.isdisjoint(cb):
-                        alt, alt_key = -1, None
                         options = alts.get((oi, ci, ch))
                         if options is None:
                             options = alts[(oi, ci, ch)] = tuple((m, cons.get((oi, ci, m), ())) for m in children_of[ch])
-                        for m, em in options:
-                            cm = cost[m]
-                            if cm == INF:
-                                continue
-                            if em and not eaten.isdisjoint(em):
-                                continue
-                            k = (0 if cm == 0 or m in seen else 1, cm)
-                            if k[0] > (1 if level >= 2 else (0 if repaired else level)):
-                                continue
-                            if alt_key is None or k < alt_key:
-                                alt, alt_key = m, k
+                        limit = 1 if level >= 2 else (0 if repaired else level)  # 1: may pay
+                        while True:
+                            alt, alt_key = -1, None
+                            for m, em in options:
+                                cm = cost[m]
+                                if cm == INF:
+                                    continue
+                                if em and not eaten.isdisjoint(em):
+                                    continue
+                                k = (0 if cm == 0 or m in seen else 1, cm)
+                                if k[0] > limit:
+                                    continue
+                                if alt_key is None or k < alt_key:
+                                    alt, alt_key = m, k
+                            # h_cc pays for the cheapest alternative: a free one, or one whose cost
+                            # is known to be minimal (costs up to its own all computed)
+                            if (level < 2 or rest is None
+                                    or (alt >= 0 and (alt_key[0] == 0 or alt_key[1] <= rest.known))
+                                    or not rest.advance()):
+                                break
                         if alt >= 0:
                             b = alt
                             r = r or alt_key[0] > 0
@@ -353,17 +344,22 @@ class FFHeuristic:
                     # satisfies them, else take the cheapest binding of the projection that does
                     vals = _compatible(bvals.get((oi, ci, b), ()), ci, pairs, picked)
                     if vals is None and not (ch < n_atoms or is_and[ch]):
-                        alt, alt_key, alt_vals = -1, None, None
-                        for m in children_of[ch]:
-                            cm = cost[m]
-                            if cm == INF:
-                                continue
-                            mv = _compatible(bvals.get((oi, ci, m), ()), ci, pairs, picked)
-                            if mv is None:
-                                continue
-                            k = (0 if cm == 0 or m in seen else 1, cm)
-                            if alt_key is None or k < alt_key:
-                                alt, alt_key, alt_vals = m, k, mv
+                        while True:
+                            alt, alt_key, alt_vals = -1, None, None
+                            for m in children_of[ch]:
+                                cm = cost[m]
+                                if cm == INF:
+                                    continue
+                                mv = _compatible(bvals.get((oi, ci, m), ()), ci, pairs, picked)
+                                if mv is None:
+                                    continue
+                                k = (0 if cm == 0 or m in seen else 1, cm)
+                                if alt_key is None or k < alt_key:
+                                    alt, alt_key, alt_vals = m, k, mv
+                            if (level < 2 or rest is None
+                                    or (alt >= 0 and (alt_key[0] == 0 or alt_key[1] <= rest.known))
+                                    or not rest.advance()):
+                                break
                         if alt >= 0:
                             b, vals = alt, alt_vals
                             r = r or alt_key[0] > 0
@@ -389,6 +385,68 @@ class FFHeuristic:
                 for p in parents[node]:
                     helpful |= 1 << p
         return sum(len(g) for g in chosen.values()), helpful
+
+
+class _Rest:
+    """The bucket queue of one evaluation, resumable: ``run(goal)`` stops where the goal pops (its
+    cost is then known, and so is every cost below it: ``known``); ``advance()`` completes the next
+    bucket, so costs above the goal's are computed only when a relaxed plan asks for them. Every
+    finite cost set is final (an OR node's when its first child pops, an AND node's when its last
+    one does), and a node whose cost is ``<= known`` has it; the other nodes are ``INF`` or final."""
+
+    __slots__ = ("h", "cost", "best", "remaining", "acc", "buckets", "cur", "k", "known")
+
+    def __init__(self, h: "FFHeuristic", cost, best, remaining, acc, buckets) -> None:
+        self.h, self.cost, self.best, self.remaining, self.acc, self.buckets = h, cost, best, remaining, acc, buckets
+        self.cur = self.k = 0
+        self.known: float = -1
+
+    def run(self, goal: int, last: float = INF) -> None:
+        """Propagate until ``goal`` pops (it stays first to resume from) or bucket ``last`` is done."""
+        cost, best, remaining, acc, buckets = self.cost, self.best, self.remaining, self.acc, self.buckets
+        signed, weight = self.h._signed_parents, self.h.weight
+        cur, k = self.cur, self.k
+        while cur < len(buckets) and cur <= last:
+            bucket = buckets[cur]
+            while k < len(bucket):
+                node = bucket[k]
+                if cost[node] != cur:
+                    k += 1
+                    continue
+                if node == goal:
+                    self.cur, self.k, self.known = cur, k, cur - 1
+                    return
+                k += 1
+                for p in signed[node]:
+                    if p >= 0:  # AND node: all children needed
+                        a = acc[p] + cur
+                        acc[p] = a
+                        r = remaining[p] - 1
+                        remaining[p] = r
+                        if r == 0:
+                            cp = a + weight[p]
+                            if cp < cost[p]:
+                                cost[p] = cp
+                                while len(buckets) <= cp:
+                                    buckets.append([])
+                                buckets[cp].append(p)
+                    else:  # OR node: its first child popped is its cheapest
+                        p = ~p
+                        if cur < cost[p]:
+                            cost[p] = cur
+                            best[p] = node
+                            bucket.append(p)
+            cur += 1
+            k = 0
+        self.cur, self.k = cur, 0
+        self.known = cur - 1 if cur < len(buckets) else INF
+
+    def advance(self) -> bool:
+        """Complete the next bucket; False when every reachable cost was already known."""
+        if self.known == INF:
+            return False
+        self.run(-1, self.cur)
+        return True
 
 
 def _compatible(options, ci, pairs, picked):
