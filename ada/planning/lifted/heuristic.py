@@ -29,7 +29,7 @@ already consumed binding may take (``_extract``'s ``level``):
   cost is final, so the second supply — often dearer than the whole rest of the plan — has no
   cost yet: h_cc then resumes the propagation bucket by bucket (``_Rest``) until the cheapest
   alternative is known. (Before 2026-12-24 it took such alternatives for unreachable and kept the
-  eaten binding, counting the stick once; ``docs/planner.md``, "Pipeline", step 6.)
+  eaten binding, counting the stick once; ``docs/planner.md``, "Pipeline", step 5.)
 
 The search alternates ``PORTFOLIO`` = (h_FF, h_1, h_cc) (``search.py``), a portfolio in the way
 LAMA alternates h_FF with landmarks: h_FF and h_1 under-count chains of consumed resources, h_cc
