@@ -35,6 +35,9 @@ SMOKES = [
     ("planner_budgets.py", ["--quick"], True,
      [rf"^reference {b} \(ground truth\)\s+3\s+3\s+0\s+0\s+0\s" for b in ("mining", "crafting", "compositional")]
      + [r"safety-net hits: 0"]),
+    # the compiled propagation gives every evaluation the reference gives
+    ("propagation.py", ["--limit", "2", "--benchmarks", "crafting"], True,
+     [rf"^crafting\s+2\s+\d+\s+{N}\s+{N}\s+{N}\s+{N}\s+{N}\s+{N}\s+0$"]),
     ("llm_seam_concurrency.py", ["--quick"], False,
      [r"^\s+8\s+[\d.]+\s+[\d.]+x\s.*\byes$", r"result: identical responses, cache, cassette and accounting"]),
 ]

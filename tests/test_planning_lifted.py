@@ -489,32 +489,52 @@ def _ground(domain: Domain, problem: Problem):
     return gtask if gtask.goal_id >= 0 else None
 
 
+@pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.integers(0, 2**32 - 1))
-def test_resumed_propagation_gives_what_a_complete_one_gives(seed):
-    """h_cc computes costs above the goal's only when it needs them (``heuristic._Rest``): its
+@given(seed=st.integers(0, 2**32 - 1))
+def test_resumed_propagation_gives_what_a_complete_one_gives(compiled, seed):
+    """h_cc computes costs above the goal's only when it needs them (``propagation.py``): its
     value must equal the one computed after propagating every cost first, on states along random
     walks; and the portfolio's other members must not depend on whether h_cc ran before them."""
     from ada.planning.lifted import heuristic as H
+    from ada.planning.lifted import propagation as P
 
     rng = random.Random(seed)
     domain, problem = random_task(rng) if rng.random() < 0.3 else _recipe_task(rng)
-    complete_run = H._Rest.run
+    cls = P.CompiledPropagation if compiled else P.PythonPropagation
+    lazy_run = cls.run
     for state in _walk_states(domain, problem, rng, 6):
         gtask = _ground(domain, Problem(problem.name, problem.domain_name, problem.objects, state, problem.goal))
         if gtask is None:
             continue
-        lazy = H.FFHeuristic(gtask, levels=(2,)).evaluate(gtask.init_mask)
+        lazy = H.FFHeuristic(gtask, levels=(2,), compiled=compiled).evaluate(gtask.init_mask)
         try:
-            H._Rest.run = lambda self, goal, last=H.INF: complete_run(self, -1, last)  # never stop at the goal
-            complete = H.FFHeuristic(gtask, levels=(2,)).evaluate(gtask.init_mask)
+            cls.run = lambda self, goal, last=H.INF: lazy_run(self, -1, last)  # never stop at the goal
+            complete = H.FFHeuristic(gtask, levels=(2,), compiled=compiled).evaluate(gtask.init_mask)
         finally:
-            H._Rest.run = complete_run
+            cls.run = lazy_run
         assert lazy == complete
-        default = H.FFHeuristic(gtask).evaluate(gtask.init_mask)
+        default = H.FFHeuristic(gtask, compiled=compiled).evaluate(gtask.init_mask)
         if default[0] != H.INF:
-            reordered = H.FFHeuristic(gtask, levels=(2, 1, 0)).evaluate(gtask.init_mask)[0]
+            reordered = H.FFHeuristic(gtask, levels=(2, 1, 0), compiled=compiled).evaluate(gtask.init_mask)[0]
             assert reordered == tuple(reversed(default[0]))
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1))
+def test_compiled_and_reference_propagation_give_the_same_heuristic(seed):
+    """The portfolio's values and helpful atoms do not depend on which propagation computed the
+    costs (``propagation.py``), on states along random walks."""
+    from ada.planning.lifted import heuristic as H
+
+    rng = random.Random(seed)
+    domain, problem = random_task(rng) if rng.random() < 0.3 else _recipe_task(rng)
+    for state in _walk_states(domain, problem, rng, 6):
+        gtask = _ground(domain, Problem(problem.name, problem.domain_name, problem.objects, state, problem.goal))
+        if gtask is None:
+            continue
+        ref = H.FFHeuristic(gtask, compiled=False).evaluate(gtask.init_mask)
+        assert H.FFHeuristic(gtask, compiled=True).evaluate(gtask.init_mask) == ref
 
 
 RECIPES_DRY = RECIPES_LONG.replace("recipes-long", "recipes-dry").replace(

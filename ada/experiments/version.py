@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import hashlib
 import re
 from functools import lru_cache
 from pathlib import Path
 
 from ada import __version__
-
-PACKAGE_ROOT = Path(__file__).resolve().parents[1]
+from ada.sources import PACKAGE_ROOT, sources_digest
 
 PRESENTATION_ONLY = frozenset({
     "cli.py", "cli_learn.py", "experiments/cli.py", "experiments/report.py", "experiments/plots.py", "experiments/render.py",
@@ -22,13 +20,8 @@ PRESENTATION_ONLY = frozenset({
 def code_version() -> str:
     """``<ada version>+<sha256 of the package's sources>`` (sorted paths and bytes of ``ada/**/*.py``,
     without the presentation-only modules): any edit that may change a result changes it."""
-    h = hashlib.sha256()
-    for p in sorted(PACKAGE_ROOT.rglob("*.py")):
-        rel = p.relative_to(PACKAGE_ROOT).as_posix()
-        if rel in PRESENTATION_ONLY:
-            continue
-        h.update(rel.encode() + b"\0" + p.read_bytes() + b"\0")
-    return f"{__version__}+{h.hexdigest()[:16]}"
+    files = (p for p in PACKAGE_ROOT.rglob("*.py") if p.relative_to(PACKAGE_ROOT).as_posix() not in PRESENTATION_ONLY)
+    return f"{__version__}+{sources_digest(files)[:16]}"
 
 
 STAMP = re.compile(r"code version `([^`]+)`")

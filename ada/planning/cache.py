@@ -22,11 +22,12 @@ from pathlib import Path
 from ada.core.domain import Domain
 from ada.core.problem import Plan, PlanStep, Problem
 from ada.planning.base import Planner, PlanResult, PlanStatus
+from ada.sources import PACKAGE_ROOT, sources_digest
 
 _CACHEABLE = (PlanStatus.SOLVED, PlanStatus.UNSOLVABLE, PlanStatus.LIMIT)
 
 
-_CODE = Path(__file__).resolve().parents[1]
+_CODE = PACKAGE_ROOT
 _PLANNING_SOURCES = ("core", "planning")
 """The packages (under ``ada/``) whose code decides a planner's result: the task model and its
 PDDL text, and the planners."""
@@ -36,11 +37,7 @@ PDDL text, and the planners."""
 def planning_code_version() -> str:
     """sha256 (16 hex digits) of the sorted paths and bytes of ``ada/core/**/*.py`` and
     ``ada/planning/**/*.py``: any edit that may change which plan a planner returns changes it."""
-    h = hashlib.sha256()
-    for sub in _PLANNING_SOURCES:
-        for p in sorted((_CODE / sub).rglob("*.py")):
-            h.update(p.relative_to(_CODE).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
-    return h.hexdigest()[:16]
+    return sources_digest((p for sub in _PLANNING_SOURCES for p in (_CODE / sub).rglob("*.py")), _CODE)[:16]
 
 
 def plan_key(planner_name: str, domain: Domain, problem: Problem) -> str:

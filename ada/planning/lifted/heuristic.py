@@ -27,7 +27,7 @@ already consumed binding may take (``_extract``'s ``level``):
   consumers eat (a stick for the sword and another for the arrow) is then counted twice, down to
   its raw materials; the delete relaxation counts it once. The propagation stops when the goal's
   cost is final, so the second supply — often dearer than the whole rest of the plan — has no
-  cost yet: h_cc then resumes the propagation bucket by bucket (``_Rest``) until the cheapest
+  cost yet: h_cc then resumes the propagation bucket by bucket (``propagation.py``) until the cheapest
   alternative is known. (Before 2026-12-24 it took such alternatives for unreachable and kept the
   eaten binding, counting the stick once; ``docs/planner.md``, "Pipeline", step 5.)
 
@@ -49,8 +49,7 @@ from __future__ import annotations
 import itertools
 
 from ada.planning.lifted.grounding import GroundTask, Schema, instance_spec, touched_variables
-
-INF = float("inf")
+from ada.planning.lifted.propagation import INF, make_graph
 
 
 PORTFOLIO: tuple[int, ...] = (0, 1, 2)
@@ -61,11 +60,14 @@ PORTFOLIO: tuple[int, ...] = (0, 1, 2)
 class FFHeuristic:
     """Build once per grounded task; ``evaluate(state_mask)`` per state."""
 
-    def __init__(self, task: GroundTask, dual: bool = True, levels: tuple[int, ...] | None = None) -> None:
+    def __init__(self, task: GroundTask, dual: bool = True, levels: tuple[int, ...] | None = None,
+                 compiled: bool | None = None) -> None:
         self.task = task
         self.levels = levels if levels is not None else (PORTFOLIO if dual else (0,))
         """Which relaxed plans ``evaluate`` returns (``_extract`` levels; the first gives the helpful
-        atoms). Default: the portfolio (h_FF, h_1, h_cc); ``dual=False``: h_FF alone."""
+        atoms). Default: the portfolio (h_FF, h_1, h_cc); ``dual=False``: h_FF alone. ``compiled``
+        picks the cost propagation (``propagation.py``; default: compiled when numba is available):
+        the values are the same either way."""
         self.dual = len(self.levels) > 1
         self._order = sorted(range(len(self.levels)), key=lambda j: self.levels[j] >= 2)
         n_atoms = len(task.atoms)
@@ -193,9 +195,8 @@ class FFHeuristic:
                     n_children[aid] += 1
                     eff_info[e] = (oi, tuple(children), constrained)
         self.parents = parents
-        # the same, with OR parents encoded as ~p (one sign test instead of a lookup per edge)
-        signed = [q if a else ~q for q, a in enumerate(is_and)]
-        self._signed_parents = [tuple(map(signed.__getitem__, p)) for p in parents]
+        self.graph = make_graph(parents, is_and, n_children, weight, sources, compiled)
+        """The cost propagation's graph (``propagation.py``: compiled when numba is available)."""
         self.n_children = n_children
         self.weight = weight
         self.is_and = is_and
@@ -224,43 +225,22 @@ class FFHeuristic:
         """
         if self.goal < 0:
             return INF, 0
-        n = self.n_nodes
-        cost: list[float] = [INF] * n
-        best: list[int] = [-1] * n
-        remaining = self.n_children[:]
-        acc = [0] * n
-        weight = self.weight
-        # integer costs: a bucket queue (generalised Dijkstra; OR nodes inherit their child's cost)
-        first: list[int] = []
-        bits = bin(state)[:1:-1]
-        i = bits.find("1")
-        while i >= 0:
-            cost[i] = 0
-            first.append(i)
-            i = bits.find("1", i + 1)
-        buckets: list[list[int]] = [first]
-        for s in self.sources:
-            c = weight[s]
-            cost[s] = c
-            while len(buckets) <= c:
-                buckets.append([])
-            buckets[c].append(s)
         goal = self.goal
-        rest = _Rest(self, cost, best, remaining, acc, buckets)
+        rest = self.graph.start(state)
         rest.run(goal)
-        if cost[goal] == INF:
+        if rest.cost[goal] == INF:
             return INF, 0
         levels = self.levels
         if not self.dual:
-            return self._extract(cost, best, levels[0], rest)
+            return self._extract(rest, levels[0])
         # h_cc's extractions last: they may compute costs above the goal's, which the others must
         # not see (each relaxed plan depends on the state alone, not on the portfolio's order)
         out: list = [None] * len(levels)
         for j in self._order:
-            out[j] = self._extract(cost, best, levels[j], rest)
+            out[j] = self._extract(rest, levels[j])
         return tuple(r[0] for r in out), out[0][1]
 
-    def _extract(self, cost: list[float], best: list[int], level: int, rest: "_Rest | None" = None) -> tuple[int, int]:
+    def _extract(self, rest, level: int) -> tuple[int, int]:
         """(relaxed plan length, helpful-atom mask) from the best supporters.
 
         Consumption-aware: a binding whose atoms a relaxed-plan action deletes (a stick eaten by a
@@ -272,8 +252,17 @@ class FFHeuristic:
         such repairs, inside them only free alternatives (h_1); 2 pays everywhere, recursively
         (h_cc, consumption counting: a consumed resource is produced once per consumer, down to
         its raw materials), for the cheapest alternative by its ``h_add`` cost — computing costs
-        above the goal's through ``rest`` when it needs them. The inequality repair below takes the
-        cheapest compatible binding under the same rule."""
+        above the goal's through ``rest`` (the evaluation's propagation) when it needs them. The
+        inequality repair below takes the cheapest compatible binding under the same rule."""
+        cost, best = rest.cost, rest.best
+
+        def settled(alt: int, alt_key) -> bool:
+            # h_FF and h_1 take the cheapest alternative whose cost is known; h_cc the cheapest
+            # one: a free one, or one whose cost is known to be minimal (costs up to its own all
+            # computed); else one more bucket, and the caller looks again
+            return (level < 2 or (alt >= 0 and (alt_key[0] == 0 or alt_key[1] <= rest.known))
+                    or not rest.advance())
+
         weight, is_and = self.weight, self.is_and
         goal = self.goal
         eff_info = self.eff_info
@@ -330,12 +319,9 @@ class FFHeuristic:
                                     continue
                                 if alt_key is None or k < alt_key:
                                     alt, alt_key = m, k
-                            # h_cc pays for the cheapest alternative: a free one, or one whose cost
-                            # is known to be minimal (costs up to its own all computed)
-                            if (level < 2 or rest is None
-                                    or (alt >= 0 and (alt_key[0] == 0 or alt_key[1] <= rest.known))
-                                    or not rest.advance()):
+                            if settled(alt, alt_key):
                                 break
+                            cost, best = rest.cost, rest.best
                         if alt >= 0:
                             b = alt
                             r = r or alt_key[0] > 0
@@ -356,10 +342,9 @@ class FFHeuristic:
                                 k = (0 if cm == 0 or m in seen else 1, cm)
                                 if alt_key is None or k < alt_key:
                                     alt, alt_key, alt_vals = m, k, mv
-                            if (level < 2 or rest is None
-                                    or (alt >= 0 and (alt_key[0] == 0 or alt_key[1] <= rest.known))
-                                    or not rest.advance()):
+                            if settled(alt, alt_key):
                                 break
+                            cost, best = rest.cost, rest.best
                         if alt >= 0:
                             b, vals = alt, alt_vals
                             r = r or alt_key[0] > 0
@@ -385,68 +370,6 @@ class FFHeuristic:
                 for p in parents[node]:
                     helpful |= 1 << p
         return sum(len(g) for g in chosen.values()), helpful
-
-
-class _Rest:
-    """The bucket queue of one evaluation, resumable: ``run(goal)`` stops where the goal pops (its
-    cost is then known, and so is every cost below it: ``known``); ``advance()`` completes the next
-    bucket, so costs above the goal's are computed only when a relaxed plan asks for them. Every
-    finite cost set is final (an OR node's when its first child pops, an AND node's when its last
-    one does), and a node whose cost is ``<= known`` has it; the other nodes are ``INF`` or final."""
-
-    __slots__ = ("h", "cost", "best", "remaining", "acc", "buckets", "cur", "k", "known")
-
-    def __init__(self, h: "FFHeuristic", cost, best, remaining, acc, buckets) -> None:
-        self.h, self.cost, self.best, self.remaining, self.acc, self.buckets = h, cost, best, remaining, acc, buckets
-        self.cur = self.k = 0
-        self.known: float = -1
-
-    def run(self, goal: int, last: float = INF) -> None:
-        """Propagate until ``goal`` pops (it stays first to resume from) or bucket ``last`` is done."""
-        cost, best, remaining, acc, buckets = self.cost, self.best, self.remaining, self.acc, self.buckets
-        signed, weight = self.h._signed_parents, self.h.weight
-        cur, k = self.cur, self.k
-        while cur < len(buckets) and cur <= last:
-            bucket = buckets[cur]
-            while k < len(bucket):
-                node = bucket[k]
-                if cost[node] != cur:
-                    k += 1
-                    continue
-                if node == goal:
-                    self.cur, self.k, self.known = cur, k, cur - 1
-                    return
-                k += 1
-                for p in signed[node]:
-                    if p >= 0:  # AND node: all children needed
-                        a = acc[p] + cur
-                        acc[p] = a
-                        r = remaining[p] - 1
-                        remaining[p] = r
-                        if r == 0:
-                            cp = a + weight[p]
-                            if cp < cost[p]:
-                                cost[p] = cp
-                                while len(buckets) <= cp:
-                                    buckets.append([])
-                                buckets[cp].append(p)
-                    else:  # OR node: its first child popped is its cheapest
-                        p = ~p
-                        if cur < cost[p]:
-                            cost[p] = cur
-                            best[p] = node
-                            bucket.append(p)
-            cur += 1
-            k = 0
-        self.cur, self.k = cur, 0
-        self.known = cur - 1 if cur < len(buckets) else INF
-
-    def advance(self) -> bool:
-        """Complete the next bucket; False when every reachable cost was already known."""
-        if self.known == INF:
-            return False
-        self.run(-1, self.cur)
-        return True
 
 
 def _compatible(options, ci, pairs, picked):
