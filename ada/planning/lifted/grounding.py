@@ -310,6 +310,7 @@ def _new_atoms(schema: Schema, template: Template, bindings: list[list[tuple[str
             raise GroundingTooLarge(f"effect {pred} of {schema.op.source or schema.op.name} has {size} instances")
         meter.charge(size)
         for combo in itertools.product(*piece, *free_doms):
+            # instance_spec's atom expression, inlined (a call per instance costs more than the atom)
             out.append((pred, *(x if type(x) is str else combo[x[0]] if x[1] < 0 else combo[x[0]][x[1]]
                                 for x in spec)))
     return out, done

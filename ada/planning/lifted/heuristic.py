@@ -174,6 +174,7 @@ class FFHeuristic:
                 slots = [(comp_ids.index(ci), tuple(touched[ci])) if ci in touched else None for ci in range(n_comp)]
                 constrained = tuple(ci in touched for ci in range(n_comp))
                 for combo in itertools.product(*keysets, *(s.domains[v] for v in free_vars)):
+                    # instance_spec's atom expression, inlined as in grounding._new_atoms
                     atom = (pred, *(x if type(x) is str else combo[x[0]] if x[1] < 0 else combo[x[0]][x[1]]
                                     for x in spec))
                     aid = atom_id.get(atom)
