@@ -174,3 +174,27 @@ def test_relaxed_plan_keeps_inequalities_between_components():
     assert _initial_h(_two_woods_domain(True), WOODS_PROBLEM) == (2, 2, 2)
     two_woods = WOODS_PROBLEM.replace("(sapling s)", "(wood s)")
     assert _initial_h(_two_woods_domain(True), two_woods) == (1, 1, 1)
+
+
+CRAFT_ONTO = """(define (domain onto) (:requirements :strips :typing) (:types thing)
+  (:predicates (blank ?x - thing) (plank ?x - thing) (bed ?x - thing) (used ?x - thing))
+  (:action craft :parameters (?t - thing ?i - thing)
+    :precondition (and (blank ?t) (plank ?i))
+    :effect (and (bed ?t) (used ?i) (not (blank ?t)) (not (plank ?i)))))"""
+"""One operator whose two precondition components (the target ?t, the ingredient ?i) are linked
+only by its injective parameters (?t != ?i, ``ada.planning.distinct``)."""
+
+
+def test_relaxed_plan_merges_effect_instances_only_into_a_legal_action():
+    # (bed a) needs craft(a, ?i), (used a) needs craft(?t, a): one action would need ?t = ?i = a,
+    # which the inequality forbids, so the relaxed plan has two actions (as the real plan:
+    # craft(a, b), craft(b, a)), not one; before 2026-12-24 it merged them (h = 1)
+    problem = ("(define (problem p) (:domain onto) (:objects a b - thing)"
+               " (:init (blank a) (plank a) (blank b) (plank b)) (:goal (and (bed a) (used a))))")
+    assert _initial_h(CRAFT_ONTO, problem) == (2, 2, 2)
+    # one effect instance per action where they can share one: (bed a) and (used b) are
+    # craft(a, b) alone
+    problem_one = problem.replace("(used a)", "(used b)")
+    assert _initial_h(CRAFT_ONTO, problem_one) == (1, 1, 1)
+    plan = DistinctParametersPlanner(LiftedPlanner()).plan(parse_domain(CRAFT_ONTO), parse_problem(problem), timeout=30)
+    assert plan.status is PlanStatus.SOLVED and len(plan.plan.steps) == 2

@@ -40,8 +40,12 @@ Inequalities between variables of *different* components (injective parameters:
 ``?ingredient1 != ?ingredient2``) are not in the graph. The relaxed-plan extraction respects them
 where it can: when a component's best binding collides with a binding chosen for another component
 of the same effect, it takes the cheapest binding of the projection that does not, so one plank is
-not counted as both ingredients of a two-plank bed. ``h_add`` (and so ``h = inf``) still ignores
-them, which keeps the dead-end test sound.
+not counted as both ingredients of a two-plank bed; and effect instances of one operator count as
+one action only if that action is legal — the values they fix respect the inequalities (a bed
+crafted onto an object and a bed that eats the same object are two actions, not one whose
+ingredient is its target; found on a generated Compositional task, where merging them made the
+relaxed plan one action long on states many steps from the goal). ``h_add`` (and so ``h = inf``)
+still ignores them, which keeps the dead-end test sound.
 """
 
 from __future__ import annotations
@@ -277,6 +281,9 @@ class FFHeuristic:
         seen = set()
         stack = [(goal, False)]
         chosen: dict[int, list[list]] = {}  # op -> merged actions: per component (constrained, bind)
+        # op with cross-component inequalities -> per merged action: the values of the components
+        # its effect instances constrain
+        chosen_vals: dict[int, list[dict[int, tuple[str, ...]]]] = {}
         helpful = 0
         n_atoms = self.n_atoms
         while stack:
@@ -359,14 +366,36 @@ class FFHeuristic:
             if not weight[node]:
                 continue
             groups = chosen.setdefault(oi, [])
-            for g in groups:
+            if pairs:
+                # effect instances merge into one action only if that action is legal: the values
+                # the two constrain respect the cross-component inequalities (a bed crafted onto
+                # o24 and a bed eating o24 are two actions, not one whose ingredient is its target)
+                own: dict[int, tuple[str, ...]] = {}
+                for ci, (con, b) in enumerate(zip(constrained, binds)):
+                    if con:
+                        v = picked.get(ci)
+                        if v is None:
+                            bv = bvals.get((oi, ci, b))
+                            v = bv[0] if bv else None
+                        if v is not None:
+                            own[ci] = v
+                group_vals = chosen_vals.setdefault(oi, [])
+            for gi, g in enumerate(groups):
                 if all(not (gc and con and gb != b) for (gc, gb), con, b in zip(g, constrained, binds)):
+                    if pairs:
+                        merged = {**group_vals[gi], **own}
+                        if any(ca in merged and cb in merged and merged[ca][pa] == merged[cb][pb]
+                               for (ca, pa), (cb, pb) in pairs):
+                            continue
+                        group_vals[gi] = merged
                     for j, (con, b) in enumerate(zip(constrained, binds)):
                         if con:
                             g[j] = (True, b)
                     break
             else:
                 groups.append(list(zip(constrained, binds)))
+                if pairs:
+                    group_vals.append(own)
             if cost[node] == weight[node]:
                 for p in parents[node]:
                     helpful |= 1 << p

@@ -24,7 +24,8 @@ from ada.planning.lifted.successors import Action, SuccessorGenerator
 class LiftedPlanner:
     """A sound and complete planner for STRIPS with negative preconditions and quantified goals.
 
-    Pure Python; no grounding of full operators (see docs/planner.md). Its outcome is decided by
+    Python, with the heuristic's cost propagation compiled (``propagation.py``); no grounding of
+    full operators (see docs/planner.md). Its outcome is decided by
     work: ``budget`` limits the states the search evaluates and the grounding steps; the
     ``timeout`` of :meth:`plan` is only the wall-clock safety net (``ada.planning.budget``).
     """
