@@ -13,6 +13,7 @@ whole process's high-water mark: interpreter, imports, data and planner included
     .venv/bin/python benchmarks/minecraft_planning.py --fd       # + Fast Downward on one mining task
     .venv/bin/python benchmarks/minecraft_planning.py --phases   # + the planner's phases (prune, ground, heuristic, search)
     .venv/bin/python benchmarks/minecraft_planning.py --union RUN_MINING RUN_CRAFTING --seeds 101 102 103 104 105
+    .venv/bin/python benchmarks/minecraft_planning.py --slowest 3  # + each set's 3 slowest tasks (either mode)
 
 ``--union``: what ``ada evaluate compositional --run RUN_MINING --run RUN_CRAFTING --no-check-station``
 does (for a fresh set with ``--source generated --seed S``: bi-level planning and execution with the
@@ -67,6 +68,7 @@ def run_benchmark(data: Path, bench: str, limit: int | None, timeout: float) -> 
     times, cpus, lengths, failures, expanded = [], [], [], [], []
     phases: dict[str, float] = {}  # the planner's own timings, summed over the tasks
     evaluations = 0
+    per_task: list[tuple[float, str, int]] = []  # (cpu s, task, evaluations)
     for r in tasks:
         problem = parse_problem(r["problem_pddl"], source=f"{bench}/{r['split']}/{r['problem_id']}")
         t0, c0 = time.perf_counter(), time.process_time()
@@ -74,6 +76,7 @@ def run_benchmark(data: Path, bench: str, limit: int | None, timeout: float) -> 
         dt = time.perf_counter() - t0
         times.append(dt)
         cpus.append(time.process_time() - c0)
+        per_task.append((cpus[-1], f"{r['split']}/{r['problem_id']}", res.evaluated or 0))
         for phase, seconds in res.timings:
             phases[phase] = phases.get(phase, 0.0) + seconds
         evaluations += res.evaluated or 0
@@ -100,6 +103,7 @@ def run_benchmark(data: Path, bench: str, limit: int | None, timeout: float) -> 
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         "phases_s": {k: round(v, 2) for k, v in phases.items()},
         "evaluations": evaluations,
+        "slowest": [[t, round(c, 3), e] for c, t, e in sorted(per_task, reverse=True)],
         "failures": failures,
     }
 
@@ -127,7 +131,12 @@ def fast_downward_once(data: Path, timeout: float) -> str:
             f"{res.status.value} in {dt:.2f} s; lifted {lres.status.value} in {dl:.3f} s")
 
 
-def union_sets(runs: list[Path], seeds: list[int], data: Path, limit: int | None) -> bool:
+def _slowest(rows, k: int) -> str:
+    """``task cpu s / evaluations`` of the ``k`` slowest tasks (rows: [task, cpu s, evaluations])."""
+    return ", ".join(f"{t} {c:.2f} s / {e:,} ev" for t, c, e in rows[:k])
+
+
+def union_sets(runs: list[Path], seeds: list[int], data: Path, limit: int | None, slowest: int = 0) -> bool:
     """Evaluate the union of the run directories' libraries on compositional sets (see --union)."""
     from ada.learning import evaluate_library, load_runs
     from ada.planning.lifted.planner import LiftedPlanner
@@ -169,6 +178,10 @@ def union_sets(runs: list[Path], seeds: list[int], data: Path, limit: int | None
                   f"{sum(c['status'] == 'timeout' for c in calls):>3} {statistics.median(cpu) if cpu else 0:12.3f} "
                   f"{cpu[-1] if cpu else 0:6.2f} {statistics.median(wall) if wall else 0:13.3f} {wall[-1] if wall else 0:6.2f} "
                   f"{max((c['evaluated'] for c in calls), default=0):>14}  {' '.join(unsolved)}", flush=True)
+            if slowest:
+                rows = sorted(([t, sum(c["cpu"] for c in cs), max(c["evaluated"] for c in cs)]
+                               for t, cs in per_task.items()), key=lambda x: -x[1])
+                print(f"    slowest (CPU, max evaluations per call): {_slowest(rows, slowest)}", flush=True)
             ok = ok and not unsolved
     finally:
         LiftedPlanner.plan = orig
@@ -191,6 +204,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--union", nargs=2, type=Path, default=None, metavar=("RUN_MINING", "RUN_CRAFTING"),
                     help="evaluate the union of two published-run directories on compositional sets")
     ap.add_argument("--seeds", type=int, nargs="*", default=[], help="with --union: generated compositional seeds")
+    ap.add_argument("--slowest", type=int, default=0, metavar="K",
+                    help="also print, per set, the K slowest tasks with their CPU seconds and evaluations")
     ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     from ada.paths import data_root
@@ -203,7 +218,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"benchmark data not found at {data} (use --data or ADA_DATA)", file=sys.stderr)
         return 2
     if args.union:
-        return 0 if union_sets(list(args.union), args.seeds, data, args.limit) else 1
+        return 0 if union_sets(list(args.union), args.seeds, data, args.limit, args.slowest) else 1
     ok = True
     print(f"{'benchmark':16} {'tasks':>5} {'solved':>6} {'median s':>9} {'p95 s':>7} {'max s':>7} "
           f"{'cpu med':>8} {'p95':>6} {'max':>6} {'max/med':>7} {'len':>5} {'exp':>5} {'peak RSS MB':>11}")
@@ -223,6 +238,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.phases:
                 parts = "  ".join(f"{k} {v:.1f}" for k, v in r["phases_s"].items())
                 print(f"    phases, s summed over tasks: {parts}; evaluations {r['evaluations']:,}")
+            if args.slowest:
+                print(f"    slowest (CPU, evaluations): {_slowest(r['slowest'], args.slowest)}")
         for f in r["failures"]:
             print(f"    not solved: {f}")
         ok = ok and r["solved"] == r["tasks"]

@@ -16,9 +16,10 @@ ROOT = Path(__file__).resolve().parents[1]
 N = r"[\d.]+"
 SMOKES = [
     # (script, arguments, needs ../shared/data, lines the output must contain (regular expressions))
-    ("minecraft_planning.py", ["--limit", "2", "--phases"], True,
+    ("minecraft_planning.py", ["--limit", "2", "--phases", "--slowest", "1"], True,
      [rf"^{b}\s+2\s+2\s+{N}" for b in ("mining", "crafting", "crafting-exists", "compositional")]
-     + [rf"^    phases, s summed over tasks: prune {N}  ground {N}  heuristic {N}  search {N}; evaluations \d+"]),
+     + [rf"^    phases, s summed over tasks: prune {N}  ground {N}  heuristic {N}  search {N}; evaluations \d+",
+        rf"^    slowest \(CPU, evaluations\): (train|valid)/\S+ {N} s / \d+ ev$"]),
     ("learn_minecraft.py", ["--limit", "5"], True,
      [rf"^mining\s+5\s.*->.*\s{N}\s+{N}\s+[\d,]+\s+[\d,]+\s+{N}$", rf"^crafting\s+5\s.*->.*\s{N}\s+{N}\s+[\d,]+\s+[\d,]+\s+{N}$"]),
     ("alfred_planning.py", ["--benchmark", "alfred-223", "--limit", "3"], True,
