@@ -14,6 +14,7 @@ from ada.planning.lifted.grounding import GroundingTooLarge, GroundTask, ground
 from ada.planning.lifted.heuristic import INF, FFHeuristic
 from ada.planning.lifted.normalize import normalize
 from ada.planning.lifted.pigeonhole import prune_never_applicable
+from ada.planning.lifted.projection import refute
 from ada.planning.lifted.relevance import relevant_operators
 from ada.planning.lifted.search import FIRST_SLICE, SearchOutcome, greedy_search
 from ada.planning.lifted.symmetry import Canonicalizer, interchangeable_classes
@@ -39,6 +40,9 @@ class LiftedPlanner:
     first_slice: int = FIRST_SLICE
     """Evaluations the FIFO search runs alone before the LIFO search joins it (``search.py``); 0: the
     FIFO search alone."""
+    prove: bool = True
+    """After the first slice without an answer, try to prove the goal unreachable by projections onto
+    single objects (``projection.py``: sound, work-bounded); a proof ends the call as unsolvable."""
 
     @property
     def name(self) -> str:
@@ -54,7 +58,9 @@ class LiftedPlanner:
         else:
             kind = "-h" + "".join(str(level) for level in (self.portfolio or PORTFOLIO))
         ties = f"-fl{self.first_slice}" if self.first_slice > 0 else "-fifo"
-        return "lifted-gbfs" + ("" if self.symmetry else "-nosym") + kind + ties + f"[{self.budget.key}]"
+        proof = "" if self.prove else "-noproof"
+        return ("lifted-gbfs" + ("" if self.symmetry else "-nosym") + kind + ties + proof
+                + f"[{self.budget.key}]")
 
     def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
         start = time.perf_counter()
@@ -71,12 +77,14 @@ class LiftedPlanner:
             t = now
 
         searched: list = []
+        proof: list = []  # the unsolvability proof's (refutation, work), when one was tried
 
         def result(status: PlanStatus, plan: Plan | None = None, message: str = "") -> PlanResult:
             o = searched[0] if searched else None
             return PlanResult(status, self.name, plan, message, tuple(timings),
                               expanded=o.expanded if o else 0, evaluated=o.evaluated if o else 0,
-                              generated=o.generated if o else 0, grounding=meter.used)
+                              generated=o.generated if o else 0,
+                              grounding=meter.used + (proof[0][1] if proof else 0))
 
         try:
             task = prune_never_applicable(normalize(domain, problem))
@@ -100,9 +108,13 @@ class LiftedPlanner:
                 classes = interchangeable_classes(task, ops)
                 if classes:
                     canonical = Canonicalizer(gtask, classes)
+            def prove() -> bool:
+                proof.append(refute(task, ops, reachable=frozenset(gtask.atoms) | frozenset(gtask.static_true)))
+                return proof[0][0] is not None
+
             outcome = greedy_search(gtask.init_mask, gtask.goal_id, successors, heuristic, deadline,
                                     canonical, max_evaluations=self.budget.max_evaluations,
-                                    first_slice=self.first_slice)
+                                    first_slice=self.first_slice, proof=prove if self.prove else None)
             searched.append(outcome)
             lap("search")
         except SafetyNetReached as e:
@@ -122,6 +134,8 @@ class LiftedPlanner:
         if outcome.limited:
             return result(PlanStatus.LIMIT,
                           message=f"search budget of {self.budget.max_evaluations:,} evaluations exhausted")
+        if outcome.proved:
+            return result(PlanStatus.UNSOLVABLE, message=proof[0][0].message())
         if outcome.actions is None:
             return result(PlanStatus.UNSOLVABLE, message="search space exhausted")
         plan = to_plan(gtask, outcome.actions)

@@ -30,6 +30,7 @@ from __future__ import annotations
 import heapq
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 from ada.planning.budget import SafetyNetReached
 from ada.planning.lifted.heuristic import INF, FFHeuristic
@@ -50,6 +51,8 @@ class SearchOutcome:
     generated: int
     limited: bool = False
     """True when ``max_evaluations`` ended the search (a deterministic "no plan within budget")."""
+    proved: bool = False
+    """True when an unsolvability proof (``projection.py``) ended the search: no plan exists."""
 
 
 class GreedySearch:
@@ -74,8 +77,8 @@ class GreedySearch:
         self.counter = 1
         self.expanded = self.evaluated = self.generated = 0
 
-    def outcome(self, actions=None, limited: bool = False) -> SearchOutcome:
-        return SearchOutcome(actions, self.expanded, self.evaluated, self.generated, limited)
+    def outcome(self, actions=None, limited: bool = False, proved: bool = False) -> SearchOutcome:
+        return SearchOutcome(actions, self.expanded, self.evaluated, self.generated, limited, proved)
 
     def _path(self, i: int) -> tuple[Action, ...]:
         out = []
@@ -162,6 +165,7 @@ def greedy_search(
     canonical=None,
     max_evaluations: int | None = None,
     first_slice: int = FIRST_SLICE,
+    proof: Callable[[], bool] | None = None,
 ) -> SearchOutcome:
     """Search from ``init`` for a state containing atom ``goal_bit``: the FIFO and LIFO searches
     interleaved (module docstring), or the FIFO search alone with ``first_slice=0``.
@@ -171,9 +175,21 @@ def greedy_search(
     net: reaching it raises ``SafetyNetReached`` with the counts reached. ``canonical`` (optional)
     maps a state to a representative of its symmetry class; states are de-duplicated by
     representative, while the stored states and actions stay the real ones.
+
+    ``proof`` (optional): an unsolvability proof tried once, when the FIFO search has spent its
+    first slice (``first_slice`` evaluations, ``FIRST_SLICE`` when that is 0) without an answer —
+    so a call that is answered within the slice never pays for it. When it returns True the search
+    stops with ``proved=True`` (no plan exists); it decides nothing by the clock.
     """
     limit = max_evaluations if max_evaluations is not None else 1 << 62
     a = GreedySearch(init, goal_bit, successors, heuristic, canonical)
+    checkpoint = first_slice if first_slice > 0 else FIRST_SLICE
+    if proof is not None and limit > checkpoint:
+        out = a.run(checkpoint, deadline)
+        if out is not None:
+            return out
+        if proof():
+            return a.outcome(proved=True)
     if first_slice <= 0:
         out = a.run(limit, deadline)
         return out if out is not None else a.outcome(limited=True)
