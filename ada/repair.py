@@ -120,6 +120,7 @@ UNBALANCED = "unbalanced"
 CONTRADICTORY_PRECONDITION = "contradictory-precondition"
 EMPTY_GOAL = "empty-goal"
 CONTRADICTORY_GOAL = "contradictory-goal"
+PLACEHOLDER_IN_GOAL = "placeholder-in-goal"
 REJECT_REASONS = frozenset({
     NO_VALID_EFFECT, OVER_ARITY, UNBALANCED, CONTRADICTORY_PRECONDITION, EMPTY_GOAL, CONTRADICTORY_GOAL,
 })
@@ -520,8 +521,14 @@ def repair_goal(
     objects: Mapping[str, str] | Iterable[Param] | Problem,
     *,
     close_free_variables: bool = True,
+    placeholders: Mapping[str, str] | None = None,
 ) -> RepairResult[Formula]:
-    """Repair one goal formula over the task's ``objects`` (name -> type, params, or the problem)."""
+    """Repair one goal formula over the task's ``objects`` (name -> type, params, or the problem).
+
+    ``placeholders``: constants the environment uses as markers rather than as things a goal can
+    ask for, each with the reason (Mini Minecraft's ``Hypothetical``, the type of an object that
+    does not exist yet); a goal that requires one positively is rejected (``placeholder-in-goal``):
+    no state of the environment satisfies it."""
     ck = _Checker(vocabulary, _objects_map(objects), frozenset(), {}, allow_free=close_free_variables)
     goal = ck.formula(formula, "goal")
     if goal is None or (isinstance(goal, And) and not goal.args):
@@ -534,4 +541,23 @@ def repair_goal(
     if pos & neg:
         clash = sorted(a.to_pddl() for a in pos & neg)
         return _result(goal, ck, reason=CONTRADICTORY_GOAL, detail=f"requires and forbids {', '.join(clash)}")
+    if placeholders:
+        named = [a for a in _positive_atoms(goal) if any(t in placeholders for t in a.args)]
+        if named:
+            const = next(t for t in named[0].args if t in placeholders)
+            return _result(goal, ck, reason=PLACEHOLDER_IN_GOAL,
+                           detail=f"requires {named[0].to_pddl()}: {const} {placeholders[const]}")
     return _result(goal, ck)
+
+
+def _positive_atoms(f: Formula, positive: bool = True) -> list[Atom]:
+    """The atoms of ``f`` that occur under an even number of negations, in reading order."""
+    if isinstance(f, Atom):
+        return [f] if positive else []
+    if isinstance(f, Not):
+        return _positive_atoms(f.arg, not positive)
+    if isinstance(f, (And, Or)):
+        return [a for g in f.args for a in _positive_atoms(g, positive)]
+    if isinstance(f, (Exists, Forall)):
+        return _positive_atoms(f.body, positive)
+    return []

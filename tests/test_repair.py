@@ -472,3 +472,32 @@ def test_reference_alfred_operators_need_balance_off(shared_data):
         assert r.ok and r.operator == o and not r.changed, o.name
     rejected = sorted(o.name for o, _ in ops if repair_operator(o, vocab, max_arity=9).rejected_reason == "unbalanced")
     assert rejected == ["PutObjectInReceptacle", "PutObjectInReceptacleObject"]
+
+
+# ----------------------------------------------------------------------------- placeholders in goals
+
+def test_a_goal_requiring_a_placeholder_constant_is_rejected_with_its_reason():
+    from ada.envs.minecraft.vocabulary import vocabulary
+    from ada.pddl import parse_formula
+    from ada.repair import PLACEHOLDER_IN_GOAL
+
+    vocab = vocabulary()
+    objects = {"i5": "inventory", "o24": "object"}
+    marks = {"Hypothetical": "is the type of an object that does not exist yet"}
+    bad = parse_formula("(and (inventory-holding i5 o24) (object-of-type o24 Hypothetical))")
+    r = repair_goal(bad, vocab, objects, placeholders=marks)
+    assert r.goal is None and r.rejected_reason == PLACEHOLDER_IN_GOAL
+    assert "Hypothetical" in r.rejected_detail and "does not exist" in r.rejected_detail
+    # without the environment's placeholders the goal is well-formed (Hypothetical is declared)
+    assert repair_goal(bad, vocab, objects).goal is not None
+    # requiring that an object is *not* a placeholder is fine, inside an existential too
+    ok = parse_formula("(exists (?o - object) (and (inventory-holding i5 ?o) (not (object-of-type ?o Hypothetical))))")
+    assert repair_goal(ok, vocab, objects, placeholders=marks).goal is not None
+    nested = parse_formula("(exists (?o - object) (and (inventory-holding i5 ?o) (object-of-type ?o Hypothetical)))")
+    assert repair_goal(nested, vocab, objects, placeholders=marks).rejected_reason == PLACEHOLDER_IN_GOAL
+
+
+def test_the_minecraft_environment_declares_hypothetical_a_placeholder():
+    from ada.environments import environment_for
+
+    assert dict(environment_for("compositional").goal_placeholders).keys() == {"Hypothetical"}

@@ -46,6 +46,10 @@ class LearningEnvironment:
     the step binds them (Mini Minecraft: the rule the name stands for, the argument roles from the
     parameter names). Raises ``SimulatorError`` for a step that names no primitive action. What
     *direct execution* runs (``learning_execution``)."""
+    goal_placeholders: tuple[tuple[str, str], ...] = ()
+    """Constants that mark a state of things rather than name one a goal can ask for, with the
+    reason (Mini Minecraft: ``Hypothetical``, the type of an object that does not exist yet): goal
+    repair rejects a candidate goal that requires one (``ada.repair``, ``placeholder-in-goal``)."""
     learning_execution: str = "search"
     """How steps are executed while learning (the executions that score candidates;
     ``AdaConfig.learning_execution`` overrides it): ``direct`` — the action the step names, bound as

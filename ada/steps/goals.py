@@ -71,6 +71,7 @@ def repaired_goals(texts: Sequence[str], task: Task, env, n_goals: int) -> tuple
     seen: dict[str, Formula] = {}
     rejections: list[str] = []
     objects = {o.name: o.type for o in task.problem.objects}
+    placeholders = dict(getattr(env, "goal_placeholders", ()))
     for text in texts:
         if not text.strip():
             rejections.append("no-proposal: empty completion")
@@ -79,7 +80,7 @@ def repaired_goals(texts: Sequence[str], task: Task, env, n_goals: int) -> tuple
         if not gp.goals:
             rejections.append("parse-error: no goal formula in the completion")
         for g in gp.goals:
-            r = repair_goal(g, env.vocabulary, objects)
+            r = repair_goal(g, env.vocabulary, objects, placeholders=placeholders)
             if r.goal is None:
                 rejections.append(f"repair: {r.rejected_reason} {r.rejected_detail}".strip())
                 continue

@@ -17,6 +17,7 @@ from ada.core.env import Task
 from ada.envs.base import LearningEnvironment, TaskOracle
 from ada.envs.registry import BenchmarkSpec, register
 from ada.envs.minecraft.solver import UnsolvableTask
+from ada.envs.minecraft.rules import HYPOTHETICAL
 from ada.errors import ConfigError
 from ada.planning.base import Planner
 from ada.planning.budget import PlanningBudget
@@ -90,6 +91,9 @@ def minecraft_environment(
         learning_budget=learning_budget,
         direct_action=minecraft_direct_action,
         learning_execution=learning_execution,
+        goal_placeholders=((HYPOTHETICAL, "is the type of an object that does not exist yet (mined or crafted "
+                                          "objects start as it, consumed ones return to it): no state has a held, "
+                                          "placed or used object of it"),),
     )
 
 
