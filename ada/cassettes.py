@@ -40,22 +40,50 @@ def expected_path(cassette: Path) -> Path:
 
 def run_outcome(run_dir: Path) -> dict[str, Any]:
     """What a run ended with, independent of where its answers came from: solved counts per
+    iteration, the accepted operators, LLM calls, the planner work (evaluations and calls) per
     iteration, the final library's operator names, the number of tasks."""
-    summary = json.loads((Path(run_dir) / "summary.json").read_text())
+    run_dir = Path(run_dir)
+    summary = json.loads((run_dir / "summary.json").read_text())
     its = summary["iterations"]
+    work = []
+    for i in range(len(its)):
+        records = json.loads((run_dir / "iterations" / str(i) / "tasks.json").read_text())
+        attempts = [a for r in records for a in r.get("attempts", [])]
+        work.append({"planner_calls": len(attempts),
+                     "evaluations": sum(int(a.get("work", {}).get("evaluations", 0)) for a in attempts)})
     return {
         "tasks": its[0]["n_tasks"] if its else 0,
         "solved_per_iteration": [it["solved_after"] for it in its],
         "accepted_per_iteration": [sorted(it["accepted"]) for it in its],
         "llm_calls_per_iteration": [it["llm_calls"] for it in its],
+        "work_per_iteration": work,
         "library": sorted(summary["library"]),
     }
 
 
+def outcome_mismatch(benchmark: str, expected: dict[str, Any], got: dict[str, Any]) -> str | None:
+    """None when a replay ended as recorded; else a message naming what moved and how to re-record."""
+    moved = [k for k in sorted(set(expected) | set(got)) if expected.get(k) != got.get(k)]
+    if not moved:
+        return None
+    lines = [f"the {benchmark} cassette's replay did not end as recorded: {', '.join(moved)} moved"]
+    for k in moved:
+        lines.append(f"  {k}: recorded {json.dumps(expected.get(k))}, now {json.dumps(got.get(k))}")
+    lines.append(f"If the change is intended, re-record with `ada cassettes record {benchmark}` (it rewrites "
+                 f"the cassette and its .expected.json) and explain in the commit message what moved and why.")
+    return "\n".join(lines)
+
+
 def record_cassette(benchmark: str = "mining", source: str = "generated", *, seed: int = 0,
-                    iterations: int = 2, path: Path | None = None, concurrency: int = 8) -> Path:
+                    iterations: int = 2, path: Path | None = None, concurrency: int = 8,
+                    keep_run: Path | None = None) -> Path:
     """Run the default ``ada learn`` against the simulated model's HTTP endpoint, recording every
-    answer into ``path`` (default: the project cassette) and the run's outcome beside it."""
+    answer into ``path`` (default: the project cassette) and the run's outcome beside it;
+    ``keep_run``: also keep the recorded run's directory there (it must not exist)."""
+    if keep_run is not None and Path(keep_run).exists():
+        from ada.errors import ConfigError
+
+        raise ConfigError(f"{keep_run} exists: --keep-run needs a new directory")
     from ada.llm import SimulatedBackend, SimulatedServer
 
     path = Path(path or default_cassette(benchmark, source))
@@ -66,8 +94,12 @@ def record_cassette(benchmark: str = "mining", source: str = "generated", *, see
         learn_benchmark(benchmark, run, llm=srv.spec(), source=source, seed=seed, iterations=iterations,
                         llm_options=LLMOptions(concurrency=concurrency, record=path))
         outcome = run_outcome(run)
+        if keep_run is not None:
+            import shutil
+
+            shutil.copytree(run, keep_run)
     expected_path(path).write_text(json.dumps(outcome, indent=1, sort_keys=True) + "\n")
     return path
 
 
-__all__ = ["SHIPPED", "expected_path", "record_cassette", "run_outcome"]
+__all__ = ["SHIPPED", "expected_path", "outcome_mismatch", "record_cassette", "run_outcome"]

@@ -324,13 +324,14 @@ def cassettes_record(
     seed: int = typer.Option(0, "--seed"),
     iterations: int = typer.Option(2, "--iterations"),
     out: Optional[Path] = typer.Option(None, "--out", help="Cassette file (default: the project cassette, cassettes/BENCH-SOURCE-simulated.json.gz)."),
+    keep_run: Optional[Path] = typer.Option(None, "--keep-run", help="Also keep the recorded run's directory here (a new directory), e.g. for benchmarks/learning_cost.py --run."),
 ) -> None:
     """Re-record the default run's cassette of BENCHMARK through the simulated model's local HTTP
     endpoint (a TEST DOUBLE, not an LLM)."""
     from ada.cassettes import expected_path, record_cassette
 
     try:
-        path = record_cassette(benchmark, source, seed=seed, iterations=iterations, path=out)
+        path = record_cassette(benchmark, source, seed=seed, iterations=iterations, path=out, keep_run=keep_run)
     except AdaError as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from ada.cassettes import SHIPPED, expected_path, run_outcome
+from ada.cassettes import SHIPPED, expected_path, outcome_mismatch, run_outcome
 from ada.learning import default_cassette
 from ada.llm.types import SIMULATED_MODEL
 from ada.llm.tape import read_tape
@@ -70,21 +70,43 @@ def test_the_cassettes_folder_stays_small():
     assert total < 8 * 1024 * 1024, f"cassettes/ holds {total / 1e6:.1f} MB"
 
 
-@pytest.mark.parametrize("bench", [
-    "mining",
-    pytest.param("crafting", marks=pytest.mark.slow),
-    pytest.param("crafting-exists", marks=pytest.mark.slow),
-    pytest.param("compositional", marks=pytest.mark.slow),
-])
+@pytest.mark.parametrize("bench", SHIPPED)
 def test_default_run_replays_its_cassette_offline_and_ends_as_recorded(tmp_path, bench):
     _cassette(bench)
     r = replay(bench, tmp_path / "run")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     assert "SIMULATED" in r.stdout + r.stderr
     expected = json.loads(expected_path(default_cassette(bench, "generated")).read_text())
-    assert run_outcome(tmp_path / "run") == expected
+    mismatch = outcome_mismatch(bench, expected, run_outcome(tmp_path / "run"))
+    assert mismatch is None, mismatch
     config = json.loads((tmp_path / "run" / "config.json").read_text())
     assert "simulated" in json.dumps(config).lower()
+
+
+def test_a_moved_outcome_fails_with_the_re_record_hint():
+    expected = {"solved_per_iteration": [91, 100], "library": ["a", "b"], "work_per_iteration": [{"evaluations": 5}]}
+    got = {"solved_per_iteration": [90, 100], "library": ["a", "b"], "work_per_iteration": [{"evaluations": 7}]}
+    text = outcome_mismatch("mining", expected, got)
+    assert text is not None
+    assert "solved_per_iteration" in text and "work_per_iteration" in text and "library" not in text.split("\n")[0]
+    assert "ada cassettes record mining" in text and "commit" in text
+    assert outcome_mismatch("mining", expected, dict(expected)) is None
+
+
+def test_a_cassette_missing_one_answer_fails_the_replay_loudly(tmp_path):
+    # copy the Mining cassette without its last answer: the strict replay must stop at that request
+    raw = json.loads(gzip.decompress(_cassette("mining").read_bytes()))
+    dropped = raw["answers"].pop()
+    short = tmp_path / "short.json.gz"
+    short.write_bytes(gzip.compress(json.dumps(raw).encode()))
+    r = replay("mining", tmp_path / "run", "--llm", f"cassette:{short}")
+    assert r.returncode == 2, r.stdout[-2000:] + r.stderr[-2000:]
+    text = " ".join((r.stdout + r.stderr).split())
+    assert "Traceback" not in text
+    assert "no recorded answer" in text or "strict replay" in text, text
+    tag = dropped.get("tag") or {}
+    if tag.get("key"):
+        assert str(tag["key"]) in text, (tag, text[-1500:])
 
 
 def test_a_changed_prompt_fails_loudly_naming_the_request(tmp_path):
