@@ -8,8 +8,9 @@ its low-level refinement). The script sorts them into
   it, or the hidden goal was false at the end (the goal is planned again without the failed operator:
   operator retries);
 - **proved unsolvable** — the planner proved the goal unreachable (relaxed reachability, the
-  consumption check, or an exhausted search space) or rejected the problem before searching;
+  projection proof, or an exhausted search space);
 - **budget exhausted** — the planner's work budget ran out (no answer);
+- **planner error** — the planner failed on the problem (e.g. a grounding too large);
 - **safety net** — a wall-clock safety net stopped the call (non-reproducible; should never occur),
 
 and prints, per benchmark and iteration, the calls and the planner evaluations of each kind, plus the
@@ -38,23 +39,34 @@ from collections import Counter
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-KINDS = ("solved", "failed in execution", "proved unsolvable", "budget exhausted", "safety net")
-EXECUTION_FAILURES = {"subgoal-failed", "execution-failed", "hidden-goal-not-reached", "unknown-operator", "bad-step"}
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from ada.bilevel import TaskFailure  # noqa: E402
+from ada.planning.base import PlanStatus  # noqa: E402
+
+KINDS = ("solved", "failed in execution", "proved unsolvable", "budget exhausted", "planner error", "safety net")
+EXECUTION_FAILURES = {f.value for f in (TaskFailure.SUBGOAL_FAILED, TaskFailure.EXECUTION_FAILED,
+                                        TaskFailure.HIDDEN_GOAL_NOT_REACHED, TaskFailure.UNKNOWN_OPERATOR,
+                                        TaskFailure.BAD_STEP)}
 
 
 def kind_of(attempt: dict) -> str:
-    """The class of one recorded attempt (see the module docstring)."""
+    """The class of one recorded attempt (see the module docstring). A planner call without a plan
+    is recorded as ``plan-not-found`` with the message ``planner NAME: STATUS ...`` (``ada.bilevel``)."""
     if attempt.get("success"):
         return "solved"
     failure = attempt.get("failure", "")
-    if failure == "non-reproducible":
+    if failure == TaskFailure.NON_REPRODUCIBLE.value:
         return "safety net"
     if failure in EXECUTION_FAILURES:
         return "failed in execution"
-    message = attempt.get("message", "")
-    if "budget" in message or "limit" in message:
+    status = attempt.get("message", "").partition(": ")[2].split(" ", 1)[0]
+    if status == PlanStatus.LIMIT.value:
         return "budget exhausted"
-    return "proved unsolvable"
+    if status == PlanStatus.UNSOLVABLE.value:
+        return "proved unsolvable"
+    return "planner error"
 
 
 def run_cost(run_dir: Path) -> list[dict]:

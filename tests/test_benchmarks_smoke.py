@@ -41,7 +41,7 @@ SMOKES = [
      [rf"^crafting\s+2\s+\d+\s+{N}\s+{N}\s+{N}\s+{N}\s+{N}\s+{N}\s+0$"]),
     # the learning run's planner work by outcome (Mining's default cassette run: 100 tasks solved)
     ("learning_cost.py", ["--smoke"], False,
-     [r"^\| all \| \| [\d,]+ \| 100 / [\d,]+ \| [\d,]+ / [\d,]+ \| [\d,]+ / [\d,]+ \| 0 / 0 \| 0 / 0 \| [\d,]+ \|$"]),
+     [r"^\| all \| \| [\d,]+ \| 100 / [\d,]+ \| [\d,]+ / [\d,]+ \| [\d,]+ / [\d,]+ \| 0 / 0 \| 0 / 0 \| 0 / 0 \| [\d,]+ \|$"]),
     ("llm_seam_concurrency.py", ["--quick"], False,
      [r"^\s+8\s+[\d.]+\s+[\d.]+x\s.*\byes$", r"result: identical responses, cache, cassette and accounting"]),
 ]
