@@ -92,15 +92,17 @@ class _Prover:
     def __init__(self, task: NormalTask, ops: tuple[NormalOperator, ...], max_work: int,
                  reachable: frozenset | None = None) -> None:
         self.task = task
-        # the relaxed-reachable atoms by (predicate, arity); None: no feasibility check
-        self.universe_by_pred = _by_pred(reachable) if reachable is not None else None
+        self.universe = reachable
+        self.universe_by_pred: dict[tuple[str, int], list[Tup]] = {}
+        if reachable is not None:
+            for a in sorted(reachable):
+                self.universe_by_pred.setdefault((a[0], len(a)), []).append(a)
         self.ops = [op for op in ops if not op.is_goal]
         self.goal_ops = [op for op in ops if op.is_goal]
         self.declared = dict(task.objects)
         self.work = 0
         self.max_work = max_work
-        self.reached: dict[str, tuple[tuple[frozenset, dict], ...] | None] = {}
-        """Per object: its projection's reachable states, each with its atoms by predicate."""
+        self.reached: dict[str, tuple[frozenset, ...] | None] = {}
 
     def _spend(self, n: int = 1) -> None:
         self.work += n
@@ -159,17 +161,18 @@ class _Prover:
         if any(not d for _, d in domains):
             return None  # an effect variable with no object to take: no real instance
         neq = tuple((o if a in s else a, o if b in s else b) for a, b in op.neq)
-        if self.universe_by_pred is not None and not self._feasible(op, o, s, neq):
+        if self.universe is not None and not self._feasible(op, o, s):
             return None
         return _Schema(tuple(pos), tuple(neg), tuple(add), tuple(delete), domains, neq)
 
-    def _feasible(self, op: NormalOperator, o: str, s: frozenset, neq: tuple[tuple[str, str], ...]) -> bool:
+    def _feasible(self, op: NormalOperator, o: str, s: frozenset) -> bool:
         """Whether some binding of all of ``op``'s variables (those in ``s`` to ``o``, the others to
         other objects of their types) makes every positive precondition a relaxed-reachable atom and
         respects the inequalities — a real instance needs both. Unsure (over its work bound): True."""
         pos = [(a[0], *(o if t in s else t for t in a[1:])) for a in op.pos]
         # most constrained first: the atoms with the fewest free variables
         pos.sort(key=lambda a: sum(1 for t in a[1:] if is_variable(t)))
+        neq = [(o if a in s else a, o if b in s else b) for a, b in op.neq]
         allowed = {v: set(self.task.objects_of_types(ts)) - {o}
                    for v, ts in zip(op.variables, op.var_types) if v not in s}
         steps = [0]
@@ -227,9 +230,8 @@ class _Prover:
         return out
 
     # ------------------------------------------------------------------ one object's projection
-    def reachable(self, o: str) -> tuple[tuple[frozenset, dict], ...] | None:
-        """The reachable states of the projection onto ``o``, each with its atoms by predicate
-        (None: over ``MAX_STATES``)."""
+    def reachable(self, o: str) -> tuple[frozenset, ...] | None:
+        """The reachable states of the projection onto ``o`` (None: over ``MAX_STATES``)."""
         if o in self.reached:
             return self.reached[o]
         schemas: list[_Schema] = []
@@ -256,14 +258,14 @@ class _Prover:
             else:
                 always.append(i)
         init = frozenset(a for a in self.task.init if o in a[1:])
-        seen: dict[frozenset, dict] = {init: _by_pred(init)}  # insertion-ordered: discovery order is deterministic
+        seen = {init: None}  # insertion-ordered: the order of discovery is deterministic
         frontier = [init]
-        result: tuple[tuple[frozenset, dict], ...] | None
+        result: tuple[frozenset, ...] | None
         try:
             while frontier:
                 state = frontier.pop()
                 self._spend()
-                by_pred = seen[state]
+                by_pred = _by_pred(state)
                 cands = set(always)
                 for a in state:
                     cands.update(by_atom.get(a, ()))
@@ -277,9 +279,9 @@ class _Prover:
                         if nxt not in seen:
                             if len(seen) >= MAX_STATES:
                                 raise _GiveUp
-                            seen[nxt] = _by_pred(nxt)
+                            seen[nxt] = None
                             frontier.append(nxt)
-            result = tuple(seen.items())
+            result = tuple(seen)
         except _GiveUp:
             if self.work > self.max_work:
                 raise
@@ -295,8 +297,8 @@ class _Prover:
         for sch in self.schemas(goal, o, must):
             if not sch.pos and not sch.neg:
                 return False  # the goal says nothing about o under this binding
-            for state, by_pred in states:
-                if self.matches(sch, state, by_pred):
+            for state in states:
+                if self.matches(sch, state, _by_pred(state)):
                     return False
         return True
 
@@ -321,9 +323,9 @@ class _Prover:
         return None
 
 
-def _by_pred(atoms) -> dict[tuple[str, int], list[Tup]]:
+def _by_pred(state: frozenset) -> dict[tuple[str, int], list[Tup]]:
     out: dict[tuple[str, int], list[Tup]] = {}
-    for a in sorted(atoms):
+    for a in sorted(state):
         out.setdefault((a[0], len(a)), []).append(a)  # sorted: bindings come in a fixed order
     return out
 
