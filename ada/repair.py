@@ -123,6 +123,7 @@ CONTRADICTORY_GOAL = "contradictory-goal"
 PLACEHOLDER_IN_GOAL = "placeholder-in-goal"
 REJECT_REASONS = frozenset({
     NO_VALID_EFFECT, OVER_ARITY, UNBALANCED, CONTRADICTORY_PRECONDITION, EMPTY_GOAL, CONTRADICTORY_GOAL,
+    PLACEHOLDER_IN_GOAL,
 })
 
 Balance = TypingLiteral["reject", "drop", "off"]

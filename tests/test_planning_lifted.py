@@ -582,3 +582,18 @@ def test_the_default_portfolio_is_h_ff_h_1_and_consumption_counting():
     assert FFHeuristic(gtask).evaluate(gtask.init_mask)[0] == (4, 6, 6)
     assert FFHeuristic(gtask, levels=(0, 2)).evaluate(gtask.init_mask)[0] == (4, 6)
     assert FFHeuristic(gtask, dual=False).evaluate(gtask.init_mask)[0] == 4
+
+
+def test_the_garbage_collector_is_paused_only_during_a_call():
+    import gc
+
+    domain, problem = random_task(random.Random(7))
+    assert gc.isenabled()
+    LiftedPlanner().plan(domain, problem, timeout=30)
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        LiftedPlanner().plan(domain, problem, timeout=30)
+        assert not gc.isenabled()  # a caller's own choice is left as it was
+    finally:
+        gc.enable()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import time
 from dataclasses import dataclass
 
@@ -10,12 +11,14 @@ from ada.core.problem import Plan, PlanStep, Problem
 from ada.errors import AdaError
 from ada.planning.base import PlanResult, PlanStatus
 from ada.planning.budget import PlanningBudget, SafetyNetReached, WorkLimitReached, WorkMeter
+from ada.planning.lifted.complement import compile_negative_preconditions
 from ada.planning.lifted.grounding import GroundingTooLarge, GroundTask, ground
 from ada.planning.lifted.heuristic import INF, FFHeuristic
 from ada.planning.lifted.normalize import normalize
 from ada.planning.lifted.pigeonhole import prune_never_applicable
 from ada.planning.lifted.projection import refute
 from ada.planning.lifted.relevance import relevant_operators
+from ada.planning.lifted.static_goal import statically_false
 from ada.planning.lifted.search import FIRST_SLICE, SearchOutcome, greedy_search
 from ada.planning.lifted.symmetry import Canonicalizer, interchangeable_classes
 from ada.planning.lifted.successors import Action, SuccessorGenerator
@@ -63,6 +66,17 @@ class LiftedPlanner:
                 + f"[{self.budget.key}]")
 
     def plan(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
+        # The search allocates millions of short-lived tuples and no reference cycles: the cyclic
+        # garbage collector's passes cost 10-15 % of a call and free nothing, so it pauses for the call.
+        paused = gc.isenabled()
+        gc.disable()
+        try:
+            return self._plan(domain, problem, timeout)
+        finally:
+            if paused:
+                gc.enable()
+
+    def _plan(self, domain: Domain, problem: Problem, timeout: float | None) -> PlanResult:
         start = time.perf_counter()
         net = self.budget.safety_seconds if timeout is None else timeout
         deadline = start + net
@@ -87,7 +101,11 @@ class LiftedPlanner:
                               grounding=meter.used + (proof[0][1] if proof else 0))
 
         try:
-            task = prune_never_applicable(normalize(domain, problem))
+            if statically_false(domain, problem):
+                lap("prune")
+                return result(PlanStatus.UNSOLVABLE,
+                              message="goal is unsatisfiable: its static part is false initially")
+            task = compile_negative_preconditions(prune_never_applicable(normalize(domain, problem)))
             ops = relevant_operators(task)
             lap("prune")
             if not any(o.is_goal for o in ops):

@@ -92,17 +92,18 @@ class _Prover:
     def __init__(self, task: NormalTask, ops: tuple[NormalOperator, ...], max_work: int,
                  reachable: frozenset | None = None) -> None:
         self.task = task
-        self.universe = reachable
-        self.universe_by_pred: dict[tuple[str, int], list[Tup]] = {}
+        self.universe_by_pred: dict[tuple[str, int], list[Tup]] | None = None  # None: no feasibility check
         if reachable is not None:
+            self.universe_by_pred = {}
             for a in sorted(reachable):
                 self.universe_by_pred.setdefault((a[0], len(a)), []).append(a)
+        self._by_arg: dict[tuple[str, int, int, str], list[Tup]] = {}
         self.ops = [op for op in ops if not op.is_goal]
         self.goal_ops = [op for op in ops if op.is_goal]
         self.declared = dict(task.objects)
         self.work = 0
         self.max_work = max_work
-        self.reached: dict[str, tuple[frozenset, ...] | None] = {}
+        self.reached: dict[str, tuple[tuple[frozenset, dict], ...] | None] = {}
 
     def _spend(self, n: int = 1) -> None:
         self.work += n
@@ -161,18 +162,17 @@ class _Prover:
         if any(not d for _, d in domains):
             return None  # an effect variable with no object to take: no real instance
         neq = tuple((o if a in s else a, o if b in s else b) for a, b in op.neq)
-        if self.universe is not None and not self._feasible(op, o, s):
+        if self.universe_by_pred is not None and not self._feasible(op, o, s, neq):
             return None
         return _Schema(tuple(pos), tuple(neg), tuple(add), tuple(delete), domains, neq)
 
-    def _feasible(self, op: NormalOperator, o: str, s: frozenset) -> bool:
+    def _feasible(self, op: NormalOperator, o: str, s: frozenset, neq: tuple[tuple[str, str], ...]) -> bool:
         """Whether some binding of all of ``op``'s variables (those in ``s`` to ``o``, the others to
         other objects of their types) makes every positive precondition a relaxed-reachable atom and
         respects the inequalities — a real instance needs both. Unsure (over its work bound): True."""
         pos = [(a[0], *(o if t in s else t for t in a[1:])) for a in op.pos]
         # most constrained first: the atoms with the fewest free variables
         pos.sort(key=lambda a: sum(1 for t in a[1:] if is_variable(t)))
-        neq = [(o if a in s else a, o if b in s else b) for a, b in op.neq]
         allowed = {v: set(self.task.objects_of_types(ts)) - {o}
                    for v, ts in zip(op.variables, op.var_types) if v not in s}
         steps = [0]
@@ -184,7 +184,7 @@ class _Prover:
             if i == len(pos):
                 return True
             atom = pos[i]
-            for cand in self.universe_by_pred.get((atom[0], len(atom)), ()):
+            for cand in self._candidates(atom, b):
                 e = _unify(atom, cand, b)
                 if e is None or any(v in allowed and x not in allowed[v] for v, x in e.items() if v not in b):
                     continue
@@ -200,6 +200,26 @@ class _Prover:
             ok = True
         self._spend(steps[0])
         return ok
+
+    def _candidates(self, atom: Tup, b: dict[str, str]) -> list[Tup]:
+        """The reachable atoms ``atom`` may unify with under ``b``: those agreeing on its first known
+        argument (an index, kept in the universe's order — the same candidates that unify, in the
+        same order, as scanning all of them)."""
+        key = (atom[0], len(atom))
+        for j, t in enumerate(atom[1:], 1):
+            value = b.get(t) if is_variable(t) else t
+            if value is None:
+                continue
+            hit = self._by_arg.get((*key, j, value))
+            if hit is None:
+                index: dict[str, list[Tup]] = {}
+                for a in self.universe_by_pred.get(key, ()):
+                    index.setdefault(a[j], []).append(a)
+                for v, atoms in index.items():
+                    self._by_arg[(*key, j, v)] = atoms
+                hit = self._by_arg.setdefault((*key, j, value), [])
+            return hit
+        return self.universe_by_pred.get(key, [])
 
     def matches(self, sch: _Schema, state: frozenset, by_pred: dict) -> list[dict[str, str]]:
         """Bindings of the schema's free variables under which it applies in ``state``:
@@ -230,8 +250,9 @@ class _Prover:
         return out
 
     # ------------------------------------------------------------------ one object's projection
-    def reachable(self, o: str) -> tuple[frozenset, ...] | None:
-        """The reachable states of the projection onto ``o`` (None: over ``MAX_STATES``)."""
+    def reachable(self, o: str) -> tuple[tuple[frozenset, dict], ...] | None:
+        """The reachable states of the projection onto ``o``, each with its atoms by predicate
+        (None: over ``MAX_STATES``)."""
         if o in self.reached:
             return self.reached[o]
         schemas: list[_Schema] = []
@@ -260,7 +281,7 @@ class _Prover:
         init = frozenset(a for a in self.task.init if o in a[1:])
         seen = {init: None}  # insertion-ordered: the order of discovery is deterministic
         frontier = [init]
-        result: tuple[frozenset, ...] | None
+        result: tuple[tuple[frozenset, dict], ...] | None
         try:
             while frontier:
                 state = frontier.pop()
@@ -281,7 +302,7 @@ class _Prover:
                                 raise _GiveUp
                             seen[nxt] = None
                             frontier.append(nxt)
-            result = tuple(seen)
+            result = tuple((state, _by_pred(state)) for state in seen)
         except _GiveUp:
             if self.work > self.max_work:
                 raise
@@ -297,8 +318,8 @@ class _Prover:
         for sch in self.schemas(goal, o, must):
             if not sch.pos and not sch.neg:
                 return False  # the goal says nothing about o under this binding
-            for state in states:
-                if self.matches(sch, state, _by_pred(state)):
+            for state, by_pred in states:
+                if self.matches(sch, state, by_pred):
                     return False
         return True
 

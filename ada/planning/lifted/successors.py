@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 
+from ada.planning.lifted.complement import is_complement
 from ada.planning.lifted.grounding import GroundTask
 
 # An action: (operator index, values per operator variable, add mask, delete mask)
@@ -30,6 +31,7 @@ class SuccessorGenerator:
             self.ops.append((oi, len(s.op.variables), comps, [(v, s.domains[v]) for v in s.free],
                              s.neq, s.neg, s.add, s.delete))
         self.rel_add = task.relevant_add_mask
+        self.complements = sum(1 << i for a, i in task.atom_id.items() if is_complement(a[0]))
         self.rel_del = task.relevant_del_mask
 
     def applicable(self, state: int) -> list[Action]:
@@ -37,6 +39,7 @@ class SuccessorGenerator:
         atom_id = self.task.atom_id
         static_true = self.task.static_true
         rel_add, rel_del = self.rel_add, self.rel_del
+        comp = self.complements
         for oi, nvars, comps, free, neq, neg, add, delete in self.ops:
             choices = []
             ok = True
@@ -82,7 +85,10 @@ class SuccessorGenerator:
                     i = atom_id.get((pred, *(a if isinstance(a, str) else value[a] for a in args)))
                     if i is not None:
                         dm |= 1 << i
-                dm &= ~am  # delete-then-add: an atom both deleted and added stays true
+                # delete-then-add: an atom both deleted and added stays true, so its complement
+                # atom (complement.py) ends false: for complement atoms the delete wins
+                am &= ~(dm & comp)
+                dm &= ~(am & ~comp)
                 if not (am & rel_add) and not (dm & rel_del):
                     continue  # changes nothing the goal can need
                 out.append((oi, tuple(value), am, dm))

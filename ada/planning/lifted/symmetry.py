@@ -48,6 +48,11 @@ def interchangeable_classes(task: NormalTask, ops: tuple[NormalOperator, ...]) -
     return [sorted(g) for g in groups.values() if len(g) >= 2]
 
 
+MEMO_STATES = 200_000
+"""States whose canonical form a ``Canonicalizer`` remembers (a bound on its memory; the form is a
+pure function of the state, so the bound changes no result)."""
+
+
 class Canonicalizer:
     """Maps a state bitmask to the bitmask of its canonical renaming."""
 
@@ -66,10 +71,19 @@ class Canonicalizer:
         self.contrib = contrib
         self.atoms = gtask.atoms
         self.atom_id = gtask.atom_id
+        self.memo: dict[int, int] = {}  # a search generates the same child again and again
 
     def __call__(self, state: int) -> int:
         if not self.classes:
             return state
+        hit = self.memo.get(state)
+        if hit is None:
+            hit = self._canonical(state)
+            if len(self.memo) < MEMO_STATES:
+                self.memo[state] = hit
+        return hit
+
+    def _canonical(self, state: int) -> int:
         contrib = self.contrib
         sig: dict[str, list[tuple[str, ...]]] = {o: [] for o in self.members}
         touched: list[int] = []
