@@ -212,6 +212,11 @@ def evaluate_cmd(
         from ada.envs.pddl.options import command_benchmark
 
         benchmark = command_benchmark(benchmark, domain, problems, given, language)
+        from ada.environments import split_suffix
+
+        benchmark, suffix = split_suffix(benchmark)
+        if suffix:
+            split = list(dict.fromkeys([*(split or ()), *suffix]))
         lib, policy = load_runs(run) if run else (None, None)
         if library:
             extra = load_libraries(library)

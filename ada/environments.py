@@ -10,6 +10,8 @@ lists what is registered.
 
 from __future__ import annotations
 
+from collections import Counter
+
 import os
 from typing import Sequence
 
@@ -41,8 +43,30 @@ def load_tasks(
     splits: Sequence[str] | None = ("train",), seed: int = 0,
 ) -> tuple[Task, ...]:
     """The tasks of ``benchmark``: ``source`` ``reference`` (the authors' task lists) or ``generated``
-    (a seeded generator, where the benchmark has one; ALFRED has only its reference lists)."""
-    return _spec(benchmark).tasks(source=source, data_root=data_root, splits=splits, seed=seed)
+    (a seeded generator, where the benchmark has one; ALFRED has only its reference lists). Splits
+    that leave no task are a ``ConfigError`` naming the splits the benchmark has — never an empty
+    evaluation that reports "0/0"."""
+    tasks = _spec(benchmark).tasks(source=source, data_root=data_root, splits=splits, seed=seed)
+    if not tasks and splits:
+        every = _spec(benchmark).tasks(source=source, data_root=data_root, splits=None, seed=seed)
+        has = Counter(t.split for t in every)
+        listed = ", ".join(f"{s} {n}" for s, n in sorted(has.items())) or "none"
+        raise ConfigError(f"{benchmark} ({source}) has no task in split(s) {', '.join(splits)}; "
+                          f"without a split filter it has: {listed}")
+    return tasks
+
+
+def split_suffix(name: str) -> tuple[str, tuple[str, ...]]:
+    """``alfred-clean:valid_seen`` -> (``alfred-clean``, (``valid_seen``,)); a registered name (which
+    may contain ``:``, e.g. ``pddl:blocksworld``) or one without a ``:<split>`` suffix -> (name, ())."""
+    from ada.envs.registry import names
+
+    base, sep, split = name.rpartition(":")
+    if not sep or name in names() or base not in names():
+        return name, ()
+    if not split:
+        raise ConfigError(f"benchmark {name!r}: empty split after ':'")
+    return base, (split,)
 
 
 def select_tasks(tasks: Sequence[Task], task_ids: Sequence[str] | None, benchmark: str) -> tuple[Task, ...]:

@@ -30,7 +30,7 @@ from ada.llm import LLM, make_llm
 from ada.loop import AdaConfig, IterationReport, LearnerState, attempt_goal, initial_state, run_iteration
 from ada.paths import PROJECT_ROOT
 from ada.planning.budget import PlanningBudget
-from ada.replay import replay_setting
+from ada.replay import published_task_set, replay_setting
 from ada.runs import RunDirectory
 
 CASSETTE_DIR = PROJECT_ROOT / "cassettes"
@@ -98,7 +98,7 @@ def resolve_setup(
     if config is None:
         base = base.updated(**benchmark_spec(benchmark).config_defaults)
     if llm == "published" or (llm or "").startswith("published-strict"):
-        bench = "crafting-exists" if benchmark == "crafting" else benchmark
+        bench = published_task_set(benchmark)
         tasks = load_tasks(bench, source="reference", data_root=data_root)[:limit]
         rs = replay_setting(bench, tasks, strict=strict_replay or llm == "published-strict",
                             check_station=check_station, config=base, data_root=data_root)

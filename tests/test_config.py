@@ -76,3 +76,40 @@ def test_baseline_cells_get_ada_sampling_settings():
         b = baseline_config(c)
         ada = AdaConfig(iterations=c.iterations, seed=c.seed)
         assert {f: getattr(b, f) for f in SHARED_FIELDS} == {f: getattr(ada, f) for f in SHARED_FIELDS}, c.id
+
+
+@pytest.mark.parametrize("name", ["table1-offline.toml", "table1-published.toml", "pddl-worlds.toml"])
+def test_every_baseline_cell_is_like_for_like_with_adas_cell_of_the_same_benchmark(name):
+    """Ada's cell and each baseline's cell of the same benchmark, LLM source and seed share their task
+    set, iterations, budget and station check (``like_for_like_mismatches``)."""
+    from ada.experiments.cells import expand_cells, like_for_like_mismatches
+    from ada.experiments.config import load_config
+    from ada.paths import PROJECT_ROOT
+
+    path = PROJECT_ROOT / "experiments" / name
+    if not path.exists():
+        pytest.skip(f"no {name} shipped")
+    assert like_for_like_mismatches(expand_cells(load_config(path))) == []
+
+
+def test_a_mismatched_baseline_cell_is_reported():
+    from ada.experiments.cells import expand_cells, like_for_like_mismatches
+    from ada.experiments.config import parse_config_text
+
+    text = """
+[experiment]
+name = "mismatch"
+systems = ["ada", "lowlevel"]
+benchmarks = ["mining"]
+seeds = [0]
+iterations = 2
+llm = "simulated"
+source = "generated"
+
+[[cell]]
+system = "lowlevel"
+benchmark = "mining"
+iterations = 3
+"""
+    found = like_for_like_mismatches(expand_cells(parse_config_text(text)))
+    assert found == ["lowlevel-mining-simulated-s0: iterations = 3, but ada-mining-simulated-s0 has 2"], found

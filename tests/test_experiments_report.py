@@ -218,3 +218,11 @@ def test_a_mixed_table_keeps_the_paper_columns_and_adds_the_others(tmp_path):
     groups = aggregate(ExperimentDir(exp).outcomes(), ("mining", "logistics"))
     assert [g.benchmark for g in groups] == ["mining", "logistics"]
     assert groups[1].paper is None and groups[1].test_double and not groups[0].test_double
+
+
+def test_the_legend_says_where_no_same_source_comparison_with_ada_exists(fake_experiment, tmp_path):
+    md = write_report(fake_experiment, tmp_path / "docs" / "table1.md")[0].read_text()
+    # Mining: Ada from published outputs, Low-level Planning Only from the test double only
+    assert ("No same-source comparison with Ada: Mining: Low-level Planning Only (S) against Ada (P); "
+            "Crafting: Code Policy Prediction (S) against Ada (P).") in md
+    assert "stronger test double than the one Ada's cells use" in md

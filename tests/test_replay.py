@@ -47,3 +47,10 @@ def test_union_of_learned_libraries_on_compositional_23(mining_run, crafting_run
     res = evaluate_library(lib, "compositional-23", source="generated", check_station=False, policy=policy)
     assert res.n_tasks == 23
     assert res.rate >= 0.95, res.failures
+
+
+def test_every_published_command_resolves_the_task_set_by_one_function():
+    from ada.replay import published_task_set
+
+    assert published_task_set("crafting") == "crafting-exists"
+    assert [published_task_set(b) for b in ("mining", "crafting-exists", "alfred")] == ["mining", "crafting-exists", "alfred"]

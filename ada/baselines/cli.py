@@ -51,6 +51,10 @@ def run(
     try:
         key = baseline_name(name)
         benchmark = command_benchmark(benchmark, domain, problems, given, language)
+        if llm == "published":
+            from ada.replay import published_task_set
+
+            benchmark = published_task_set(benchmark)
         tasks = load_tasks(benchmark)
         config = BaselineConfig(iterations=iterations, seed=seed)
         spec = llm

@@ -29,8 +29,9 @@ def measure_published(bench: str, *, use_policy: bool = True, iterations: int = 
                       budget: int | None = None, check_station: bool | None = None) -> dict:
     from ada.environments import environment_for, load_tasks
     from ada.llm import make_llm
-    from ada.replay import replay_setting
+    from ada.replay import published_task_set, replay_setting
 
+    bench = published_task_set(bench)
     tasks = load_tasks(bench)
     rs = replay_setting(bench, tasks, check_station=check_station)
     env = environment_for(bench, check_station=rs.check_station)

@@ -263,6 +263,31 @@ def _check_supported(c: CellSpec, config: ExperimentConfig) -> None:
 # ----------------------------------------------------------------------------- keys
 
 
+LIKE_FOR_LIKE = ("dataset", "iterations", "limit", "source", "check_station", "max_evaluations", "max_grounding")
+"""What a baseline cell must share with Ada's cell of the same benchmark, LLM source and seed."""
+
+
+def like_for_like_mismatches(cells: Sequence[CellSpec]) -> list[str]:
+    """Each difference between a baseline cell and Ada's cell of the same benchmark, LLM kind and seed
+    (its standard or ``learn`` variant: the ones that propose goals as the baselines do), in the
+    settings ``LIKE_FOR_LIKE`` names. Empty: every comparison in the table is like for like."""
+    ada = {}
+    for c in cells:
+        if c.system == "ada" and c.variant in ("standard", "learn"):
+            ada.setdefault((c.benchmark, llm_kind(c.llm), c.seed), []).append(c)
+    out = []
+    for c in cells:
+        if c.system == "ada":
+            continue
+        for a in ada.get((c.benchmark, llm_kind(c.llm), c.seed), ()):
+            if c.benchmark == "compositional" and a.variant == "standard" and llm_kind(a.llm) == "published":
+                continue  # the union: evaluated with the true goals, no goal proposals to compare
+            for f in LIKE_FOR_LIKE:
+                if getattr(c, f) != getattr(a, f):
+                    out.append(f"{c.id}: {f} = {getattr(c, f)!r}, but {a.id} has {getattr(a, f)!r}")
+    return out
+
+
 def canonical_json(data) -> str:
     return json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
 
@@ -292,5 +317,5 @@ def cell_keys(cells: Sequence[CellSpec], code: str) -> dict[str, str]:
     return keys
 
 
-__all__ = ["COMPOSITIONAL_SOURCES", "VARIANTS", "CellSpec", "PUBLISHED_CELLS", "canonical_json", "cell_key", "cell_keys",
+__all__ = ["COMPOSITIONAL_SOURCES", "LIKE_FOR_LIKE", "VARIANTS", "CellSpec", "like_for_like_mismatches", "PUBLISHED_CELLS", "canonical_json", "cell_key", "cell_keys",
            "expand_cells", "llm_kind", "llm_slug"]

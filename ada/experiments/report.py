@@ -61,6 +61,31 @@ TEST_DOUBLES = ("simulated", "cassette")
 INLINE_LINES = 400
 
 
+def _no_common_source(groups, cols) -> list[str]:
+    """Per column: the systems none of whose entries shares an LLM source with one of Ada's, e.g.
+    'Mining: Subgoal Prediction (S), Code Policy Prediction (S) against Ada (P)'."""
+    out = []
+    order = list(SYSTEM_TITLES)
+    for b in cols:
+        kinds: dict[str, set[str]] = {}
+        for g in groups:
+            if g.benchmark == b and g.ok:
+                kinds.setdefault(g.system, set()).add(g.kind)
+        ada = kinds.pop("ada", None)
+        if not ada:
+            continue
+        apart = [s for s in sorted(kinds, key=lambda s: order.index(s) if s in order else len(order))
+                 if not kinds[s] & ada]
+
+        def marks(ks: set[str]) -> str:
+            return ", ".join(SOURCES[k][0] for k in sorted(ks, key=list(SOURCES).index))
+
+        if apart:
+            out.append(f"{short_title(b)}: " + ", ".join(f"{SYSTEM_TITLES.get(s, s)} ({marks(kinds[s])})" for s in apart)
+                       + f" against Ada ({marks(ada)})")
+    return out
+
+
 @dataclass(frozen=True)
 class Group:
     """All replications of one (system, benchmark, LLM source)."""
@@ -405,6 +430,16 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
     doc.add(Table(tuple(header), tuple(rows), tuple(align)))
     used = sorted({g.kind for g in groups}, key=list(SOURCES).index)
     legend = [f"**{SOURCES[k][0]}** = {SOURCES[k][1]}: {SOURCES[k][2]}." for k in used]
+    if any(g.kind == "simulated" and g.system in ("subgoals", "codepolicy") for g in groups):
+        legend.append("**S** for Subgoal Prediction and Code Policy Prediction: the test double answers with subgoal "
+                      "sequences / programs built from the task's full ground-truth plan (with seeded errors) — a "
+                      "stronger test double than the one Ada's cells use, which answers Ada's goal, decomposition "
+                      "and operator requests from the ground truth with injected errors (`ada.baselines.simulated`). Their S entries show that the "
+                      "baselines run, not how they compare with Ada.")
+    unmatched = _no_common_source(groups, cols)
+    if unmatched:
+        legend.append("No same-source comparison with Ada: " + "; ".join(unmatched) + ". An entry from published "
+                      "outputs beside one from the test double is not a comparison of the systems.")
     if any(g.derived and not g.true_goals for g in groups):
         legend.append("**U·X** = no LLM calls: Ada's Compositional entry evaluates the union of the libraries (and "
                       "learned low-level policies) that Ada learned on Mining and Crafting from source X, with the "

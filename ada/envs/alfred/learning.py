@@ -156,13 +156,25 @@ def load_alfred_tasks(
     splits: Sequence[str] | None = ("train",),
 ) -> tuple[Task, ...]:
     """``alfred`` = ``alfred-223``: the paper's 223 training tasks (repeated records are tasks
-    ``<file_name>#k``). ``splits=None`` keeps every split the task set has."""
+    ``<file_name>#k``). ``splits``: the task set's splits to load (``alfred-clean`` with
+    ``("valid_seen",)`` is ``alfred-clean:valid_seen``); ``None``: the task set as its name gives it
+    (its ``train`` split; ``alfred-all``: every split)."""
     from ada.envs.alfred.tasks import load_benchmark
 
     if not is_alfred(benchmark):
         raise ConfigError(f"unknown ALFRED learning benchmark {benchmark!r} (known: {', '.join(ALFRED_TASK_SETS)})")
-    tasks = load_benchmark(ALFRED_TASK_SETS[benchmark], data_root).tasks
-    return tuple(t for t in tasks if splits is None or t.split in splits)
+    name = ALFRED_TASK_SETS[benchmark]
+    if splits is None or name == "alfred-all" or tuple(splits) == ("train",):
+        tasks = load_benchmark(name, data_root).tasks
+        return tuple(t for t in tasks if splits is None or t.split in splits)
+    out: list[Task] = []
+    for split in splits:
+        b = load_benchmark(name if split == "train" else f"{name}:{split}", data_root)
+        if not b.tasks and b.missing:
+            raise ConfigError(f"{name}:{split} has {len(b.missing)} records but no task: none of their trials has "
+                              f"a scene in the data (ALFRED's data ships no valid_unseen scenes)")
+        out.extend(b.tasks)
+    return tuple(out)
 
 
 # ----------------------------------------------------------------------------- ground truth
