@@ -29,20 +29,22 @@ PathLike = str | os.PathLike
 
 
 def learn(benchmark: str, out: PathLike, *, llm: str | None = None, iterations: int = 2, seed: int = 0,
-          resume: bool = False, **options) -> tuple["LearnerState", "LearnSetup"]:
+          resume: bool = False, workers: int | None = None, **options) -> tuple["LearnerState", "LearnSetup"]:
     """Run (or ``resume``) Ada on ``benchmark``'s training tasks, writing the run directory ``out``
     (``ada learn``). ``llm``: a spec (``published``, ``simulated[:SEED]``, ``openai:MODEL@URL``,
     ``cassette:PATH``); None: the project's cassette of the benchmark's default run (the simulated
     model, a TEST DOUBLE). ``options``: the rest of ``ada.learning.learn_benchmark``'s settings
-    (``source`` — default ``generated``, as the command —, ``limit``, ``config``, ``planner``, budgets, ...)."""
+    (``source`` — default ``generated``, as the command —, ``limit``, ``config``, ``planner``, budgets, ...).
+    ``workers``: processes that plan independent tasks at once (None: ``ADA_WORKERS`` or the cores
+    available); the results are the same at any count."""
     from ada.cli_learn import new_run_setup
     from ada.learning import learn_benchmark
 
     if resume:
-        return learn_benchmark(benchmark, out, resume=True, **options)
+        return learn_benchmark(benchmark, out, resume=True, workers=workers, **options)
     # the command's defaults (e.g. the generated task set the project cassettes answer)
     settings = new_run_setup({"llm": llm, "iterations": iterations, "seed": seed, **options})
-    return learn_benchmark(benchmark, out, **settings)
+    return learn_benchmark(benchmark, out, workers=workers, **settings)
 
 
 def evaluate(benchmark: str, *, library: "Library | PathLike | Sequence[PathLike] | None" = None,

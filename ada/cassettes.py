@@ -92,7 +92,7 @@ def record_cassette(benchmark: str = "mining", source: str = "generated", *, see
     with SimulatedServer(backend) as srv, tempfile.TemporaryDirectory() as tmp:
         run = Path(tmp) / "run"
         learn_benchmark(benchmark, run, llm=srv.spec(), source=source, seed=seed, iterations=iterations,
-                        llm_options=LLMOptions(concurrency=concurrency, record=path))
+                        llm_options=LLMOptions(concurrency=concurrency, record=path, record_mode="replace"))
         outcome = run_outcome(run)
         if keep_run is not None:
             import shutil

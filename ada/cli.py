@@ -157,6 +157,7 @@ def learn_cmd(
     llm_concurrency: Optional[int] = typer.Option(None, "--llm-concurrency", min=1, help="LLM requests in flight per step (default 8; results are identical at any value)."),
     llm_timeout: Optional[float] = typer.Option(None, "--llm-timeout", min=0.001, help="Seconds per HTTP request to the LLM (default 120); a timeout is retried, then fails the step."),
     record: Optional[Path] = typer.Option(None, "--record", help="Record every answer to this ada cassette (replay it later with --llm cassette:PATH)."),
+    workers: Optional[int] = typer.Option(None, "--workers", "-w", min=1, help="Processes that plan independent tasks at once (default: $ADA_WORKERS or the cores available; results are identical at any value)."),
     domain: Optional[Path] = typer.Option(None, "--domain", help="Learn on your own PDDL domain (its actions are the primitive actions); with --problems."),
     problems: Optional[str] = typer.Option(None, "--problems", help="With --domain: a folder or glob of problem files."),
     given: Optional[list[str]] = typer.Option(None, "--given", help="With --domain: an operator the learner is given (repeatable); the others are learned."),
@@ -173,7 +174,7 @@ def learn_cmd(
         safety_seconds=safety_seconds, domain=str(domain) if domain else None, problems=problems,
         given=list(given) if given else None, language=str(language) if language else None).items() if v is not None}
     code = run_learn(LearnRequest(asked, out=out, resume=resume, llm_concurrency=llm_concurrency,
-                                  llm_timeout=llm_timeout, record=record))
+                                  llm_timeout=llm_timeout, record=record, workers=workers))
     if code:
         raise typer.Exit(code)
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +30,7 @@ class LearnRequest:
     llm_concurrency: int | None = None
     llm_timeout: float | None = None
     record: Path | None = None
+    workers: int | None = None  # planning processes (None: ada.parallel.default_workers); not a result
     stdout_is_terminal: bool | None = field(default=None)
 
 
@@ -193,6 +194,13 @@ def run_learn(req: LearnRequest) -> int:
             cfg = RunDirectory(req.resume).config()
             if asked.get("benchmark") not in (None, cfg["benchmark_asked"]):
                 raise ConfigError(f"{req.resume} is a {cfg['benchmark_asked']} run, not {asked['benchmark']!r}")
+            from ada.llm.spec import same_model_elsewhere
+
+            stored_llm = cfg["setup"].get("llm")
+            if stored_llm and asked.get("llm") and same_model_elsewhere(stored_llm, asked["llm"]):
+                # the same model at another URL (a local server restarted on another port): reach it
+                # there; the run keeps its stored spec, and its cache never held the URL
+                options = replace(options, endpoint=asked.pop("llm"))
             kwargs = resumed_setup(cfg["setup"], asked, req.resume)
             benchmark = cfg["benchmark_asked"]
         else:
@@ -217,10 +225,11 @@ def run_learn(req: LearnRequest) -> int:
             extra = {"iterations": asked["iterations"]} if "iterations" in asked else {}
             if req.resume is not None:
                 state, setup = learn_benchmark(benchmark, req.resume, resume=True, on_event=progress.event,
-                                               on_iteration=on_iteration, llm_options=options, **extra)
+                                               on_iteration=on_iteration, llm_options=options, workers=req.workers,
+                                               **extra)
             else:
                 state, setup = learn_benchmark(benchmark, run_dir, on_event=progress.event, on_iteration=on_iteration,
-                                               llm_options=options, **kwargs)
+                                               llm_options=options, workers=req.workers, **kwargs)
     except KeyboardInterrupt:
         console.print(f"interrupted; every answer so far is kept. Continue with: ada learn --resume {run_dir}"
                       if RunDirectory(run_dir).exists() else "interrupted before the run started; nothing was written",

@@ -165,11 +165,16 @@ def _covered(notes: Sequence[str]) -> str:
 class LLMOptions:
     """How the LLM is reached — never part of a run's results, so not stored in ``config.json``:
     ``concurrency`` (requests in flight per batch; None: 8), ``timeout`` (seconds per HTTP request),
-    ``record`` (write an ada cassette of every answer)."""
+    ``record`` (write an ada cassette of every answer), ``record_mode`` (None: ``append`` on a resume,
+    else ``fresh``, which refuses an existing file; ``ada.llm.recorder``), ``endpoint`` (on a
+    resume: the spec of the same model at another URL, ``ada.llm.spec.same_model_elsewhere``; the
+    run's stored spec is kept)."""
 
     concurrency: int | None = None
     timeout: float | None = None
     record: str | os.PathLike | None = None
+    record_mode: str | None = None
+    endpoint: str | None = None
 
 
 def make_setup_llm(setup: LearnSetup, cache_path: Path | None = None, options: LLMOptions = LLMOptions(),
@@ -184,8 +189,15 @@ def make_setup_llm(setup: LearnSetup, cache_path: Path | None = None, options: L
         from ada.llm import SqliteCache
 
         cache = SqliteCache(cache_path)
-    return make_llm(setup.llm_spec, cache=cache, concurrency=options.concurrency, timeout=options.timeout,
-                    record=options.record, record_mode="append" if resume else "fresh", **kwargs)
+    spec = setup.llm_spec
+    if options.endpoint is not None:
+        from ada.llm.spec import same_model_elsewhere
+
+        if not same_model_elsewhere(spec, options.endpoint):
+            raise ConfigError(f"--llm {options.endpoint!r} is not the run's model ({spec!r}) at another endpoint")
+        spec = options.endpoint
+    return make_llm(spec, cache=cache, concurrency=options.concurrency, timeout=options.timeout,
+                    record=options.record, record_mode=options.record_mode or ("append" if resume else "fresh"), **kwargs)
 
 
 def _is_tape_spec(spec: str) -> bool:
@@ -197,14 +209,17 @@ def _is_tape_spec(spec: str) -> bool:
 def learn_benchmark(
     benchmark: str, out: str | os.PathLike, *, resume: bool = False, on_event: Callable = lambda *a, **k: None,
     on_iteration: Callable[[LearnerState, IterationReport], None] | None = None,
-    llm_options: LLMOptions = LLMOptions(), **setup_kwargs,
+    llm_options: LLMOptions = LLMOptions(), workers: int | None = None, **setup_kwargs,
 ) -> tuple[LearnerState, LearnSetup]:
     """Run (or resume) Ada on ``benchmark``, writing the run directory ``out``. A resumed run
     continues with its stored settings (``iterations`` may extend it). A run that fails before its
-    first answer leaves no run directory behind (the same command can simply be retried)."""
+    first answer leaves no run directory behind (the same command can simply be retried).
+    ``workers``: processes for planning independent tasks (None: ``ADA_WORKERS`` or the cores
+    available); never part of the results, so not stored in ``config.json``."""
     run = RunDirectory(out)
     if resume:
         run.check()  # every file readable and valid, before anything is overwritten
+        run.check_cache()  # answers already paid for are not asked again
         cfg = run.config()
         setup = resolve_setup(cfg["benchmark_asked"], **cfg["setup"])
         if "iterations" in setup_kwargs:  # allow extending a finished run
@@ -230,7 +245,7 @@ def learn_benchmark(
         if resume and llm.cache is not None:  # killed after the last state.json, before the cache's rewrite
             llm.cache.canonicalize()
         while state.iteration < setup.config.iterations and len(state.solved_ids) < len(setup.tasks):
-            state, report = run_iteration(state, setup.tasks, setup.env, llm, setup.config, on_event)
+            state, report = run_iteration(state, setup.tasks, setup.env, llm, setup.config, on_event, workers)
             # the answers themselves say whether a test double gave them (e.g. a local HTTP endpoint)
             simulated = setup.simulated or llm.usage().simulated
             labels = {"source": setup.llm_label + ("" if setup.simulated or not simulated else

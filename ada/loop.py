@@ -58,9 +58,11 @@ def _noop(*_a, **_k) -> None:
 
 def run_iteration(
     state: LearnerState, tasks: Sequence[Task], env: LearningEnvironment, llm: LLM,
-    config: AdaConfig = AdaConfig(), on_event: Event = _noop,
+    config: AdaConfig = AdaConfig(), on_event: Event = _noop, workers: int | None = 1,
 ) -> tuple[LearnerState, IterationReport]:
-    """One iteration of Ada over ``tasks`` (the training pool). Returns the new state and a report."""
+    """One iteration of Ada over ``tasks`` (the training pool). Returns the new state and a report.
+    ``workers``: processes for planning tasks that are independent (``ada.steps.solve``; None: the
+    cores available) — the result is the same at any count."""
     it, usage0, model = state.iteration, llm.usage(), llm.model
     pending = unsolved(state, tasks)
     # 1. decompose: plan sketches per pending task; their unknown action names are to be defined.
@@ -82,7 +84,8 @@ def run_iteration(
     # 4.-5. plan and execute, best-of over each task's candidate goals, with library + candidates
     library = state.library.with_operators(c.operator for c in proposals if c.operator is not None)
     solving = solve(pending, goals, sketches, library, env, state.policy, config, it,
-                    on_task=lambda done, total, n: on_event("plan", iteration=it, done=done, total=total, solved=n))
+                    on_task=lambda done, total, n: on_event("plan", iteration=it, done=done, total=total, solved=n),
+                    workers=workers)
     # 6. score: b and s per candidate; the accepted ones join the library
     u = llm.usage()  # answers used, cache hits included: a resumed iteration counts as an uninterrupted one
     usage = (u.calls - usage0.calls, u.used_prompt_tokens - usage0.used_prompt_tokens,
@@ -98,11 +101,13 @@ def learn(
     state: LearnerState | None = None,
     on_iteration: Callable[[LearnerState, IterationReport], None] | None = None,
     on_event: Event = _noop,
+    workers: int | None = 1,
 ) -> LearnerState:
-    """Run iterations until ``config.iterations`` are done or every task is solved."""
+    """Run iterations until ``config.iterations`` are done or every task is solved (``workers``: as
+    in :func:`run_iteration`)."""
     state = state if state is not None else initial_state(env)
     while state.iteration < config.iterations and len(state.solved_ids) < len(tasks):
-        state, report = run_iteration(state, tasks, env, llm, config, on_event)
+        state, report = run_iteration(state, tasks, env, llm, config, on_event, workers)
         if on_iteration is not None:
             on_iteration(state, report)
     return state

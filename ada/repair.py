@@ -543,22 +543,28 @@ def repair_goal(
         clash = sorted(a.to_pddl() for a in pos & neg)
         return _result(goal, ck, reason=CONTRADICTORY_GOAL, detail=f"requires and forbids {', '.join(clash)}")
     if placeholders:
-        named = [a for a in _positive_atoms(goal) if any(t in placeholders for t in a.args)]
-        if named:
-            const = next(t for t in named[0].args if t in placeholders)
+        named = _required_placeholder_atom(goal, frozenset(placeholders))
+        if named is not None:
+            const = next(t for t in named.args if t in placeholders)
             return _result(goal, ck, reason=PLACEHOLDER_IN_GOAL,
-                           detail=f"requires {named[0].to_pddl()}: {const} {placeholders[const]}")
+                           detail=f"requires {named.to_pddl()}: {const} {placeholders[const]}")
     return _result(goal, ck)
 
 
-def _positive_atoms(f: Formula, positive: bool = True) -> list[Atom]:
-    """The atoms of ``f`` that occur under an even number of negations, in reading order."""
+def _required_placeholder_atom(f: Formula, placeholders: frozenset[str], positive: bool = True) -> Atom | None:
+    """An atom naming a placeholder that every way of satisfying ``f`` makes true (the first in
+    reading order), or None. Under an even number of negations a conjunction requires what any
+    conjunct requires and a disjunction only what every disjunct requires (a goal ``(or A (p o24))``
+    may hold through ``A``); under an odd number the roles swap (De Morgan)."""
     if isinstance(f, Atom):
-        return [f] if positive else []
+        return f if positive and any(t in placeholders for t in f.args) else None
     if isinstance(f, Not):
-        return _positive_atoms(f.arg, not positive)
+        return _required_placeholder_atom(f.arg, placeholders, not positive)
     if isinstance(f, (And, Or)):
-        return [a for g in f.args for a in _positive_atoms(g, positive)]
+        found = [_required_placeholder_atom(g, placeholders, positive) for g in f.args]
+        if isinstance(f, And) == positive:  # every part must hold: any requirement counts
+            return next((a for a in found if a is not None), None)
+        return found[0] if found and all(a is not None for a in found) else None
     if isinstance(f, (Exists, Forall)):
-        return _positive_atoms(f.body, positive)
-    return []
+        return _required_placeholder_atom(f.body, placeholders, positive)
+    return None

@@ -28,20 +28,23 @@ from ada.loop import PUBLISHED_REPLAY, AdaConfig
 PUBLISHED_FOR_BENCHMARK = {"mining": "mining", "crafting": "crafting", "crafting-exists": "crafting",
                            "alfred": "alfred-dev", "alfred-223": "alfred-dev", "alfred-cot-250": "alfred-dev"}
 PUBLISHED_DATASET = {"mining": "mining", "crafting": "crafting-exists", "alfred-dev": "alfred-cot-250"}
-def published_task_set(benchmark: str) -> str:
-    """The task set a benchmark's published run was made on, which every ``--llm published`` command
-    must load: the authors ran their Crafting experiment on the crafting-exists tasks, so
-    ``crafting`` means ``crafting-exists`` there (the published answers name those tasks' goals; on
-    the plain crafting tasks almost none would match). Every other benchmark is its own."""
-    return "crafting-exists" if benchmark == "crafting" else benchmark
-
-
 PUBLISHED_CHECK_STATION = {"mining": True, "crafting": False, "alfred-dev": True}
 ALFRED_DEV_REPLAY = dict(goal_completions=4, n_plan_samples=1, operator_completions=5, n_definitions=5, balance="off")
 """The alfred-dev run's sampling: 4 goal completions, 1 decomposition per task, 5 definitions per
 name (all became candidates ``name_0..4`` in the authors' run); ALFRED repairs with balance off."""
 PUBLISHED_COUNTS = {"mining": (5, 100), "crafting": (81, 99, 100)}
 """Training tasks solved after each iteration, as the published logs report (out of 100)."""
+
+
+def published_task_set(benchmark: str) -> str:
+    """The task set a benchmark's published run was made on, which every ``--llm published`` command
+    must load: the authors ran their Crafting experiment on the crafting-exists tasks
+    (``PUBLISHED_DATASET``), so ``crafting`` means ``crafting-exists`` there (the published answers
+    name those tasks' goals; on the plain crafting tasks almost none would match). Every other
+    benchmark is its own: the ALFRED run's answers are replayed on the ALFRED task set asked."""
+    if PUBLISHED_FOR_BENCHMARK.get(benchmark) == "crafting":
+        return PUBLISHED_DATASET["crafting"]
+    return benchmark
 
 
 @dataclass(frozen=True, slots=True)

@@ -168,6 +168,20 @@ def task_record_to_json(r) -> dict:
 # ----------------------------------------------------------------------------- the directory
 
 
+def _cache_rows(path: Path) -> int:
+    """Rows of an LLM cache, read only (0 when it is not a readable cache: opening it says why)."""
+    import sqlite3
+
+    try:
+        conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        try:
+            return int(conn.execute("SELECT COUNT(*) FROM completions").fetchone()[0])
+        finally:
+            conn.close()
+    except sqlite3.DatabaseError:
+        return -1
+
+
 class RunDirectory:
     """One learning run on disk (see the module docstring)."""
 
@@ -182,8 +196,19 @@ class RunDirectory:
         return (self.path / CONFIG).exists()
 
     def create(self, config: dict, *, overwrite: bool = False) -> "RunDirectory":
+        """Start a run here. Refused when the path already holds a run (resume it instead), is a file,
+        or is a directory with anything in it: a run writes ``library.pddl``, ``summary.json`` and
+        ``iterations/``, and would replace files of those names that are not its own."""
         if self.exists() and not overwrite:
             raise ConfigError(f"{self.path} already holds a run; use --resume {self.path} or another --out")
+        if self.path.exists() and not self.path.is_dir():
+            raise ConfigError(f"{self.path} is a file, not a directory: give --out a new or empty directory")
+        if self.path.is_dir() and not overwrite:
+            held = sorted(p.name for p in self.path.iterdir())
+            if held:
+                shown = ", ".join(held[:5]) + (f" and {len(held) - 5} more" if len(held) > 5 else "")
+                raise ConfigError(f"{self.path} is not empty and holds no ada run ({shown}): a run there could "
+                                  f"replace those files; give --out a new or empty directory")
         self.path.mkdir(parents=True, exist_ok=True)
         _dump(self.path / CONFIG, {**config, "ada_version": __version__})
         return self
@@ -239,6 +264,29 @@ class RunDirectory:
         if done and (self.path / "summary.json").exists():
             read_model(self.path / "summary.json", RunSummaryRecord, "run summary")
         del cfg
+
+    def check_cache(self) -> None:
+        """Before a resume: the run's LLM cache must be there and hold answers if the run used any.
+        ``create`` is followed at once by the cache's creation (a valid sqlite file is never empty),
+        so a missing or 0-byte cache is damage, and an empty one beside completed iterations that
+        used answers is too: resuming would ask every answer again, and a live model would be paid
+        twice. Refused with what to do."""
+        cache = self.cache_path
+        used = 0
+        root = self.path / "iterations"
+        for d in sorted(root.iterdir()) if root.exists() else ():
+            f = d / "summary.json"
+            if d.name.isdigit() and (d / "state.json").exists() and f.exists():
+                used += int(read_json(f, "iteration summary").get("llm_calls", 0) or 0)
+        if not cache.exists() or cache.stat().st_size == 0:
+            what = "is missing" if not cache.exists() else "is empty (0 bytes)"
+        elif used and _cache_rows(cache) == 0:
+            what = "holds no answer"
+        else:
+            return
+        spent = f"; the run's completed iterations used {used:,} LLM answers" if used else ""
+        raise ConfigError(f"{cache} {what}{spent}: resuming would ask every answer again (a live model is paid "
+                          f"twice). Restore the file from a backup, or start a new run to ask again on purpose")
 
     def iteration_dir(self, i: int) -> Path:
         return self.path / "iterations" / str(i)

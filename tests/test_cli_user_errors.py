@@ -72,6 +72,64 @@ def test_a_failed_start_can_be_retried(tmp_path, args, monkeypatch):
         assert not (tmp_path / "run").exists()
 
 
+def test_out_into_a_folder_that_is_not_a_run_overwrites_nothing(tmp_path):
+    # a folder of the user's own that happens to hold files a run writes (issue #32, item 2)
+    mine = tmp_path / "results"
+    (mine / "iterations" / "0").mkdir(parents=True)
+    files = {mine / "library.pddl": "my library", mine / "summary.json": "{}",
+             mine / "iterations" / "0" / "tasks.json": "[]"}
+    for f, text in files.items():
+        f.write_text(text)
+    r = ada("learn", "mining", "--llm", "simulated", "--limit", "2", "--iterations", "1", "--out", str(mine))
+    no_traceback(r)
+    assert r.exit_code == 2 and "not empty and holds no ada run" in r.output, r.output
+    assert all(f.read_text() == text for f, text in files.items())
+    # a file as --out is refused too; an empty folder is fine
+    r = ada("learn", "mining", "--llm", "simulated", "--limit", "2", "--iterations", "1",
+            "--out", str(mine / "library.pddl"))
+    assert r.exit_code == 2 and "is a file" in r.output, r.output
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    r = ada("learn", "mining", "--llm", "simulated", "--limit", "2", "--iterations", "1", "--out", str(empty))
+    assert r.exit_code == 0 and (empty / "config.json").exists(), r.output
+
+
+def test_record_onto_an_existing_cassette_replaces_nothing(tmp_path):
+    # issue #32, item 1: --record at a file that exists (another run's paid answers) is refused
+    first = tmp_path / "answers.json.gz"
+    r = ada("learn", "mining", "--llm", "simulated", "--limit", "2", "--iterations", "1",
+            "--out", str(tmp_path / "a"), "--record", str(first))
+    assert r.exit_code == 0, r.output
+    before = first.read_bytes()
+    r = ada("learn", "crafting", "--llm", "simulated", "--limit", "1", "--iterations", "1",
+            "--out", str(tmp_path / "b"), "--record", str(first))
+    no_traceback(r)
+    assert r.exit_code == 2 and "exists" in r.output and "would replace it" in r.output, r.output
+    assert first.read_bytes() == before and not (tmp_path / "b").exists()
+
+
+@pytest.mark.parametrize("damage", ["delete", "truncate", "empty-table"])
+def test_resume_with_a_lost_cache_asks_nothing_again(tmp_path, damage):
+    # issue #32, item 3: a lost cache is not taken for an empty one (every answer would be asked again)
+    import sqlite3
+
+    run = tmp_path / "run"
+    r = ada("learn", "mining", "--llm", "simulated", "--limit", "3", "--iterations", "1", "--out", str(run))
+    assert r.exit_code == 0, r.output
+    cache = run / "llm-cache.sqlite"
+    if damage == "delete":
+        cache.unlink()
+    elif damage == "truncate":
+        cache.write_bytes(b"")
+    else:
+        with sqlite3.connect(cache) as conn:
+            conn.execute("DELETE FROM completions")
+    r = ada("learn", "--resume", str(run), "--iterations", "2")
+    no_traceback(r)
+    assert r.exit_code == 2 and "resuming would ask every answer again" in r.output, r.output
+    assert not (run / "iterations" / "1").exists()
+
+
 def test_default_run_folder_names_the_task_source():
     from ada.cli_learn import new_run_setup, run_dir_name
 

@@ -280,3 +280,39 @@ def test_no_secret_reaches_the_cassette(endpoint, tmp_path, monkeypatch):
     assert key not in text and "bearer" not in text.lower() and "authorization" not in text.lower()
     for name, data in file_tree(tmp_path / "run").items():
         assert key.encode() not in data, name
+
+
+# ----------------------------------------------------------------------------- a server on another port
+
+
+def test_resume_reaches_the_same_model_on_another_port(endpoint, reference, tmp_path):
+    # issue #32, item 4: a local server restarted on another port; the run folder holds no URL-bound answer
+    import shutil
+    import sqlite3
+
+    ref_dir, _, ref_counts = reference
+    run = tmp_path / "moved"
+    shutil.copytree(ref_dir, run)
+    stored = (run / "config.json").read_bytes()
+    # a run killed in iteration 0 before its goal answers came: their rows and the iteration are not there
+    with sqlite3.connect(run / "llm-cache.sqlite") as conn:
+        lost = {r[0] for r in conn.execute("SELECT tag_key FROM completions WHERE kind = 'goal'")}
+        conn.execute("DELETE FROM completions WHERE kind = 'goal'")
+    shutil.rmtree(run / "iterations")
+    for f in ("library.pddl", "summary.json"):
+        (run / f).unlink()
+    assert lost
+    setup = resolve_setup("mining", llm="simulated", source="generated", limit=LIMIT)
+    backend = SimulatedBackend(oracle_for(setup.benchmark, setup.tasks, setup.check_station), seed=0)
+    with Endpoint(backend) as moved:
+        assert moved.base_url != endpoint.base_url
+        refused = _ada("learn", "--resume", str(run), "--llm", moved.spec(model="another-model"))
+        out, _ = refused.communicate(timeout=120)
+        assert refused.returncode == 2 and "contradict" in out, out[-2000:]
+        proc = _ada("learn", "--resume", str(run), "--llm", moved.spec(), "--llm-concurrency", "8")
+        out, _ = proc.communicate(timeout=600)
+        assert proc.returncode == 0, out[-3000:]
+        asked = moved.snapshot()["requests"]
+    assert asked and all(k.startswith("goal:") for k in asked)  # only what was lost, at the new port
+    assert (run / "config.json").read_bytes() == stored  # the run keeps its own spec
+    assert _differing(ref_dir, run) == []  # as if it had never moved

@@ -106,3 +106,29 @@ def test_spec_options_concurrency_timeout_record(tmp_path, monkeypatch):
     res = CliRunner().invoke(llm_app, ["check", "--backend", f"cassette:{tape}"])
     assert res.exit_code == 0, res.output
     assert "test double" in res.output.lower()
+
+
+@pytest.mark.parametrize("spec", [
+    "openai:gpt-4o-mini@http://alice:s3cret-pass@127.0.0.1:8000/v1",
+    "openai:gpt-4o-mini@https://token-only@api.example.com/v1",
+    "openai:gpt-4o-mini@http://127.0.0.1:8000/v1?api_key=abc123def",
+    "openai:gpt-4o-mini@http://127.0.0.1:8000/v1?token=abc123def",
+    "cassette:x.json?mode=record&url=http://h:1/v1&key=abc123def",
+])
+def test_a_spec_carrying_credentials_is_refused_without_echoing_them(spec):
+    # issue #32, item 6: a spec is written to config.json and printed; a credential must not ride in it
+    with pytest.raises(ConfigError, match="OPENAI_API_KEY") as e:
+        parse_spec(spec)
+    assert "s3cret" not in str(e.value) and "abc123def" not in str(e.value)
+
+
+def test_an_unknown_spec_option_is_refused_naming_the_known_ones():
+    with pytest.raises(ConfigError, match=r"unknown option 'concurency'.*concurrency"):
+        parse_spec("simulated:0?concurency=4")
+    with pytest.raises(ConfigError, match="unknown option 'sampel_mode'"):
+        parse_spec("openai:m@http://127.0.0.1:1/v1?sampel_mode=batch")
+    # every documented option still parses
+    parse_spec("openai:m@http://127.0.0.1:1/v1?send_tag=1&sample_mode=batch&seed_base=3&attempts=2&timeout=5"
+               "&concurrency=2&record=t.json&record_mode=append&prices=p.toml")
+    parse_spec("simulated:1?rates=none&missing_precondition=0.3")
+    parse_spec("published:mining?on_miss=empty&data_root=/d&iterations=nearest")

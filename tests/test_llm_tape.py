@@ -146,9 +146,25 @@ def test_append_mode_keeps_what_a_resumed_run_does_not_ask_again(tmp_path):
         c.answer_all(_reqs())
         c.close()
     assert tape.read_bytes() == whole.read_bytes()
-    fresh = make_llm(srv.spec(), record=tape, record_mode="fresh")
-    fresh.close()
+    # "fresh" never replaces an existing cassette (its answers may have been paid for) ...
+    before = tape.read_bytes()
+    with pytest.raises(ConfigError, match=r"exists \(a cassette of \d+ answers\).*--resume"):
+        make_llm(srv.spec(), record=tape, record_mode="fresh")
+    assert tape.read_bytes() == before
+    # ... "replace" does, on purpose (ada cassettes record)
+    replaced = make_llm(srv.spec(), record=tape, record_mode="replace")
+    replaced.close()
     assert read_tape(tape).answers == ()
+
+
+def test_recording_refuses_a_directory_and_keeps_a_foreign_file(tmp_path):
+    with pytest.raises(ConfigError, match="is a directory"):
+        make_llm("simulated:2", oracle=toy_oracle(), record=tmp_path, record_mode="append")
+    notes = tmp_path / "notes.txt"
+    notes.write_text("my notes")
+    with pytest.raises(ConfigError, match=r"exists \(a file\)"):
+        make_llm("simulated:2", oracle=toy_oracle(), record=notes, record_mode="fresh")
+    assert notes.read_text() == "my notes"
 
 
 def test_cache_hits_are_recorded_too(tmp_path):

@@ -497,6 +497,28 @@ def test_a_goal_requiring_a_placeholder_constant_is_rejected_with_its_reason():
     assert repair_goal(nested, vocab, objects, placeholders=marks).rejected_reason == PLACEHOLDER_IN_GOAL
 
 
+def test_a_disjunction_requires_a_placeholder_only_when_every_disjunct_does():
+    from ada.envs.minecraft.vocabulary import vocabulary
+    from ada.pddl import parse_formula
+    from ada.repair import PLACEHOLDER_IN_GOAL
+
+    vocab = vocabulary()
+    objects = {"i5": "inventory", "o24": "object", "o3": "object"}
+    marks = {"Hypothetical": "is the type of an object that does not exist yet"}
+
+    def reason(text: str) -> str | None:
+        return repair_goal(parse_formula(text), vocab, objects, placeholders=marks).rejected_reason
+
+    # (or A P): may hold through A
+    assert reason("(or (inventory-holding i5 o3) (object-of-type o24 Hypothetical))") is None
+    # every disjunct needs a placeholder
+    assert reason("(or (object-of-type o3 Hypothetical) (object-of-type o24 Hypothetical))") == PLACEHOLDER_IN_GOAL
+    # De Morgan: (not (and (not P) A)) is (or P (not A)), which may hold through (not A)
+    assert reason("(not (and (not (object-of-type o24 Hypothetical)) (inventory-holding i5 o3)))") is None
+    # (not (or (not P) A)) is (and P (not A)): P is required
+    assert reason("(not (or (not (object-of-type o24 Hypothetical)) (inventory-holding i5 o3)))") == PLACEHOLDER_IN_GOAL
+
+
 def test_the_minecraft_environment_declares_hypothetical_a_placeholder():
     from ada.environments import environment_for
 

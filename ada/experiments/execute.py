@@ -89,7 +89,8 @@ def _run_ada(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
         safety_seconds=cell.safety_seconds)
     if resume:
         kwargs["iterations"] = cell.iterations
-    state, setup = learn_benchmark(cell.dataset, run_path, resume=resume, **kwargs)
+    # one process per cell: the experiment's engine already runs cells side by side
+    state, setup = learn_benchmark(cell.dataset, run_path, resume=resume, workers=1, **kwargs)
     curve = tuple(point_from_summary(s) for s in state.history)
     return _base(
         cell, key, status="ok", llm_kind=cell.llm_kind, llm_label=setup.llm_label, simulated=setup.simulated,

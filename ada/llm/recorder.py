@@ -6,8 +6,11 @@ yields a complete cassette — in its deterministic commit order; the file is so
 bytes depend only on the set of answers, not on concurrency or completion order. The first answer
 for a (request, sample) is kept.
 
-``mode="fresh"`` starts an empty cassette (the file is replaced at the first write);
-``mode="append"`` (default) keeps the answers already in the file — what a resumed run needs.
+``mode="fresh"`` starts a new cassette and refuses a path that exists (a ``--record`` at another
+run's cassette would otherwise replace its answers, paid for once); ``mode="replace"`` starts an
+empty cassette that replaces the file at the first write (``ada cassettes record``, which
+re-records a project cassette on purpose); ``mode="append"`` (default) keeps the answers already in
+the file — what a resumed run needs. A directory is refused in every mode.
 Writes are atomic and throttled (at most every ``min_interval_s``, and always on :meth:`close`).
 """
 
@@ -24,7 +27,7 @@ from ada.llm.secrets import known_secrets, scrub
 from ada.llm.tape import Tape, TapeAnswer, is_tape, read_tape, write_tape
 from ada.llm.types import ChatRequest, Provenance, SampleReply, request_key
 
-MODES = ("fresh", "append")
+MODES = ("fresh", "append", "replace")
 
 
 class Recorder:
@@ -53,7 +56,19 @@ class Recorder:
         self._clock = clock
         self._min_interval = min_interval_s
         self._last_write: float | None = None
-        self._dirty = mode == "fresh"  # a fresh cassette is written even if nothing is recorded
+        if self.path.is_dir():
+            raise ConfigError(f"cannot record to {self.path}: it is a directory (give a file path, e.g. {self.path}/answers.json.gz)")
+        if mode == "fresh" and self.path.exists():
+            what = "a file"
+            if is_tape(self.path):
+                try:
+                    what = f"a cassette of {len(read_tape(self.path).answers)} answers"
+                except Exception:  # unreadable: still not ours to replace
+                    what = "a damaged cassette"
+            raise ConfigError(f"{self.path} exists ({what}); recording would replace it. Choose another path, delete "
+                              f"it first, or resume the run that recorded it (ada learn --resume RUN --record {self.path} "
+                              f"appends)")
+        self._dirty = mode in ("fresh", "replace")  # a new cassette is written even if nothing is recorded
         if mode == "append" and self.path.exists():
             if not is_tape(self.path):
                 raise ConfigError(f"cannot append to {self.path}: it is not an ada cassette")

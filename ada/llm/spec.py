@@ -21,7 +21,7 @@ spec                                        backend
 Options after ``?`` (``&``-separated ``key=value``): openai/cassette: ``send_tag=1``,
 ``sample_mode=batch``, ``seed_base=N``, ``attempts=N``, ``timeout=SECONDS``; cassette: ``mode``,
 ``model``, ``url``; published: ``on_miss``, ``data_root``; any backend: ``concurrency=N`` (calls in
-flight per batch), ``record=PATH`` and ``record_mode=fresh|append`` (write an ada cassette),
+flight per batch), ``record=PATH`` and ``record_mode=fresh|append|replace`` (write an ada cassette; ``fresh`` refuses an existing file),
 ``prices=PATH`` (a JSON/TOML price table).
 
 ``cassette:PATH`` replays an *ada cassette* (written by ``record=``; :mod:`ada.llm.tape`) or a
@@ -34,7 +34,8 @@ import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
-from urllib.parse import parse_qsl
+import re
+from urllib.parse import parse_qsl, urlsplit
 
 from ada.errors import ConfigError
 from ada.llm.accounting import Accountant, Budget
@@ -49,6 +50,19 @@ from ada.llm.simulated.rates import MODES, ErrorRates
 
 KINDS = ("openai", "cassette", "published", "simulated")
 _TRUE = {"1", "true", "yes", "on"}
+
+_COMMON_OPTIONS = ("concurrency", "record", "record_mode", "prices", "timeout", "attempts", "send_tag")
+KNOWN_OPTIONS: dict[str, tuple[str, ...]] = {
+    "openai": _COMMON_OPTIONS + ("sample_mode", "seed_base"),
+    "cassette": _COMMON_OPTIONS + ("mode", "model", "url", "sample_mode", "seed_base"),
+    "published": _COMMON_OPTIONS + ("on_miss", "data_root", "iterations"),
+    "simulated": _COMMON_OPTIONS + ("rates",) + tuple(MODES),
+}
+"""The options each built-in kind reads; any other is refused (a misspelt ``concurency=4`` would
+otherwise be ignored without a word). Kinds added by :func:`register_backend` are not checked."""
+_SECRET_OPTION = re.compile(r"(?i)(^|_)(api_?key|key|token|password|passwd|secret|auth|authorization)$")
+_SECRETS_ADVICE = ("a run stores its --llm spec in config.json and prints it: put the key in OPENAI_API_KEY "
+                   "(never written anywhere) and give the endpoint without credentials")
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,11 +94,21 @@ def parse_spec(spec: str) -> BackendSpec:
         options = tuple(parse_qsl(query, keep_blank_values=True, strict_parsing=bool(query)))
     except ValueError as err:
         raise ConfigError(f"bad options {query!r} in spec {spec!r}: {err}") from None
+    for name, _ in options:
+        if _SECRET_OPTION.search(name):
+            raise ConfigError(f"the LLM spec carries a credential in option {name!r}: {_SECRETS_ADVICE}")
+    known = KNOWN_OPTIONS.get(kind)
+    unknown = sorted({name for name, _ in options} - set(known)) if known is not None else []
+    if unknown:
+        raise ConfigError(f"unknown option{'s' if len(unknown) > 1 else ''} {', '.join(map(repr, unknown))} in an "
+                          f"LLM spec of kind {kind!r} (known: {', '.join(sorted(known))})")
     url = None
     if kind == "openai" and "@" in rest:
         rest, _, url = rest.partition("@")
         if not url.startswith(("http://", "https://")):
             raise ConfigError(f"endpoint in spec {spec!r} must start with http:// or https://")
+        if urlsplit(url).username is not None or urlsplit(url).password is not None:
+            raise ConfigError(f"the LLM endpoint carries credentials (user:password@host): {_SECRETS_ADVICE}")
     if kind in ("cassette", "published") and not rest:
         raise ConfigError(f"spec {spec!r} needs a {'path' if kind == 'cassette' else 'run name'} after ':'")
     if kind == "simulated" and rest:
@@ -93,6 +117,28 @@ def parse_spec(spec: str) -> BackendSpec:
         except ValueError:
             raise ConfigError(f"simulated seed must be an integer, got {rest!r}") from None
     return BackendSpec(kind, rest, url, options)
+
+
+TRANSPORT_OPTIONS = ("concurrency", "timeout", "attempts")
+"""Spec options that say how a server is reached, not what answers: they may change on a resume."""
+
+
+def same_model_elsewhere(stored: str, given: str) -> bool:
+    """Whether ``given`` asks the same OpenAI-compatible model as ``stored`` at another endpoint (a
+    local server restarted on another port): same kind, model and answer-shaping options; only the
+    URL and the transport options differ. A resumed run may then continue at ``given``: its cache
+    keys hold the model and the requests, never the URL."""
+    try:
+        a, b = parse_spec(stored), parse_spec(given)
+    except ConfigError:
+        return False
+    if a.kind != "openai" or b.kind != "openai" or a.target != b.target or a == b:
+        return False
+
+    def shaping(s: BackendSpec) -> dict[str, str]:
+        return {k: v for k, v in s.options if k not in TRANSPORT_OPTIONS}
+
+    return shaping(a) == shaping(b)
 
 
 def _bool(value: str | None) -> bool | None:

@@ -34,27 +34,68 @@ class Solving:
 
 
 def solve(pending: Sequence[Task], goals: CandidateGoals, sketches: Sketches, library: Library, env, policy: Policy,
-          config, iteration: int, on_task: Callable[[int, int, int], None] = lambda done, total, solved: None) -> Solving:
-    """Best-of over each pending task's candidate goals with the library (learned + candidates)."""
+          config, iteration: int, on_task: Callable[[int, int, int], None] = lambda done, total, solved: None,
+          workers: int | None = 1) -> Solving:
+    """Best-of over each pending task's candidate goals with the library (learned + candidates).
+
+    With direct execution the low-level policy is neither read nor changed, so the tasks are
+    independent: they are solved in ``workers`` processes (None: ``ada.parallel.default_workers``)
+    and merged in task order — the same result as one process. With search the policy is threaded
+    through the tasks in order, so they are solved one after another here."""
     planner = env.planner(config.planning)
     budget = config.learning_budget if config.learning_budget is not None else env.learning_budget
     direct = learning_direct_action(env, config)
     records, newly, outcomes = [], [], []
-    for i, t in enumerate(pending):
-        attempts, solved = [], False
-        for g in goals.goals(t.id):
-            gp, policy = plan(t, g, library, env, planner, policy, config, budget, direct)
-            attempts.extend(gp.attempts)
-            outcomes.extend(gp.outcomes)
-            if execute(t, gp, env).success:
-                solved = True
-                newly.append(SolvedTask(t.id, iteration, t.language, g, gp.steps))
-                break
-        records.append(TaskRecord(
-            t.id, iteration, solved, tuple(g.to_pddl() for g in goals.goals(t.id)), goals.rejections(t.id),
-            tuple(tuple(s.to_pddl() for s in sk.steps) for sk in sketches.of(t.id)), tuple(attempts)))
+
+    def one(i: int, policy: Policy) -> tuple[TaskSolving, Policy]:
+        return solve_one(pending[i], goals, sketches, library, env, planner, policy, config, iteration, budget,
+                         direct)
+
+    if direct is not None:
+        from ada.parallel import ordered_map
+
+        results = ordered_map(lambda i: one(i, policy)[0], len(pending), workers)
+    else:
+        def threaded():
+            nonlocal policy
+            for i in range(len(pending)):
+                r, policy = one(i, policy)
+                yield r
+
+        results = threaded()
+    for i, r in enumerate(results):
+        records.append(r.record)
+        outcomes.extend(r.outcomes)
+        if r.solved is not None:
+            newly.append(r.solved)
         on_task(i + 1, len(pending), len(newly))
     return Solving(tuple(records), tuple(newly), tuple(outcomes), policy)
+
+
+@dataclass(frozen=True, slots=True)
+class TaskSolving:
+    """One task's best-of: its record, the solved task (None: no goal passed), its outcomes."""
+
+    record: TaskRecord
+    solved: SolvedTask | None
+    outcomes: tuple[tuple[str, bool], ...]
+
+
+def solve_one(t: Task, goals: CandidateGoals, sketches: Sketches, library: Library, env, planner, policy: Policy,
+              config, iteration: int, budget, direct) -> tuple[TaskSolving, Policy]:
+    """Plan and execute ``t``'s candidate goals in order until one passes the hidden goal."""
+    attempts, outcomes, solved = [], [], None
+    for g in goals.goals(t.id):
+        gp, policy = plan(t, g, library, env, planner, policy, config, budget, direct)
+        attempts.extend(gp.attempts)
+        outcomes.extend(gp.outcomes)
+        if execute(t, gp, env).success:
+            solved = SolvedTask(t.id, iteration, t.language, g, gp.steps)
+            break
+    record = TaskRecord(
+        t.id, iteration, solved is not None, tuple(g.to_pddl() for g in goals.goals(t.id)), goals.rejections(t.id),
+        tuple(tuple(s.to_pddl() for s in sk.steps) for sk in sketches.of(t.id)), tuple(attempts))
+    return TaskSolving(record, solved, tuple(outcomes)), policy
 
 
 def learning_direct_action(env, config):
@@ -70,4 +111,4 @@ def learning_direct_action(env, config):
     return env.direct_action
 
 
-__all__ = ["Solving", "learning_direct_action", "solve"]
+__all__ = ["Solving", "TaskSolving", "learning_direct_action", "solve", "solve_one"]

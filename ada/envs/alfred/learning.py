@@ -172,7 +172,7 @@ def load_alfred_tasks(
         b = load_benchmark(name if split == "train" else f"{name}:{split}", data_root)
         if not b.tasks and b.missing:
             raise ConfigError(f"{name}:{split} has {len(b.missing)} records but no task: none of their trials has "
-                              f"a scene in the data (ALFRED's data ships no valid_unseen scenes)")
+                              f"a scene in the data (ALFRED's data ships no {split} scenes)")
         out.extend(b.tasks)
     return tuple(out)
 

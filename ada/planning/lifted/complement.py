@@ -49,18 +49,21 @@ def is_complement(predicate: str) -> bool:
     return predicate.startswith(PREFIX)
 
 
-def _instances(lit: Tup, op: NormalOperator, task: NormalTask) -> itertools.product:
+def _domains(lit: Tup, op: NormalOperator, task: NormalTask) -> list:
+    """Per argument of ``lit`` (a literal of ``op``), the objects it may name: its variable's typed
+    objects, or the constant itself."""
     types = dict(zip(op.variables, op.var_types))
-    domains = [task.objects_of_types(types.get(t, ())) if is_variable(t) else (t,) for t in lit[1:]]
-    return itertools.product(*domains)
+    return [task.objects_of_types(types.get(t, ())) if is_variable(t) else (t,) for t in lit[1:]]
+
+
+def _instances(lit: Tup, op: NormalOperator, task: NormalTask) -> itertools.product:
+    return itertools.product(*_domains(lit, op, task))
 
 
 def _count(lit: Tup, op: NormalOperator, task: NormalTask) -> int:
-    types = dict(zip(op.variables, op.var_types))
     n = 1
-    for t in lit[1:]:
-        if is_variable(t):
-            n *= len(task.objects_of_types(types.get(t, ())))
+    for d in _domains(lit, op, task):
+        n *= len(d)
     return n
 
 
