@@ -137,3 +137,58 @@ def test_violations_carry_lines():
 def test_check_never_raises(text):
     out = check_program(text, API)
     assert isinstance(out, tuple)
+
+
+# ----------------------------------------------------------------------------- issue #32, item 5
+
+ESCAPES = [
+    # the two found: a class pattern's keyword attributes read the subject's attributes
+    ("match 'x':\n    case str(format=fm):\n        fm", "forbidden-call"),
+    ("match move_to:\n    case object(__globals__=g):\n        g", "forbidden-attribute"),
+    # ten more
+    ("match e:\n    case BaseException(__traceback__=tb):\n        tb", "forbidden-attribute"),
+    ("match g:\n    case object(gi_frame=f):\n        f", "forbidden-attribute"),
+    ("match int:\n    case object(mro=m):\n        m()", "forbidden-attribute"),
+    ("match 'x':\n    case str(format_map=fm):\n        fm", "forbidden-call"),
+    ("with open('/etc/passwd') as f:\n    pass", "forbidden-construct"),
+    ("x = f'{move_to.__globals__}'", "forbidden-attribute"),
+    ("x = list.__class_getitem__(int)", "forbidden-attribute"),
+    ("def g():\n    yield 1\nh = g()\nx = h.gi_frame.f_globals", "forbidden-attribute"),
+    ("try:\n    1 / 0\nexcept Exception as e:\n    x = e.__traceback__.tb_frame", "forbidden-attribute"),
+    ("match {}:\n    case {**move_to}:\n        pass", "shadows-api"),
+    ("match []:\n    case [*move_to]:\n        pass", "shadows-api"),
+    ("match 1:\n    case move_to:\n        pass", "shadows-api"),
+    ("class C:\n    pass", "forbidden-construct"),
+    ("async def f():\n    pass", "forbidden-construct"),
+]
+
+
+@pytest.mark.parametrize("src, kind", ESCAPES)
+def test_escapes_are_blocked_by_the_static_check(src, kind):
+    found = check_program(src, api_names=("move_to",))
+    assert kind in {v.kind for v in found}, found
+
+
+def test_the_check_is_an_allow_list_of_constructs():
+    import ast
+
+    from ada.baselines.code_check import ALLOWED_NODES
+
+    # a construct the check has no rule for is refused by default
+    assert ast.With not in ALLOWED_NODES and ast.ClassDef not in ALLOWED_NODES
+    found = check_program("with x:\n    pass")
+    assert [v.kind for v in found] == ["forbidden-construct"] and "with" in found[0].detail
+    # plain match statements over values and sequences stay usable
+    ok = "match agent_location():\n    case (0, 0):\n        x = 1\n    case [a, *rest] if a:\n        x = a\n    case _:\n        x = 2"
+    assert check_program(ok) == ()
+
+
+def test_the_sandboxed_child_gets_an_environment_built_from_nothing(monkeypatch):
+    from ada.baselines.sandbox import child_environment
+
+    monkeypatch.setenv("MY_SECRET_TOKEN", "hunter2-hunter2")
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-test-not-a-real-key")
+    env = child_environment()
+    assert "MY_SECRET_TOKEN" not in env and "OPENAI_API_KEY" not in env and "HOME" not in env
+    assert "hunter2" not in repr(env)
+    assert set(env) == {"PYTHONPATH", "PYTHONHASHSEED", "PYTHONDONTWRITEBYTECODE", "PYTHONNOUSERSITE", "LC_ALL", "PATH"}

@@ -21,7 +21,10 @@ kind                     what
                          :data:`MODULE_ATTRIBUTES`; a literal format string whose field reaches
                          an attribute or item (``'{0.__globals__}'.format(f)``, ``'{0[k]}'``)
 ``forbidden-call``       (also) ``.format`` / ``.format_map`` on anything but a string literal
-``forbidden-construct``  ``class`` definitions, ``async`` code, decorators, ``global`` of an API name
+``forbidden-construct``  any syntax not in :data:`ALLOWED_NODES` (an allow-list: ``class``, ``async``,
+                         ``with``, type aliases, ... are refused), decorators
+``forbidden-attribute``  (also) a class pattern's keyword attribute (``case str(format=f)``,
+                         ``case C(__globals__=g)`` read ``subject.format``, ``subject.__globals__``)
 ``shadows-api``          a skill, assignment or parameter that rebinds an API function
 =======================  ======================================================================
 
@@ -87,6 +90,31 @@ FORBIDDEN_ATTRIBUTES: frozenset[str] = frozenset({
 })
 
 
+ALLOWED_NODES: frozenset[type] = frozenset({
+    # statements
+    ast.Module, ast.Expr, ast.Assign, ast.AugAssign, ast.AnnAssign, ast.For, ast.While, ast.If, ast.Break,
+    ast.Continue, ast.Pass, ast.Return, ast.FunctionDef, ast.Try, ast.ExceptHandler, ast.Raise, ast.Assert,
+    ast.Delete, ast.Import, ast.ImportFrom, ast.alias, ast.Global, ast.Nonlocal,
+    # match statements: their class patterns' keyword attributes are checked like attributes
+    ast.Match, ast.match_case, ast.MatchValue, ast.MatchSingleton, ast.MatchSequence, ast.MatchMapping,
+    ast.MatchClass, ast.MatchStar, ast.MatchAs, ast.MatchOr,
+    # expressions
+    ast.Name, ast.Constant, ast.Attribute, ast.Subscript, ast.Slice, ast.Call, ast.keyword, ast.Starred,
+    ast.BinOp, ast.UnaryOp, ast.BoolOp, ast.Compare, ast.IfExp, ast.NamedExpr, ast.Lambda, ast.arguments, ast.arg,
+    ast.List, ast.Tuple, ast.Set, ast.Dict, ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp,
+    ast.comprehension, ast.JoinedStr, ast.FormattedValue, ast.Yield, ast.YieldFrom,
+    # contexts and operators
+    ast.Load, ast.Store, ast.Del,
+    ast.Add, ast.Sub, ast.Mult, ast.Div, ast.FloorDiv, ast.Mod, ast.Pow, ast.MatMult, ast.LShift, ast.RShift,
+    ast.BitOr, ast.BitXor, ast.BitAnd, ast.UAdd, ast.USub, ast.Not, ast.Invert, ast.And, ast.Or,
+    ast.Eq, ast.NotEq, ast.Lt, ast.LtE, ast.Gt, ast.GtE, ast.Is, ast.IsNot, ast.In, ast.NotIn,
+})
+"""The syntax a program may use: an allow-list (what may appear), so a construct a future Python
+adds, or one this check has no rule for, is refused rather than let through. Not here: ``class``,
+``async`` and ``await``, ``with``, decorators (refused where they appear), type aliases and
+parameters. Every allowed node still meets the name, attribute and call rules."""
+
+
 @dataclass(frozen=True, slots=True)
 class Violation:
     kind: str
@@ -124,6 +152,22 @@ class _Checker(ast.NodeVisitor):
     def add(self, kind: str, detail: str, node: ast.AST) -> None:
         self.out.append(Violation(kind, detail, getattr(node, "lineno", 0)))
 
+    def visit(self, node: ast.AST) -> None:
+        # a refused node without a line (``withitem``) is a part of a refused parent, reported there
+        if type(node) not in ALLOWED_NODES and type(node) not in _OWN_RULE and hasattr(node, "lineno"):
+            self.add("forbidden-construct", _construct_name(node), node)
+        super().visit(node)
+
+    def _attribute_name(self, attr: str, node: ast.AST, *, receiver_is_literal: bool = False) -> None:
+        """The rules every attribute *name* meets, however it is reached (``x.attr`` or a class
+        pattern's ``Cls(attr=...)``, which reads ``subject.attr``)."""
+        if attr.startswith("_"):
+            self.add("forbidden-attribute", f".{attr}", node)
+        elif attr in FORBIDDEN_ATTRIBUTES:
+            self.add("forbidden-attribute", f".{attr}", node)
+        elif attr in FORMAT_METHODS and not receiver_is_literal:
+            self.add("forbidden-call", f".{attr} of something other than a string literal", node)
+
     # imports
     def visit_Import(self, node: ast.Import) -> None:
         for alias in node.names:
@@ -155,12 +199,10 @@ class _Checker(ast.NodeVisitor):
             self._bind(node.id, node)
 
     def visit_Attribute(self, node: ast.Attribute) -> None:
-        if node.attr.startswith("_"):
-            self.add("forbidden-attribute", f".{node.attr}", node)
-        elif node.attr in FORBIDDEN_ATTRIBUTES:
-            self.add("forbidden-attribute", f".{node.attr}", node)
-        elif node.attr in FORMAT_METHODS:
+        if node.attr in FORMAT_METHODS:
             self._format_method(node)
+        else:
+            self._attribute_name(node.attr, node)
         if isinstance(node.value, ast.Name) and node.value.id in self.modules:
             mod = self.modules[node.value.id]
             if node.attr not in MODULE_ATTRIBUTES[mod]:
@@ -227,10 +269,41 @@ class _Checker(ast.NodeVisitor):
             if n.startswith("__"):
                 self.add("forbidden-name", n, node)
 
+    def visit_MatchClass(self, node: ast.MatchClass) -> None:
+        # ``case C(attr=p)`` reads ``subject.attr``: the attribute rules apply to each keyword
+        for attr in node.kwd_attrs:
+            self._attribute_name(attr, node)
+        self.generic_visit(node)
+
+    def visit_MatchAs(self, node: ast.MatchAs) -> None:
+        if node.name:
+            if node.name.startswith("__"):
+                self.add("forbidden-name", node.name, node)
+            self._bind(node.name, node)
+        self.generic_visit(node)
+
+    def visit_MatchStar(self, node: ast.MatchStar) -> None:
+        if node.name:
+            self._bind(node.name, node)
+
+    def visit_MatchMapping(self, node: ast.MatchMapping) -> None:
+        if node.rest:
+            self._bind(node.rest, node)
+        self.generic_visit(node)
+
     def visit_ExceptHandler(self, node: ast.ExceptHandler) -> None:
         if node.name:
             self._bind(node.name, node)
         self.generic_visit(node)
+
+
+_OWN_RULE = (ast.ClassDef, ast.AsyncFunctionDef, ast.Await)  # refused by their own visit_ method, by name
+
+
+def _construct_name(node: ast.AST) -> str:
+    names = {ast.ClassDef: "class", ast.AsyncFunctionDef: "async def", ast.Await: "await", ast.With: "with",
+             ast.AsyncWith: "async with", ast.AsyncFor: "async for"}
+    return names.get(type(node), f"{type(node).__name__} (not among the allowed constructs)")
 
 
 def _module_names(tree: ast.AST) -> dict[str, str]:

@@ -186,6 +186,20 @@ class SandboxResult:
 # ----------------------------------------------------------------------------- the runner process
 
 
+def child_environment() -> dict[str, str]:
+    """The runner's environment, built from nothing: where Python finds ada, a fixed hash seed, no
+    bytecode files, a C UTF-8 locale. No variable of this process reaches it (an API key, a token,
+    a home directory), so a program that got past every check still could not read them."""
+    return {
+        "PYTHONPATH": os.pathsep.join(p for p in sys.path if p and os.path.isdir(p)),
+        "PYTHONHASHSEED": "0",
+        "PYTHONDONTWRITEBYTECODE": "1",
+        "PYTHONNOUSERSITE": "1",
+        "LC_ALL": "C.UTF-8",
+        "PATH": os.defpath,
+    }
+
+
 class _Runner:
     """The long-lived runner subprocess (``python -m ada.baselines.sandbox_child``): it forks one
     limited child per program. Started lazily, restarted if it dies, stopped at exit."""
@@ -196,10 +210,7 @@ class _Runner:
         self._lock = threading.Lock()
 
     def _start(self) -> subprocess.Popen:
-        env = {k: v for k, v in os.environ.items() if not k.startswith(("OPENAI", "ADA_OPENAI"))}
-        env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p and os.path.isdir(p))
-        env["PYTHONHASHSEED"] = "0"
-        env["PYTHONDONTWRITEBYTECODE"] = "1"
+        env = child_environment()
         proc = subprocess.Popen(
             [sys.executable, "-m", "ada.baselines.sandbox_child"],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, bufsize=0,
@@ -399,5 +410,5 @@ def probe_os_limits(limits: SandboxLimits = SandboxLimits()) -> dict[str, str]:
     return json.loads(data.decode("utf-8"))
 
 
-__all__ = ["SAFETY_NET_STATUSES", "STATIC_KINDS", "SandboxLimits", "SandboxResult", "SkillRun", "probe_os_limits",
+__all__ = ["SAFETY_NET_STATUSES", "STATIC_KINDS", "SandboxLimits", "child_environment", "SandboxResult", "SkillRun", "probe_os_limits",
            "run_program"]
