@@ -75,7 +75,9 @@ def evaluate(benchmark: str, *, library: "Library | PathLike | Sequence[PathLike
 def _text(value: str | PathLike) -> str:
     p = Path(value)
     if not str(value).lstrip().startswith("(") and p.exists():
-        return p.read_text()
+        from ada.io import read_text
+
+        return read_text(p, "PDDL file")
     return str(value)
 
 

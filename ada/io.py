@@ -18,16 +18,56 @@ from typing import Any, TypeVar
 
 from pydantic import BaseModel, TypeAdapter, ValidationError
 
-from ada.errors import DataNotFound, FileFormatError
+from ada.errors import ConfigError, DataNotFound, FileFormatError
 from ada.settings import dotted
 
 M = TypeVar("M", bound=BaseModel)
 
 
+MAX_TEXT_BYTES_VARIABLE = "ADA_MAX_FILE_MB"
+DEFAULT_MAX_TEXT_MB = 256
+"""The largest text file ada reads (MB; ``ADA_MAX_FILE_MB`` sets another): far above any domain,
+task set, run file or cassette it writes or ships (the largest, an ALFRED scene, is under 1 MB),
+and far below what would exhaust memory; ``/dev/zero`` or a mistyped path to a disk image then
+gets an error instead of the OOM killer."""
+
+
+def max_text_bytes() -> int:
+    raw = os.environ.get(MAX_TEXT_BYTES_VARIABLE, "").strip()
+    try:
+        mb = float(raw) if raw else DEFAULT_MAX_TEXT_MB
+    except ValueError:
+        mb = 0
+    if mb <= 0:
+        raise ConfigError(f"{MAX_TEXT_BYTES_VARIABLE}={raw!r}: expected a positive number of megabytes")
+    return int(mb * 1024 * 1024)
+
+
+def _read_bounded(p: Path, limit: int, what: str) -> bytes:
+    """The file's bytes, at most ``limit`` of them (a regular file is measured first; a device or
+    a pipe is read up to one byte past the limit)."""
+    with p.open("rb") as f:
+        try:
+            size = os.fstat(f.fileno()).st_size if p.is_file() else None
+        except OSError:
+            size = None
+        if size is not None and size > limit:
+            data = b""
+        else:
+            data = f.read(limit + 1)
+    if size is not None and size > limit or len(data) > limit:
+        shown = f"{size / 2**20:,.1f} MB" if size is not None else "more than that"
+        raise FileFormatError(p, f"larger than ada reads ({limit / 2**20:g} MB; this {what}: {shown}); is this the "
+                                 f"file you meant? ({MAX_TEXT_BYTES_VARIABLE}=N raises the limit)")
+    return data
+
+
 def read_text(path: str | os.PathLike, what: str = "file") -> str:
+    """A UTF-8 text file, at most ``max_text_bytes()`` long; a missing file is ``DataNotFound``, a
+    directory, an unreadable, oversized or non-UTF-8 file a ``FileFormatError`` naming it."""
     p = Path(path)
     try:
-        data = p.read_bytes()
+        data = _read_bounded(p, max_text_bytes(), what)
     except FileNotFoundError:
         raise DataNotFound(f"{what} not found: {p}") from None
     except IsADirectoryError:

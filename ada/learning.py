@@ -25,6 +25,7 @@ from ada.environments import LearningEnvironment, environment_for, load_tasks, o
 from ada.envs.registry import benchmark as benchmark_spec
 from ada.envs.registry import default_budget
 from ada.errors import ConfigError, DataNotFound
+from ada.io import read_text
 from ada.lowlevel.policy import Policy, PolicyRecord
 from ada.llm import LLM, make_llm
 from ada.loop import AdaConfig, IterationReport, LearnerState, attempt_goal, initial_state, run_iteration
@@ -319,7 +320,7 @@ def load_libraries(paths: Sequence[str | os.PathLike]) -> Library:
 
     ops: dict[str, object] = {}
     for n, p in enumerate(paths):
-        text = Path(p).read_text()
+        text = read_text(p, "library file")
         for op in parse_operators(text, source=str(p)):
             if op.name in ops and ops[op.name] != op:
                 op = op.renamed(f"{op.name}__file{n}")

@@ -285,8 +285,8 @@ class RunDirectory:
         else:
             return
         spent = f"; the run's completed iterations used {used:,} LLM answers" if used else ""
-        raise ConfigError(f"{cache} {what}{spent}: resuming would ask every answer again (a live model is paid "
-                          f"twice). Restore the file from a backup, or start a new run to ask again on purpose")
+        raise FileFormatError(cache, f"{what}{spent}: resuming would ask every answer again (a live model is paid "
+                                     f"twice); to ask them again on purpose, start a new run")
 
     def iteration_dir(self, i: int) -> Path:
         return self.path / "iterations" / str(i)

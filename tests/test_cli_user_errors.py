@@ -381,3 +381,15 @@ def test_damaged_file_hint_only_for_the_run_directorys_own_files(tmp_path):
     from ada.errors import ConfigError
 
     assert damaged_file_hint(ConfigError("not a file error"), run) is None
+
+
+def test_a_file_larger_than_ada_reads_is_refused_not_read(tmp_path, monkeypatch):
+    # issue #32, item 9: /dev/zero (or a mistyped path to a disk image) would be read without limit
+    domain = tmp_path / "d.pddl"
+    domain.write_text("(define (domain d) (:predicates (p)) (:action a :parameters () :precondition () :effect (p)))")
+    r = ada("plan", str(domain), "/dev/zero")
+    no_traceback(r)
+    assert r.exit_code != 0 and "larger than ada reads" in r.output, r.output
+    monkeypatch.setenv("ADA_MAX_FILE_MB", "0.00001")  # about 10 bytes
+    r = ada("plan", str(domain), str(domain))
+    assert r.exit_code != 0 and "larger than ada reads" in r.output and "d.pddl" in r.output, r.output

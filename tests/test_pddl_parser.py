@@ -171,3 +171,49 @@ def test_garbage_never_raises_anything_but_parse_error(text):
             fn(text)
         except ParseError:
             pass
+
+
+# ----------------------------------------------------------------------------- issue #32, items 9 and 10
+
+
+def _find_open_reference(low: str, key: str, pos: int) -> int:
+    """The straightforward (quadratic on one long line) statement of ``sexpr._find_open``."""
+    word = key[1:]
+    i = pos
+    while True:
+        i = low.find("(", i)
+        if i < 0:
+            return -1
+        line_start = low.rfind("\n", 0, i) + 1
+        if ";" in low[line_start:i]:
+            i += 1
+            continue
+        j = i + 1
+        while j < len(low) and low[j] in " \t\r\n":
+            j += 1
+        if low.startswith(word, j):
+            end = j + len(word)
+            if end >= len(low) or low[end].isspace() or low[end] in "()":
+                return i
+        i += 1
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.text(alphabet="(); \n:ab", max_size=60), st.integers(0, 60))
+def test_find_open_agrees_with_its_plain_statement(text, pos):
+    from ada.pddl.sexpr import _find_open
+
+    pos = min(pos, len(text))
+    for key in ("(a", "(:ab", "(b"):
+        assert _find_open(text, key, pos) == _find_open_reference(text, key, pos), (text, key, pos)
+
+
+def test_deep_nesting_is_a_parse_error_with_its_position():
+    from ada.errors import ParseError
+    from ada.pddl.sexpr import MAX_DEPTH, parse_sexprs
+
+    ok = "(" * MAX_DEPTH + ")" * MAX_DEPTH
+    assert len(parse_sexprs(ok)) == 1
+    with pytest.raises(ParseError, match=f"nested deeper than {MAX_DEPTH}") as e:
+        parse_sexprs("(a " + "(" * 600 + ")" * 600 + ")")
+    assert e.value.column == MAX_DEPTH + 3

@@ -27,6 +27,7 @@ from pathlib import Path
 
 from ada.core import Library, Vocabulary
 from ada.errors import ConfigError
+from ada.io import read_text
 
 GROUND_TRUTH = "ground-truth"
 REFERENCE_DOMAIN = "reference-domain"
@@ -125,7 +126,7 @@ def truth_from_file(path: str | os.PathLike, vocabulary: Vocabulary, family: str
     p = Path(path)
     if not p.exists():
         raise ConfigError(f"--against file not found: {p}")
-    ops = parse_operators(p.read_text(), source=str(p))
+    ops = parse_operators(read_text(p, "operator file"), source=str(p))
     return Truth(Library(tuple(ops)), vocabulary, f"operators of {p}", family, family == "minecraft")
 
 

@@ -16,6 +16,7 @@ from typing import Optional
 import typer
 
 from ada.errors import AdaError
+from ada.io import read_text
 
 experiment_app = typer.Typer(name="experiment", help="Declarative experiments (Table 1) with a cached, parallel runner.",
                              no_args_is_help=True, add_completion=False)
@@ -53,7 +54,7 @@ def run_command(
     try:
         cfg = load_config(config)
         outcome = run_experiment(cfg, out, workers=workers, engine=engine, scheduler=scheduler,
-                                 config_text=config.read_text(), on_event=on_event)
+                                 config_text=read_text(config, "experiment file"), on_event=on_event)
     except AdaError as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ada.errors import ConfigError, DataNotFound
+from ada.io import read_text
 from ada.llm.accounting import DEFAULT_PRICES, Price
 
 PricesArg = Mapping[str, Price] | str | os.PathLike[str] | None
@@ -48,7 +49,7 @@ def load_prices(path: str | os.PathLike[str]) -> dict[str, Price]:
     p = Path(path)
     if not p.exists():
         raise DataNotFound(f"price table not found: {p}")
-    text = p.read_text(encoding="utf-8")
+    text = read_text(p, "price table")
     try:
         data = tomllib.loads(text) if p.suffix.lower() == ".toml" else json.loads(text)
     except (ValueError, tomllib.TOMLDecodeError) as err:

@@ -42,6 +42,11 @@ SExpr = Union[Token, SList]
 
 _DELIMS = set("();")
 
+MAX_DEPTH = 100
+"""Deepest nesting the reader accepts: real PDDL rarely goes past 15 levels (a quantified goal in
+a conditional effect), and every reader of the tree recurses on it, so a text nested deeper is a
+``ParseError`` with its position instead of a ``RecursionError`` in whatever reads it next."""
+
 
 def tokenize(text: str, source: str = "") -> list[Token]:
     """Split into ``(``, ``)`` and atoms, dropping comments and whitespace."""
@@ -79,6 +84,9 @@ def parse_sexprs(text: str, source: str = "") -> list[SExpr]:
     top: list[SExpr] = []
     for tok in tokens:
         if tok.text == "(":
+            if len(stack) >= MAX_DEPTH:
+                raise ParseError(f"nested deeper than {MAX_DEPTH} levels", line=tok.line, column=tok.column,
+                                 text="(", source=source)
             stack.append((tok, []))
         elif tok.text == ")":
             if not stack:
@@ -135,16 +143,31 @@ def find_blocks(text: str, keyword: str) -> list[str]:
 
 
 def _find_open(low: str, key: str, pos: int) -> int:
-    """Index of ``(`` followed by optional whitespace and ``key[1:]`` (not inside a comment)."""
+    """Index of ``(`` followed by optional whitespace and ``key[1:]`` (not inside a comment).
+
+    Linear in the text: the current line's start and the next ``;`` at or after it are carried
+    forward as the scan advances (each part of the text is looked at a bounded number of times),
+    so a long line of parentheses costs no more than its length."""
     word = key[1:]
     i = pos
+    scanned = pos  # every newline before ``scanned`` is accounted for in ``line_start``
+    line_start = low.rfind("\n", 0, pos) + 1
+    semi = low.find(";", line_start)  # the first ';' at or after line_start (-1: none left)
     while True:
         i = low.find("(", i)
         if i < 0:
             return -1
-        line_start = low.rfind("\n", 0, i) + 1
-        if ";" in low[line_start:i]:
-            i += 1
+        nl = low.rfind("\n", scanned, i)
+        if nl >= 0:
+            line_start = nl + 1
+        scanned = i
+        if semi != -1 and semi < line_start:
+            semi = low.find(";", line_start)
+        if semi != -1 and semi < i:  # a ';' earlier on this line: the rest of the line is a comment
+            nxt = low.find("\n", i)
+            if nxt < 0:
+                return -1
+            i = nxt + 1
             continue
         j = i + 1
         while j < len(low) and low[j] in " \t\r\n":

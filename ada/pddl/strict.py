@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from ada.errors import DataNotFound, ParseError, StrictPDDLError
+from ada.io import read_text
 
 TARSKI = "tarski"
 UP = "unified-planning"
@@ -335,7 +336,7 @@ def strict_check_files(domain_path: str | Path, problem_path: str | Path | None 
             texts.append(None)
             continue
         try:
-            texts.append(path.read_text(encoding="utf-8"))
+            texts.append(read_text(path, "PDDL file"))
         except OSError as e:
             raise DataNotFound(f"cannot read {path}: {e.strerror or e}") from None
     return check_all(texts[0], texts[1], source=str(d), problem_source="" if p is None else str(p),

@@ -39,6 +39,7 @@ from ada.envs.pddl.verbalise import Language, language_path, load_language
 from ada.envs.pddl.world import PDDLWorld, WorldProblem
 from ada.envs.registry import BenchmarkSpec, register
 from ada.errors import ConfigError
+from ada.io import read_text
 
 FAMILY = "pddl"
 WORLDS_ENV = "ADA_PDDL_WORLDS"
@@ -94,7 +95,7 @@ def builtin_world(name: str) -> PDDLWorld:
     d = BUILTIN_DOMAINS.get(name)
     if d is None:
         raise ConfigError(f"no built-in PDDL world {name!r} (known: {', '.join(BUILTIN_DOMAINS)})")
-    domain = read_domain(d.pddl_path.read_text(), source=str(d.pddl_path))
+    domain = read_domain(read_text(d.pddl_path, "domain file"), source=str(d.pddl_path))
     language = load_language(d.language_path, domain.vocabulary)
 
     def problems(seed: int, _d: BuiltinDomain = d) -> tuple[WorldProblem, ...]:
@@ -148,7 +149,7 @@ def _is_domain_file(text: str) -> bool:
 def _read_problems(files: Sequence[Path], split: str, taken: set[str]) -> list[WorldProblem]:
     out = []
     for f in files:
-        text = f.read_text()
+        text = read_text(f, "problem file")
         if _is_domain_file(text):  # a problems directory often holds the domain file too
             continue
         problem = read_problem(text, source=str(f))
@@ -178,7 +179,7 @@ def register_pddl_world(
     dpath = Path(domain_path)
     if not dpath.is_file():
         raise ConfigError(f"domain file not found: {dpath}")
-    domain = read_domain(dpath.read_text(), source=str(dpath))
+    domain = read_domain(read_text(dpath, "domain file"), source=str(dpath))
     lang_file = Path(language) if language is not None else language_path(dpath)
     if language is not None and not lang_file.is_file():
         raise ConfigError(f"language file not found: {lang_file}")
@@ -263,7 +264,7 @@ def load_world_card(path: str | os.PathLike) -> BenchmarkSpec:
     """Register the world of a card TOML file (module docstring)."""
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(read_text(p, "world card"))
     except FileNotFoundError:
         raise ConfigError(f"world card not found: {p}") from None
     except tomllib.TOMLDecodeError as e:

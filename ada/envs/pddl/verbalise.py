@@ -36,6 +36,7 @@ from typing import Mapping, Sequence
 from ada.core.domain import Predicate, Vocabulary
 from ada.core.formula import And, Atom, Exists, Forall, Formula, Not, Or, is_variable
 from ada.errors import ConfigError
+from ada.io import read_text
 
 DEFAULT_FRAME = "Reach a state where {goal}."
 LANGUAGE_SUFFIX = ".language.toml"
@@ -85,7 +86,7 @@ def load_language(path: str | os.PathLike, vocabulary: Vocabulary) -> Language:
     predicates, unknown placeholders and templates that leave out an argument are ``ConfigError``."""
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(read_text(p, "language file"))
     except FileNotFoundError:
         raise ConfigError(f"language file not found: {p}") from None
     except tomllib.TOMLDecodeError as e:
