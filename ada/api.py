@@ -85,14 +85,18 @@ def plan(domain: "Domain | str | PathLike", problem: "Problem | str | PathLike",
          budget: "PlanningBudget | None" = None, timeout: float | None = None) -> "PlanResult":
     """Plan one problem (``ada plan``): ``domain`` and ``problem`` as values, PDDL text or file paths;
     ``planner`` by name (``lifted``, ``fd``, ``auto``, ``up:ENGINE``); ``budget`` the work limits
-    (default: ``PlanningBudget()``); ``timeout`` the wall-clock safety net in seconds."""
+    (default: ``PlanningBudget()``); ``timeout`` the wall-clock safety net in seconds. The domain is
+    checked against itself and the problem against the domain first, whichever planner is asked
+    (``DomainInconsistent``, ``ProblemMismatch``; ``ada.pddl.check``)."""
     from ada.core.domain import Domain as _Domain
     from ada.core.problem import Problem as _Problem
     from ada.pddl import parse_domain, parse_problem
+    from ada.pddl.check import require_valid_problem
     from ada.planning import make_planner
 
     d = domain if isinstance(domain, _Domain) else parse_domain(_text(domain))
     p = problem if isinstance(problem, _Problem) else parse_problem(_text(problem))
+    require_valid_problem(d, p)
     return make_planner(planner, budget).plan(d, p, timeout)
 
 

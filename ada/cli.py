@@ -71,8 +71,10 @@ def plan_cmd(
     strict: bool = typer.Option(False, "--strict", help="First check DOMAIN and PROBLEM as standard PDDL with tarski and unified-planning (errors stop; warnings are printed)."),
 ) -> None:
     """Plan for DOMAIN and PROBLEM, validate the plan on the symbolic model and print it. The
-    problem is checked against the domain first (declared predicates, objects, types, arities,
-    domain name), whichever planner is asked."""
+    domain is checked against itself (every action's predicates, arities, parameter types and
+    constants) and the problem against the domain (declared predicates, objects, types, arities)
+    first, whichever planner is asked; a problem naming another domain gets a warning (planners
+    ignore the name, and published datasets often disagree with their domain files)."""
     from ada.pddl import parse_domain, parse_problem
     from ada.planning import make_planner, validate_plan
 
@@ -95,7 +97,7 @@ def plan_cmd(
                 raise typer.Exit(2)
         dom = parse_domain(dtext, source=str(domain))
         prob = parse_problem(ptext, source=str(problem))
-        for issue in require_valid_problem(dom, prob, source=str(problem)):  # the same check for every planner
+        for issue in require_valid_problem(dom, prob, source=str(problem), domain_source=str(domain)):  # every planner
             typer.echo(f"warning: {issue}", err=True)
         from ada.planning.budget import PlanningBudget
 

@@ -168,6 +168,31 @@ def task_record_to_json(r) -> dict:
 # ----------------------------------------------------------------------------- the directory
 
 
+def _read_library(path: Path) -> str:
+    """A run's ``library.pddl``, read as PDDL operators (a cut or damaged file is a
+    ``FileFormatError`` naming it); its text."""
+    from ada.errors import ParseError
+    from ada.pddl import parse_operators
+
+    text = read_text(path, "library")
+    try:
+        parse_operators(text, source=str(path))
+    except ParseError as e:
+        raise FileFormatError(path, f"not a readable operator library ({e})") from None
+    return text
+
+
+def _read_audit(path: Path) -> None:
+    """An iteration's ``audit.json``, read through its type (``LibraryAudit``)."""
+    from ada.audit.report import LibraryAudit
+
+    data = read_json(path, "operator audit")
+    try:
+        LibraryAudit.from_json(data)
+    except (ConfigError, KeyError, TypeError, ValueError, AttributeError) as e:
+        raise FileFormatError(path, f"not an operator audit ({e})") from None
+
+
 def _cache_rows(path: Path) -> int:
     """Rows of an LLM cache, read only (0 when it is not a readable cache: opening it says why)."""
     import sqlite3
@@ -258,10 +283,21 @@ class RunDirectory:
                                       ("summary.json", SummaryRecord, "iteration summary")):
                 read_model(d / name, model, what)
             state_from_json(read_json(d / "state.json", "learner state"), str(d / "state.json"))
-            read_text(d / "library.pddl", "library")
+            _read_library(d / "library.pddl")
             if (d / AUDIT).exists():
-                read_json(d / AUDIT, "operator audit")
-        if done and (self.path / "summary.json").exists():
+                _read_audit(d / AUDIT)
+        complete = [i for i in done if (self.iteration_dir(i) / "state.json").exists()]
+        if complete:
+            # written before the last state.json (write_iteration), so a completed iteration implies them
+            last = self.iteration_dir(complete[-1]) / "library.pddl"
+            for name, what in (("library.pddl", "library"), ("summary.json", "run summary")):
+                if not (self.path / name).exists():
+                    raise FileFormatError(self.path / name, f"is missing, though iteration {complete[-1]} completed "
+                                                            f"(the {what} is written before its state.json)")
+            top = _read_library(self.path / "library.pddl")
+            if top != read_text(last, "library"):
+                raise FileFormatError(self.path / "library.pddl", f"differs from {last}, the library of the last "
+                                                                  f"completed iteration it is a copy of")
             read_model(self.path / "summary.json", RunSummaryRecord, "run summary")
         del cfg
 

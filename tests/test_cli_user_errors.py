@@ -393,3 +393,47 @@ def test_a_file_larger_than_ada_reads_is_refused_not_read(tmp_path, monkeypatch)
     monkeypatch.setenv("ADA_MAX_FILE_MB", "0.00001")  # about 10 bytes
     r = ada("plan", str(domain), str(domain))
     assert r.exit_code != 0 and "larger than ada reads" in r.output and "d.pddl" in r.output, r.output
+
+
+BAD_DOMAIN = """(define (domain d) (:requirements :strips :typing) (:types box)
+ (:constants lid - box)
+ (:predicates (p ?x - box) (q))
+ (:action a :parameters (?x - box ?y - crate) :precondition (and (p ?x) (p ?z))
+   :effect (and (flying ?x) (q ?x ?x) (p lid2))))"""
+
+
+@pytest.mark.parametrize("planner", ["lifted", "fd", "up", "auto"])
+def test_a_domain_that_does_not_fit_itself_is_refused_by_every_planner(tmp_path, planner):
+    # issue #32, item 7: an undeclared predicate in an effect was "plan valid" (lifted), exit code 31 (fd),
+    # a traceback (up)
+    d, p = tmp_path / "d.pddl", tmp_path / "p.pddl"
+    d.write_text(BAD_DOMAIN)
+    p.write_text("(define (problem pp) (:domain d) (:objects b1 - box) (:init (p b1)) (:goal (q)))")
+    r = ada("plan", str(d), str(p), "--planner", planner)
+    no_traceback(r)
+    assert r.exit_code == 2 and "the domain does not fit its own declarations" in r.output, r.output
+    for what in ("undeclared type 'crate'", "variable ?z is not bound", "undeclared predicate 'flying'",
+                 "q takes 0 argument(s), got 2", "undeclared object 'lid2'"):
+        assert what in r.output, (what, r.output)
+
+
+@pytest.mark.parametrize("damage", ["library-deleted", "library-cut", "summary-deleted", "audit-wrong-shape",
+                                    "iteration-library-cut"])
+def test_resume_of_a_finished_run_notices_damaged_files(tmp_path, damage):
+    # issue #32, item 8: a finished run with a damaged top-level file was "resumed" with rc 0
+    run = tmp_path / "run"
+    r = ada("learn", "mining", "--llm", "simulated", "--limit", "3", "--iterations", "1", "--out", str(run))
+    assert r.exit_code == 0, r.output
+    target = {"library-deleted": run / "library.pddl", "library-cut": run / "library.pddl",
+              "summary-deleted": run / "summary.json", "audit-wrong-shape": run / "iterations" / "0" / "audit.json",
+              "iteration-library-cut": run / "iterations" / "0" / "library.pddl"}[damage]
+    if damage.endswith("deleted"):
+        target.unlink()
+    elif damage == "audit-wrong-shape":
+        target.write_text('{"library": 3}')
+    else:
+        text = target.read_text()
+        target.write_text(text[: len(text) // 2])
+    r = ada("learn", "--resume", str(run))
+    no_traceback(r)
+    assert r.exit_code == 2 and target.name in r.output and "nothing was overwritten" in r.output, r.output

@@ -225,7 +225,12 @@ _SUFFIX = re.compile(r"_\d+$")
 
 def check_domain(domain: Domain, given: Sequence[str]) -> None:
     """A ``ConfigError`` for given names the domain lacks, or action names the learner's candidate
-    naming would confuse (``NAME_k`` is how candidates of NAME are called)."""
+    naming would confuse (``NAME_k`` is how candidates of NAME are called); a
+    ``DomainInconsistent`` for actions that do not fit the domain's own declarations (the check
+    every planner path makes, ``ada.pddl.check``)."""
+    from ada.pddl.check import require_valid_domain
+
+    require_valid_domain(domain, domain.name)
     names = domain.library.names()
     if not names:
         raise ConfigError(f"domain {domain.name!r} has no actions: a PDDL world's actions are its primitive actions")
