@@ -115,11 +115,29 @@ def read_model(path: str | os.PathLike, model: Any, what: str = "file") -> Any:
     return validate(read_json(path, what), model, path, what)
 
 
-def _atomic(path: Path, data: str) -> None:
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``path`` atomically: a temporary file of a name no other writer uses, in the same
+    folder, then a rename, so a reader (or a second process writing the same file) never sees half
+    a file and two writers never share a temporary file; the temporary file is removed on failure."""
+    import tempfile
+
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(data, encoding="utf-8")
-    os.replace(tmp, path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _atomic(path: Path, data: str) -> None:
+    atomic_write_bytes(path, data.encode("utf-8"))
 
 
 def dumps(data: Any) -> str:
@@ -135,4 +153,4 @@ def write_text(path: str | os.PathLike, text: str) -> None:
     _atomic(Path(path), text)
 
 
-__all__ = ["dumps", "parse_json", "read_json", "read_model", "read_text", "validate", "write_json", "write_text"]
+__all__ = ["atomic_write_bytes", "dumps", "parse_json", "read_json", "read_model", "read_text", "validate", "write_json", "write_text"]

@@ -101,6 +101,32 @@ class TaskRecordFile(Record):
     work: WorkRecord = WorkRecord()
 
 
+class SetupRecord(Record):
+    """The options a run was started with (``ada learn``'s, as given): the known ones typed, so a
+    hand-edited ``"limit": "ten"`` is an error naming the field, not a traceback mid-resume."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)  # later versions may add options
+
+    llm: str | None = None
+    iterations: int | None = Field(None, ge=1)
+    seed: int | None = Field(None, ge=0)
+    source: str | None = None
+    check_station: bool | None = None
+    planner: str | None = None
+    limit: int | None = Field(None, ge=1)
+    strict_replay: bool | None = None
+    data_root: str | None = None
+    learning_budget: int | None = Field(None, ge=1)
+    learning_execution: str | None = None
+    max_evaluations: int | None = Field(None, ge=1)
+    max_grounding: int | None = Field(None, ge=1)
+    safety_seconds: float | None = Field(None, gt=0)
+    domain: str | None = None
+    problems: str | None = None
+    given: list[str] | None = None
+    language: str | None = None
+
+
 class RunConfigRecord(Record):
     model_config = ConfigDict(extra="allow", frozen=True)  # later versions may add keys
 
@@ -113,7 +139,7 @@ class RunConfigRecord(Record):
     check_station: bool | None
     n_tasks: int = Field(ge=0)
     ada: dict[str, Any]
-    setup: dict[str, Any]
+    setup: SetupRecord
     ada_version: str
 
 

@@ -182,13 +182,14 @@ def _read_library(path: Path) -> str:
     return text
 
 
-def _read_audit(path: Path) -> None:
-    """An iteration's ``audit.json``, read through its type (``LibraryAudit``)."""
+def read_audit(path: str | os.PathLike):
+    """An iteration's ``audit.json`` as a ``LibraryAudit`` (a damaged file is a ``FileFormatError``
+    naming it)."""
     from ada.audit.report import LibraryAudit
 
     data = read_json(path, "operator audit")
     try:
-        LibraryAudit.from_json(data)
+        return LibraryAudit.from_json(data)
     except (ConfigError, KeyError, TypeError, ValueError, AttributeError) as e:
         raise FileFormatError(path, f"not an operator audit ({e})") from None
 
@@ -234,7 +235,16 @@ class RunDirectory:
                 shown = ", ".join(held[:5]) + (f" and {len(held) - 5} more" if len(held) > 5 else "")
                 raise ConfigError(f"{self.path} is not empty and holds no ada run ({shown}): a run there could "
                                   f"replace those files; give --out a new or empty directory")
-        self.path.mkdir(parents=True, exist_ok=True)
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            # claim the directory: of two runs started into it at once, one gets config.json
+            fd = os.open(self.path / CONFIG, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            raise ConfigError(f"{self.path}: another ada learn started a run here at the same moment; "
+                              f"use --resume {self.path} or another --out") from None
+        except OSError as e:
+            raise ConfigError(f"cannot create the run directory {self.path}: {e.strerror or e}") from None
+        os.close(fd)
         _dump(self.path / CONFIG, {**config, "ada_version": __version__})
         return self
 
@@ -261,7 +271,7 @@ class RunDirectory:
         rec = read_model(f, RunConfigRecord, "run configuration")
         if rec.format != RUN_FORMAT:
             raise FileFormatError(f, f"run format {rec.format}, this ada reads format {RUN_FORMAT}", key="format")
-        return rec.model_dump()
+        return {**rec.model_dump(), "setup": rec.setup.model_dump(exclude_unset=True)}  # the options as given
 
     def ada_config(self) -> AdaConfig:
         return AdaConfig.from_dict(self.config()["ada"], source=str(self.path / CONFIG))
@@ -285,7 +295,7 @@ class RunDirectory:
             state_from_json(read_json(d / "state.json", "learner state"), str(d / "state.json"))
             _read_library(d / "library.pddl")
             if (d / AUDIT).exists():
-                _read_audit(d / AUDIT)
+                read_audit(d / AUDIT)
         complete = [i for i in done if (self.iteration_dir(i) / "state.json").exists()]
         if complete:
             # written before the last state.json (write_iteration), so a completed iteration implies them

@@ -437,3 +437,72 @@ def test_resume_of_a_finished_run_notices_damaged_files(tmp_path, damage):
     r = ada("learn", "--resume", str(run))
     no_traceback(r)
     assert r.exit_code == 2 and target.name in r.output and "nothing was overwritten" in r.output, r.output
+
+
+def test_unwritable_out_and_record_paths_are_one_line_each(tmp_path):
+    # issue #32, item 10: --out under /proc or /sys, --record where nothing can be written
+    for out in ("/proc/ada-run", "/sys/ada-run"):
+        r = ada("learn", "mining", "--llm", "simulated", "--limit", "1", "--iterations", "1", "--out", out)
+        no_traceback(r)
+        assert r.exit_code == 2 and "cannot create the run directory" in r.output, r.output
+    r = ada("learn", "mining", "--llm", "simulated", "--limit", "1", "--iterations", "1",
+            "--out", str(tmp_path / "r"), "--record", "/proc/ada-tape.json")
+    no_traceback(r)
+    assert r.exit_code == 2 and "cannot record to /proc/ada-tape.json" in r.output, r.output
+    assert not (tmp_path / "r").exists()  # refused before the run started
+
+
+def test_two_runs_started_into_one_folder_at_once_do_not_share_it(tmp_path, monkeypatch):
+    # the check-then-create gap: the first start writes its config.json after the second start
+    # checked the folder; the second then meets it, created exclusively
+    from pathlib import Path
+
+    from ada.errors import ConfigError
+    from ada.runs import RunDirectory
+
+    real_mkdir = Path.mkdir
+
+    def racing_mkdir(self, *a, **k):
+        real_mkdir(self, *a, **k)
+        if self == tmp_path / "r":
+            (self / "config.json").write_text('{"who": "first"}')
+
+    monkeypatch.setattr(Path, "mkdir", racing_mkdir)
+    with pytest.raises(ConfigError, match="another ada learn started a run here"):
+        RunDirectory(tmp_path / "r").create({"who": "second"})
+    assert (tmp_path / "r" / "config.json").read_text() == '{"who": "first"}'
+
+
+def test_atomic_writes_use_a_temporary_name_of_their_own(tmp_path, monkeypatch):
+    import os
+
+    from ada.io import atomic_write_bytes
+
+    seen = []
+    real = os.replace
+    monkeypatch.setattr(os, "replace", lambda a, b: (seen.append(str(a)), real(a, b)))
+    atomic_write_bytes(tmp_path / "f.json", b"1")
+    atomic_write_bytes(tmp_path / "f.json", b"2")
+    assert len(set(seen)) == 2 and (tmp_path / "f.json").read_bytes() == b"2"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.json"]  # no temporary file left
+
+
+def test_damaged_run_files_are_one_line_for_audit_and_resume(tmp_path):
+    import json
+
+    run = tmp_path / "run"
+    assert ada("learn", "mining", "--llm", "simulated", "--limit", "2", "--iterations", "1",
+               "--out", str(run)).exit_code == 0
+    (run / "iterations" / "0" / "state.json").write_text('{"iteration": "two"')
+    r = ada("audit", str(run))
+    no_traceback(r)
+    assert r.exit_code != 0 and "state.json" in r.output and "not valid JSON" in r.output, r.output
+    run2 = tmp_path / "run2"
+    assert ada("learn", "mining", "--llm", "simulated", "--limit", "2", "--iterations", "1",
+               "--out", str(run2)).exit_code == 0
+    cfg = json.loads((run2 / "config.json").read_text())
+    cfg["setup"]["limit"] = "ten"
+    (run2 / "config.json").write_text(json.dumps(cfg))
+    r = ada("learn", "--resume", str(run2))
+    no_traceback(r)
+    assert r.exit_code == 2 and "setup.limit" in r.output, r.output

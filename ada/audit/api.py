@@ -8,7 +8,6 @@ are separate (``ada.audit.predictive``).
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -157,7 +156,9 @@ def load_iteration_state(run_dir: str | os.PathLike, iteration: int):
     f = Path(run_dir) / "iterations" / str(iteration) / "state.json"
     if not f.exists():
         raise DataNotFound(f"no completed iteration {iteration} in {run_dir} (missing {f})")
-    return state_from_json(json.loads(f.read_text()))
+    from ada.io import read_json
+
+    return state_from_json(read_json(f, "learner state"), str(f))
 
 
 def audit_run(run_dir: str | os.PathLike, *, iteration: int | None = None, against: str | None = None,
@@ -183,10 +184,9 @@ def audit_run_iterations(run_dir: str | os.PathLike, *, against: str | None = No
 
 
 def _dump(path: Path, data) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False) + "\n")
-    os.replace(tmp, path)
+    from ada.io import write_json
+
+    write_json(path, data)  # the run files' own deterministic JSON, written atomically
 
 
 def write_iteration_audit(run_dir: str | os.PathLike, state, env, *, against: Truth | Library | None = None) -> Path:
@@ -216,7 +216,9 @@ def read_iteration_audits(run_dir: str | os.PathLike) -> tuple[LibraryAudit, ...
     for i in completed_iterations(run_dir):
         f = Path(run_dir) / "iterations" / str(i) / AUDIT_FILE
         if f.exists():
-            out.append(LibraryAudit.from_json(json.loads(f.read_text())))
+            from ada.runs import read_audit
+
+            out.append(read_audit(f))
             continue
         if env is None:
             env, _ = run_environment(run_dir)

@@ -30,6 +30,20 @@ from ada.llm.types import ChatRequest, Provenance, SampleReply, request_key
 MODES = ("fresh", "append", "replace")
 
 
+def _check_writable(path: Path) -> None:
+    """Refuse at once a cassette path that cannot be written (``/proc/x.json``, a read-only folder),
+    instead of failing at the first write, mid-run."""
+    import tempfile
+
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".probe")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise ConfigError(f"cannot record to {path}: {e.strerror or e} (its folder must be writable)") from None
+
+
 class Recorder:
     """Collects answers and writes them to ``path`` (see the module docstring)."""
 
@@ -69,6 +83,7 @@ class Recorder:
                               f"it first, or resume the run that recorded it (ada learn --resume RUN --record {self.path} "
                               f"appends)")
         self._dirty = mode in ("fresh", "replace")  # a new cassette is written even if nothing is recorded
+        _check_writable(self.path)
         if mode == "append" and self.path.exists():
             if not is_tape(self.path):
                 raise ConfigError(f"cannot append to {self.path}: it is not an ada cassette")

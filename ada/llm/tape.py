@@ -183,11 +183,10 @@ def read_tape(path: str | os.PathLike[str]) -> Tape:
 
 def write_tape(path: str | os.PathLike[str], tape: Tape) -> None:
     """Write atomically (a temporary file, then rename): a reader never sees half a cassette."""
+    from ada.io import atomic_write_bytes
+
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = p.with_name(p.name + ".tmp")
     data = tape.text().encode("utf-8")
     if p.suffix == ".gz":  # deterministic gzip: no time stamp, no file name
         data = gzip.compress(data, compresslevel=9, mtime=0)
-    tmp.write_bytes(data)
-    os.replace(tmp, p)
+    atomic_write_bytes(p, data)
