@@ -280,6 +280,32 @@ def export_file_names(task_ids) -> list[str]:
     return names
 
 
+EXPORT_FILES = frozenset({"domain.pddl", "problems", "tasks.json"})
+
+
+def _check_export_folder(out: Path) -> None:
+    """``ada export --out`` writes into a new or empty folder, or over an earlier export (only
+    ``domain.pddl``, ``problems/`` of ``.pddl`` files and ``tasks.json``); anything else is refused,
+    so no file of the user's is replaced."""
+    from ada.errors import ConfigError
+
+    if not out.exists():
+        return
+    if not out.is_dir():
+        raise ConfigError(f"{out} is a file: give --out a new or empty directory")
+    held = {p.name for p in out.iterdir()}
+    problems = out / "problems"
+    earlier = held <= EXPORT_FILES and (not problems.exists() or (problems.is_dir() and all(
+        q.suffix == ".pddl" and q.is_file() for q in problems.iterdir())))
+    if held and not earlier:
+        shown = ", ".join(sorted(held)[:5]) + (f" and {len(held) - 5} more" if len(held) > 5 else "")
+        raise ConfigError(f"{out} is not empty and is not an earlier ada export ({shown}): exporting there could "
+                          f"replace those files; give --out a new or empty directory")
+    if problems.is_dir():  # an earlier export is replaced whole: none of its problems outlives its tasks.json
+        for q in problems.iterdir():
+            q.unlink()
+
+
 @app.command("export")
 def export_cmd(
     benchmark: str = typer.Argument(..., help="mining | crafting | crafting-exists | compositional | alfred | ... (any registered benchmark)."),
@@ -308,7 +334,12 @@ def export_cmd(
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None
     tasks = tasks[:limit] if limit is not None else tasks
-    (out / "problems").mkdir(parents=True, exist_ok=True)
+    try:
+        _check_export_folder(out)
+        (out / "problems").mkdir(parents=True, exist_ok=True)
+    except (AdaError, OSError) as e:
+        typer.echo(f"error: {e}" if isinstance(e, AdaError) else f"error: cannot write {out}: {e.strerror or e}", err=True)
+        raise typer.Exit(2) from None
     (out / "domain.pddl").write_text(Domain(env.vocabulary, env.ground_truth_library).to_pddl())
     index = []
     for t, name in zip(tasks, export_file_names([t.id for t in tasks])):

@@ -759,6 +759,110 @@ def t_cli_cassette(ctx: Context, rng: random.Random) -> tuple[str, str]:
         shutil.rmtree(d, ignore_errors=True)
 
 
+def t_deep(ctx: Context, rng: random.Random) -> tuple[str, str]:
+    """Deep nesting (issue #32, item 10: a RecursionError at depth ~500) through every PDDL reader."""
+    from ada.pddl import parse_domain, parse_formula, parse_operators, parse_problem
+
+    depth = rng.choice((50, 99, 100, 101, 200, 500, 1000, 3000, 20000))
+    opener = rng.choice(("(", "(and ", "(not ", "(or ", "(exists (?x - object) "))
+    inner = opener * depth + "(p ?x)" + ")" * (depth if rng.random() < 0.9 else rng.randrange(depth + 1))
+    seed = rng.choice(ctx.domains)
+    text = rng.choice((inner, seed.replace("(and", inner, 1), f"(:action a :parameters () :precondition {inner} :effect (and))"))
+    fn = rng.choice((lambda: parse_domain(text), lambda: parse_problem(text), lambda: parse_formula(text),
+                     lambda: parse_operators(text)))
+    return typed(fn)
+
+
+def t_cli_plan_planners(ctx: Context, rng: random.Random) -> tuple[str, str]:
+    """``ada plan`` with every planner (issue #32: lifted was the only one fuzzed)."""
+    d = ctx.fresh("plan-any")
+    dom_text, prob_text = rng.choice(ctx.problems)
+    if rng.random() < 0.5:
+        prob_text = text_input(rng, [prob_text])
+    else:
+        dom_text = text_input(rng, [dom_text])
+    (d / "domain.pddl").write_text(dom_text, encoding="utf-8", errors="surrogatepass")
+    (d / "problem.pddl").write_text(prob_text, encoding="utf-8", errors="surrogatepass")
+    planner = rng.choice(("fd", "up", "auto", "lifted"))
+    try:
+        return cli(["plan", str(d / "domain.pddl"), str(d / "problem.pddl"), "--planner", planner,
+                    "--max-evaluations", "3000", "--max-grounding", "300000", "--timeout", "20"],
+                   watched=d, codes=(0, 1, 2))
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def t_cli_audit_run(ctx: Context, rng: random.Random) -> tuple[str, str]:
+    """``ada audit RUN`` on a run with one file damaged."""
+    d, _ = _mutated_run(ctx, rng)
+    try:
+        return cli(["audit", str(d), "--no-candidates"], watched=d)
+    finally:
+        shutil.rmtree(d.parent, ignore_errors=True)
+
+
+def t_cli_evaluate_run(ctx: Context, rng: random.Random) -> tuple[str, str]:
+    """``ada evaluate mining --run RUN`` on a run with one file damaged."""
+    d, _ = _mutated_run(ctx, rng)
+    try:
+        return cli(["evaluate", "mining", "--run", str(d), "--limit", "2", "--source", "generated"], watched=d,
+                   codes=(0, 1, 2))
+    finally:
+        shutil.rmtree(d.parent, ignore_errors=True)
+
+
+def t_cli_paths(ctx: Context, rng: random.Random) -> tuple[str, str]:
+    """``--out`` and ``--record`` at every kind of path: new, empty, a file, a folder of the user's, a
+    run, a cassette, under /proc or /sys, a name with odd characters. Nothing there may change when
+    the command is refused, and nothing the user had may be replaced when it is accepted."""
+    d = ctx.fresh("paths")
+    (d / "user").mkdir()
+    (d / "user" / "library.pddl").write_text("mine")
+    (d / "file.txt").write_text("mine")
+    (d / "empty").mkdir()
+    shutil.copytree(ctx.run, d / "run")
+    (d / "run" / "seed-journal.jsonl").unlink()
+    shutil.copy(ctx.tape, d / "tape.json")
+    kinds = ["new", "empty", "file.txt", "user", "run", "tape.json", "/proc/ada-fuzz", "/sys/ada-fuzz", "odd"]
+    def path(kind: str) -> str:
+        return {"new": str(d / "new" / "deeper"), "empty": str(d / "empty"), "odd": str(d / "a b;c'é")}.get(
+            kind, kind if kind.startswith("/") else str(d / kind))
+    args = ["learn", "mining", "--llm", "simulated:3", "--limit", "2", "--iterations", "1", "--out", path(rng.choice(kinds))]
+    if rng.random() < 0.6:
+        args += ["--record", path(rng.choice(kinds))]
+    before = {k: v for k, v in tree(d).items() if not k.startswith(("new", "empty", "a b"))}
+    try:
+        kind, msg = cli(args, watched=None)
+        after = tree(d)
+        replaced = sorted(k for k, v in before.items() if after.get(k) != v)
+        if replaced:
+            raise Finding(f"{kind}: {' '.join(args[-4:])} changed {replaced}")
+        return kind, msg
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def t_sandbox_run(ctx: Context, rng: random.Random) -> tuple[str, str]:
+    """Programs run in the sandbox, not only parsed (issue #32): mutated skill programs through
+    ``run_program``, which returns a result for anything (documented never to raise)."""
+    from ada.baselines.code_api import world_spec_for
+    from ada.baselines.sandbox import SandboxLimits, run_program
+    from ada.envs.minecraft import MinecraftSimulator
+
+    spec = world_spec_for(MinecraftSimulator(ctx.task.problem))
+    base = rng.choice([
+        "def fetch(o, slot):\n    t = location_of(o)\n    if t != agent_location():\n        move_to(t)\n    pick_up(slot, o)\n",
+        "def walk(ts):\n    for t in ts:\n        move_to(t)\n",
+        "def loop():\n    while True:\n        agent_location()\n",
+        "def deep(n):\n    return deep(n + 1)\n",
+    ])
+    program = mutate_text(rng, base, PDDL_TOKENS + ["def", ":", "    ", "import os", "__class__", "match", "case",
+                                                   "lambda", "yield", "with", "open('x')", "'", "\n"], ops=rng.randrange(4))
+    main = rng.choice(("fetch('o1', 'i1')", "walk(['t1', 't2'])", "loop()", "deep(0)", ""))
+    limits = SandboxLimits(max_steps=2000, cpu_seconds=2.0, wall_seconds=10.0)
+    return never_raises(lambda: run_program(spec, program, main, limits=limits))
+
+
 TARGETS: list[Target] = [
     Target("parse_domain", t_domain),
     Target("parse_problem + check_problem", t_problem),
@@ -775,6 +879,12 @@ TARGETS: list[Target] = [
     Target("ada audit LIBRARY", t_cli_audit, 50),
     Target("ada learn --resume RUN", t_cli_resume, 200),
     Target("ada learn --llm cassette:TAPE", t_cli_cassette, 400),
+    Target("deep nesting (every PDDL reader)", t_deep, 2),
+    Target("ada plan --planner fd|up|auto|lifted", t_cli_plan_planners, 40),
+    Target("ada audit RUN", t_cli_audit_run, 200),
+    Target("ada evaluate --run RUN", t_cli_evaluate_run, 200),
+    Target("--out / --record paths", t_cli_paths, 400),
+    Target("sandboxed programs, run", t_sandbox_run, 40),
 ]
 
 

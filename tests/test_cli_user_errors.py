@@ -506,3 +506,35 @@ def test_damaged_run_files_are_one_line_for_audit_and_resume(tmp_path):
     r = ada("learn", "--resume", str(run2))
     no_traceback(r)
     assert r.exit_code == 2 and "setup.limit" in r.output, r.output
+
+
+def test_export_writes_only_into_a_new_folder_or_over_an_earlier_export(tmp_path):
+    # issue #32, item 2 (ada export --out likewise)
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "domain.pddl").write_text("my own domain")
+    (mine / "notes.txt").write_text("my notes")
+    r = ada("export", "mining", "--out", str(mine), "--limit", "2")
+    no_traceback(r)
+    assert r.exit_code == 2 and "not an earlier ada export" in r.output, r.output
+    assert (mine / "domain.pddl").read_text() == "my own domain"
+    out = tmp_path / "exported"
+    assert ada("export", "mining", "--out", str(out), "--limit", "3").exit_code == 0
+    assert ada("export", "mining", "--out", str(out), "--limit", "2").exit_code == 0  # over the earlier export
+    assert len(list((out / "problems").iterdir())) == 2
+
+
+def test_the_entry_point_turns_ctrl_c_into_exit_130_without_a_traceback(monkeypatch, capsys):
+    # issue #32, item 10: Ctrl-C in the first second (while the command line is still importing)
+    import sys
+    import types
+
+    import ada.__main__ as entry
+
+    def interrupted():
+        raise KeyboardInterrupt
+
+    monkeypatch.setitem(sys.modules, "ada.cli", types.SimpleNamespace(main=interrupted))
+    with pytest.raises(SystemExit) as e:
+        entry.main()
+    assert e.value.code == 130 and capsys.readouterr().err.strip() == "interrupted"
