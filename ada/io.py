@@ -62,6 +62,38 @@ def _read_bounded(p: Path, limit: int, what: str) -> bytes:
     return data
 
 
+def read_bytes(path: str | os.PathLike, what: str = "file") -> bytes:
+    """A file's bytes, at most ``max_text_bytes()`` of them; errors as :func:`read_text`'s."""
+    p = Path(path)
+    try:
+        return _read_bounded(p, max_text_bytes(), what)
+    except FileNotFoundError:
+        raise DataNotFound(f"{what} not found: {p}") from None
+    except IsADirectoryError:
+        raise FileFormatError(p, f"is a directory, not a {what}") from None
+    except OSError as e:
+        raise FileFormatError(p, f"cannot read the {what}: {e.strerror or e}") from None
+
+
+def gunzip_bounded(data: bytes, path: str | os.PathLike, what: str = "file") -> bytes:
+    """``data`` decompressed (gzip), at most ``max_text_bytes()`` of it: a small file that would
+    inflate past the limit (a gzip bomb) is refused like a large one."""
+    import zlib
+
+    limit = max_text_bytes()
+    d = zlib.decompressobj(16 + zlib.MAX_WBITS)
+    try:
+        out = d.decompress(data, limit + 1)
+    except zlib.error as e:
+        raise FileFormatError(path, f"a damaged gzip {what} ({e})") from None
+    if len(out) > limit:
+        raise FileFormatError(path, f"inflates past what ada reads ({limit / 2**20:g} MB); is this the file you "
+                                    f"meant? ({MAX_TEXT_BYTES_VARIABLE}=N raises the limit)")
+    if not d.eof:
+        raise FileFormatError(path, f"a damaged gzip {what} (it ends before its data does)")
+    return out
+
+
 def read_text(path: str | os.PathLike, what: str = "file") -> str:
     """A UTF-8 text file, at most ``max_text_bytes()`` long; a missing file is ``DataNotFound``, a
     directory, an unreadable, oversized or non-UTF-8 file a ``FileFormatError`` naming it."""
@@ -153,4 +185,4 @@ def write_text(path: str | os.PathLike, text: str) -> None:
     _atomic(Path(path), text)
 
 
-__all__ = ["atomic_write_bytes", "dumps", "parse_json", "read_json", "read_model", "read_text", "validate", "write_json", "write_text"]
+__all__ = ["atomic_write_bytes", "dumps", "gunzip_bounded", "read_bytes", "parse_json", "read_json", "read_model", "read_text", "validate", "write_json", "write_text"]

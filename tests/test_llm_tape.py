@@ -218,3 +218,17 @@ def test_probe_request_replays_the_first_recorded(tmp_path):
     req, k = be.probe_request()
     assert LLM(be).sample(req, k).text
     assert "ada cassette" in be.describe() and "SIMULATED" in be.describe()
+
+
+def test_a_cassette_that_inflates_past_the_read_limit_is_refused(tmp_path, monkeypatch):
+    # issue #32, item 9: every file ada reads has a size limit, a gzip cassette's inflated size included
+    import gzip
+
+    from ada.errors import FileFormatError
+
+    bomb = tmp_path / "bomb.json.gz"
+    bomb.write_bytes(gzip.compress(b'{"format": "ada-cassette/1", "pad": "' + b"0" * 3_000_000 + b'"}', mtime=0))
+    assert bomb.stat().st_size < 100_000
+    monkeypatch.setenv("ADA_MAX_FILE_MB", "1")
+    with pytest.raises(FileFormatError, match="inflates past what ada reads"):
+        read_tape(bomb)

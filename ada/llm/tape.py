@@ -130,12 +130,11 @@ GZIP_MAGIC = b"\x1f\x8b"
 
 def _read(p: Path) -> str:
     """The cassette's text; a ``.gz`` cassette (gzip, any name) is decompressed."""
-    data = p.read_bytes()
+    from ada.io import gunzip_bounded, read_bytes
+
+    data = read_bytes(p, "cassette")
     if data[:2] == GZIP_MAGIC:
-        try:
-            data = gzip.decompress(data)
-        except (OSError, EOFError) as err:
-            raise FileFormatError(p, f"a damaged gzip cassette ({err}); re-record it") from None
+        data = gunzip_bounded(data, p, "cassette")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as err:

@@ -40,6 +40,7 @@ from ada.envs.alfred.ids import decode_name, distance, encode_id, name_class, po
 from ada.envs.alfred.tables import SLICE_PIECES, AlfredTables, is_knife, load_tables, sliced_class
 from ada.envs.alfred.vocabulary import AGENT
 from ada.errors import ParseError
+from ada.io import read_text
 
 SCHEMA = "ada.alfred.scene/1"
 
@@ -313,7 +314,7 @@ def scene_from_problem(problem: Problem, text: str, trial: str, source: str, tab
 
 def load_scene(path: str | os.PathLike, trial: str = "", tables: AlfredTables | None = None) -> Scene:
     p = Path(path)
-    return parse_scene(p.read_text(), trial=trial, source=str(p), tables=tables)
+    return parse_scene(read_text(p, "scene"), trial=trial, source=str(p), tables=tables)
 
 
 # ------------------------------------------------------------------------------------------ JSON

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from ada.envs.alfred.paths import constants_path, require
+from ada.io import read_text
 
 # Slicing replaces an object by pieces ``<id>|<Class>Sliced_k`` (an egg cracks into one
 # ``EggCracked_0``). AI2-THOR's piece counts are engine data; these are the smallest counts that
@@ -63,4 +64,4 @@ def tables_from_json(data: dict) -> AlfredTables:
 @lru_cache(maxsize=4)
 def load_tables(data_root: str | os.PathLike | None = None) -> AlfredTables:
     path = require(constants_path(data_root), "ALFRED constants (alfred_constants.json)")
-    return tables_from_json(json.loads(path.read_text()))
+    return tables_from_json(json.loads(read_text(path, "ALFRED tables")))

@@ -38,6 +38,7 @@ from ada.envs.alfred.problem import scene_problem
 from ada.envs.alfred.simulator import AlfredSimulator
 from ada.envs.alfred.trials import SPLITS, Trial, has_trial, list_trials, load_trial
 from ada.errors import ConfigError
+from ada.io import read_text
 
 FILES = {
     "filtered": "alfred-cot-250-filtered-NLgoals-operators.json",
@@ -73,7 +74,7 @@ def load_records(which: str, data_root: str | None = None) -> tuple[AdaRecord, .
     if which not in FILES or which == "labels":
         raise ConfigError(f"unknown Ada ALFRED file {which!r}; known: filtered, raw, cot-250, linearized-100")
     path = require(ada_dataset_dir(data_root) / FILES[which], f"Ada ALFRED task file {FILES[which]}")
-    data = json.loads(path.read_text())
+    data = json.loads(read_text(path, "ALFRED records"))
     return tuple(_record(split, r) for split in SPLITS for r in data.get(split, ()))
 
 
@@ -82,7 +83,7 @@ def load_labels(data_root: str | None = None) -> dict[tuple[str, str], str]:
     """(``file_name``, annotation) -> ``accepted`` | ``rejected`` (the authors' manual check of
     each raw record's annotation)."""
     path = require(ada_dataset_dir(data_root) / FILES["labels"], "accept/reject labels")
-    data = json.loads(path.read_text())
+    data = json.loads(read_text(path, "ALFRED records"))
     out: dict[str, str] = {}
     for label in ("accepted", "rejected"):
         for split, groups in data.get(label, {}).items():

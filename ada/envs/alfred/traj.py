@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ada.errors import ParseError
+from ada.io import read_text
 
 NAVIGATION = frozenset({"MoveAhead", "RotateLeft", "RotateRight", "LookUp", "LookDown"})
 
@@ -102,7 +103,7 @@ def traj_from_json(data: dict, source: str = "") -> TrajData:
 def load_traj(path: str | os.PathLike) -> TrajData:
     p = Path(path)
     try:
-        data = json.loads(p.read_text())
+        data = json.loads(read_text(p, "trajectory file"))
     except json.JSONDecodeError as e:
         raise ParseError(f"invalid JSON: {e.msg}", line=e.lineno, column=e.colno, source=str(p)) from None
     return traj_from_json(data, source=str(p))

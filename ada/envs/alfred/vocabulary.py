@@ -15,6 +15,7 @@ from pathlib import Path
 from ada.core.domain import Predicate, TypeDecl, Vocabulary
 from ada.core.formula import Param
 from ada.errors import DataNotFound
+from ada.io import read_text
 
 DOMAIN_NAME = "alfred"
 AGENT = "agent1"
@@ -108,4 +109,4 @@ def reference_vocabulary(data_root: str | os.PathLike | None = None) -> Vocabula
     path = reference_domain_path(data_root)
     if not path.exists():
         raise DataNotFound(f"reference ALFRED domain not found at {path}")
-    return parse_vocabulary(path.read_text(), source=str(path))
+    return parse_vocabulary(read_text(path, "vocabulary"), source=str(path))

@@ -17,6 +17,7 @@ from typing import Any, Mapping, Sequence
 from ada.core.env import Task
 from ada.envs.minecraft.paths import reference_file, shared_data_root
 from ada.errors import ConfigError, DataNotFound
+from ada.io import read_text
 from ada.pddl import parse_problem
 
 REFERENCE_DATASETS: Mapping[str, str] = {
@@ -39,7 +40,7 @@ def dataset_path(name: str, data_root: str | os.PathLike | None = None) -> Path:
 def load_reference_records(name: str, data_root: str | os.PathLike | None = None) -> dict[str, list[dict[str, Any]]]:
     """The raw records of a reference dataset, per split."""
     path = dataset_path(name, data_root)
-    data = json.loads(Path(path).read_text())
+    data = json.loads(read_text(path, "task records"))
     if not isinstance(data, dict):
         raise DataNotFound(f"{path}: expected an object with 'train'/'valid' lists")
     return {split: list(records) for split, records in data.items()}

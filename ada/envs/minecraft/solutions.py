@@ -30,6 +30,7 @@ from ada.envs.minecraft.reference_plans import NamedStep, PlanExecution, execute
 from ada.envs.minecraft.rules import HYPOTHETICAL, MINING_LOCATIONS, pascal_to_snake, pascal_to_words
 from ada.envs.minecraft.simulator import MinecraftSimulator
 from ada.errors import ParseError
+from ada.io import read_text
 
 SOLUTIONS_FILE = "generated/_cw_final_solutions.txt"
 
@@ -185,7 +186,7 @@ def parse_solutions(text: str) -> tuple[ReferenceSolution, ...]:
 
 def load_reference_solutions(data_root: str | os.PathLike | None = None) -> tuple[ReferenceSolution, ...]:
     path = reference_file(SOLUTIONS_FILE, data_root)
-    return parse_solutions(Path(path).read_text())
+    return parse_solutions(read_text(path, "reference solutions"))
 
 
 # --------------------------------------------------------------------------- problem reconstruction

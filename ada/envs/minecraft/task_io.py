@@ -25,6 +25,7 @@ from typing import Any, Iterable, Mapping
 
 from ada.core.env import Task
 from ada.errors import ParseError
+from ada.io import read_text
 from ada.pddl import parse_problem
 
 FORMAT = "ada.minecraft.tasks"
@@ -87,4 +88,4 @@ def save_tasks(tasks: Iterable[Task], path: str | os.PathLike) -> Path:
 
 
 def load_tasks(path: str | os.PathLike) -> tuple[Task, ...]:
-    return tasks_from_json(Path(path).read_text())
+    return tasks_from_json(read_text(path, "task file"))

@@ -15,6 +15,7 @@ from ada.core import Param, Predicate, TypeDecl, Vocabulary
 from ada.errors import DataNotFound
 from ada.envs.minecraft.paths import reference_file
 from ada.envs.minecraft.rules import OBJECT_TYPES
+from ada.io import read_text
 
 DOMAIN_NAME = "crafting-world-v20230404-teleport"
 REFERENCE_DOMAIN = "data/domains/crafting_world_teleport/domain.pddl"
@@ -55,7 +56,7 @@ def reference_vocabulary(data_root: str | os.PathLike | None = None) -> Vocabula
     from ada.pddl import parse_vocabulary
 
     path = reference_file(REFERENCE_DOMAIN, data_root)
-    return parse_vocabulary(Path(path).read_text(), source=str(path))
+    return parse_vocabulary(read_text(path, "vocabulary"), source=str(path))
 
 
 def domain_vocabulary(data_root: str | os.PathLike | None = None, prefer_reference: bool = True) -> Vocabulary:

@@ -38,7 +38,7 @@ from ada.envs.pddl.oracle import pddl_oracle
 from ada.envs.pddl.verbalise import Language, language_path, load_language
 from ada.envs.pddl.world import PDDLWorld, WorldProblem
 from ada.envs.registry import BenchmarkSpec, register
-from ada.errors import ConfigError
+from ada.errors import ConfigError, DataNotFound
 from ada.io import read_text
 
 FAMILY = "pddl"
@@ -265,7 +265,7 @@ def load_world_card(path: str | os.PathLike) -> BenchmarkSpec:
     p = Path(path)
     try:
         data = tomllib.loads(read_text(p, "world card"))
-    except FileNotFoundError:
+    except DataNotFound:
         raise ConfigError(f"world card not found: {p}") from None
     except tomllib.TOMLDecodeError as e:
         raise ConfigError(f"{p}: not valid TOML: {e}") from None

@@ -35,7 +35,7 @@ from typing import Mapping, Sequence
 
 from ada.core.domain import Predicate, Vocabulary
 from ada.core.formula import And, Atom, Exists, Forall, Formula, Not, Or, is_variable
-from ada.errors import ConfigError
+from ada.errors import ConfigError, DataNotFound
 from ada.io import read_text
 
 DEFAULT_FRAME = "Reach a state where {goal}."
@@ -87,7 +87,7 @@ def load_language(path: str | os.PathLike, vocabulary: Vocabulary) -> Language:
     p = Path(path)
     try:
         data = tomllib.loads(read_text(p, "language file"))
-    except FileNotFoundError:
+    except DataNotFound:
         raise ConfigError(f"language file not found: {p}") from None
     except tomllib.TOMLDecodeError as e:
         raise ConfigError(f"{p}: not valid TOML: {e}") from None
