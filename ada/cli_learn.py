@@ -174,6 +174,13 @@ def damaged_file_hint(error: AdaError, run_dir: Path | None) -> str | None:
             f"(e.g. from a copy of {run_dir}), then ada learn --resume {run_dir}")
 
 
+def _error_line(e: BaseException):
+    """``error: MESSAGE``, the label red, the message verbatim (never read as markup)."""
+    from rich.text import Text
+
+    return Text.assemble(("error:", "red"), " ", str(e))
+
+
 def run_learn(req: LearnRequest) -> int:
     """``ada learn``: 0 when the run finished, 2 for an error (one line), 130 when interrupted."""
     from rich.console import Console
@@ -181,7 +188,9 @@ def run_learn(req: LearnRequest) -> int:
     from ada.learning import LLMOptions, learn_benchmark
     from ada.runs import RunDirectory
 
-    console = Console(soft_wrap=True)
+    # user text (paths, benchmark names like pddl:satellite:, error messages with [brackets]) is
+    # printed as it is: no markup, no emoji codes, no highlighting
+    console = Console(soft_wrap=True, markup=False, emoji=False, highlight=False)
     terminal = console.is_terminal if req.stdout_is_terminal is None else req.stdout_is_terminal
     asked = dict(req.asked)
     run_dir = req.resume
@@ -211,7 +220,7 @@ def run_learn(req: LearnRequest) -> int:
             if RunDirectory(run_dir).exists():
                 raise ConfigError(f"{run_dir} already holds a run; use --resume {run_dir} or another --out")
     except AdaError as e:
-        console.print(f"[red]error:[/red] {e}", highlight=False)
+        console.print(_error_line(e))
         if hint := damaged_file_hint(e, run_dir):
             console.print(hint, highlight=False)
         return 2
@@ -236,7 +245,7 @@ def run_learn(req: LearnRequest) -> int:
                       highlight=False)
         return 130
     except AdaError as e:
-        console.print(f"[red]error:[/red] {e}", highlight=False)
+        console.print(_error_line(e))
         if isinstance(e, ReplayMiss) and asked.get("llm") is None and req.resume is None:
             console.print("hint: the project cassette records the default run of this benchmark (every task, the "
                           "default iterations and seed); other options ask other prompts. For such a run use "

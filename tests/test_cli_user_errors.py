@@ -538,3 +538,27 @@ def test_the_entry_point_turns_ctrl_c_into_exit_130_without_a_traceback(monkeypa
     with pytest.raises(SystemExit) as e:
         entry.main()
     assert e.value.code == 130 and capsys.readouterr().err.strip() == "interrupted"
+
+
+def test_user_text_is_printed_verbatim_not_as_markup_or_emoji(tmp_path):
+    # issue #33 item 8 and #31: "pddl:satellite:" became an emoji; "[batch of N requests: ...]" a style tag
+    from ada.cli_learn import LearnRequest, run_learn
+    from ada.errors import ConfigError
+
+    import ada.cli_learn as cl
+
+    r = ada("learn", "pddl:satellite:", "--llm", "simulated", "--out", str(tmp_path / "r"))
+    assert "pddl:satellite:" in r.output and "\N{SATELLITE ANTENNA}" not in r.output and "🛰" not in r.output, r.output
+    line = cl._error_line(ConfigError("the step failed [batch of 8 requests: 3 timed out]"))
+    assert line.plain == "error: the step failed [batch of 8 requests: 3 timed out]"
+    del LearnRequest, run_learn
+
+
+def test_problem_files_are_taken_in_natural_order():
+    from pathlib import Path
+
+    from ada.envs.pddl.learning import natural_key
+
+    names = ["s10-0.pddl", "s2-0.pddl", "s2-10.pddl", "s2-2.pddl", "p01.pddl"]
+    assert [str(p) for p in sorted(map(Path, names), key=natural_key)] == \
+        ["p01.pddl", "s2-0.pddl", "s2-2.pddl", "s2-10.pddl", "s10-0.pddl"]

@@ -28,14 +28,16 @@ def check(
 
     from ada.llm.spec import make_llm
 
-    console = Console()
+    console = Console(markup=False, emoji=False, highlight=False)  # answers and errors printed verbatim
     t0 = time.perf_counter()
     try:
         llm = make_llm(backend)
         request, k = llm.backend.probe_request(model)
         reply = llm.sample_reply(request, k)
     except AdaError as err:
-        console.print(f"[red]FAIL[/red] backend {backend!r}: {type(err).__name__}: {err}", markup=True, highlight=False)
+        from rich.text import Text
+
+        console.print(Text.assemble(("FAIL", "red"), f" backend {backend!r}: {type(err).__name__}: {err}"))
         raise typer.Exit(code=1)
     wall = time.perf_counter() - t0
     table = Table(title=f"ada llm check: {backend}")

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import glob as globlib
 import os
+import re
 import tomllib
 from functools import lru_cache
 from pathlib import Path
@@ -121,8 +122,16 @@ def _cached(fn):
 # ----------------------------------------------------------------------------- user worlds
 
 
+def natural_key(path: Path) -> tuple:
+    """Sort key by path with runs of digits compared as numbers: ``s2-0`` before ``s10-0`` (as the
+    competitions number their problems), ties broken by the plain text."""
+    parts = re.split(r"(\d+)", str(path))
+    return tuple((0, int(x), x) if x.isdigit() else (1, 0, x) for x in parts), str(path)
+
+
 def _problem_files(problems: str | os.PathLike | Sequence[str | os.PathLike]) -> list[Path]:
-    """A directory (its ``*.pddl`` files), a glob pattern, a file, or a list of files; sorted by path."""
+    """A directory (its ``*.pddl`` files), a glob pattern, a file, or a list of files; in natural
+    order of their paths (``--limit N`` takes the first N: ``p2`` comes before ``p10``)."""
     if isinstance(problems, (list, tuple)):
         files = [Path(p) for p in problems]
     else:
@@ -134,7 +143,7 @@ def _problem_files(problems: str | os.PathLike | Sequence[str | os.PathLike]) ->
         else:
             files = sorted(Path(x) for x in globlib.glob(str(problems), recursive=True))
     files = [f for f in files if f.is_file()]
-    return sorted(dict.fromkeys(files), key=lambda f: str(f))
+    return sorted(dict.fromkeys(files), key=natural_key)
 
 
 def _is_domain_file(text: str) -> bool:
