@@ -378,6 +378,50 @@ def cassettes_record(
                f"SIMULATED model, a test double — not an LLM")
 
 
+docs_app = typer.Typer(help="The figures of docs/ and the commands that print them.", no_args_is_help=True)
+app.add_typer(docs_app, name="docs")
+
+
+@docs_app.command("check")
+def docs_check(
+    paths: Optional[list[Path]] = typer.Argument(None, help="Markdown files or folders (default: docs/ and README.md)."),
+    run_all: bool = typer.Option(False, "--all", help="Also re-run the figures whose command costs more than a minute (those with expect: lines)."),
+    only: Optional[str] = typer.Option(None, "--only", help="Only the annotations whose command contains this text."),
+    timeout: float = typer.Option(120.0, "--timeout", min=1.0, help="Seconds a cheap check may take."),
+) -> None:
+    """Re-run every cheap figure of the docs (an HTML comment 'check' beside it names its command and
+    what its output must say), check each generated report's code stamp, and list the expensive
+    figures with their last verification (ada/experiments/docs_check.py). Exit 1 if any differs."""
+    from ada.experiments.docs_check import check_docs
+
+    root = Path.cwd()
+    targets = list(paths) if paths else [p for p in (root / "docs", root / "README.md") if p.exists()]
+
+    def show(o) -> None:
+        mark = "ok  " if o.ok else "FAIL"
+        what = o.figure.command if o.figure.kind != "report" else f"report {o.figure.command}"
+        typer.echo(f"{mark} {o.figure.where}  {what}  ({o.seconds:.1f} s)")
+        for m in o.missing:
+            typer.echo(f"       missing: {m!r}")
+        if not o.ok and o.detail:
+            typer.echo(f"       {o.detail}")
+
+    try:
+        report = check_docs(targets, root, run_all=run_all, timeout=timeout, only=only, on_result=show)
+    except AdaError as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from None
+    if report.listed:
+        typer.echo(f"not re-run here (a command over a minute; --all runs those with expect: lines):")
+        for f in report.listed:
+            extra = "; ".join(x for x in (f"cost {f.cost}" if f.cost else "", f"verified {f.verified}" if f.verified else "") if x)
+            typer.echo(f"     {f.where}  {f.command}" + (f"  ({extra})" if extra else ""))
+    bad = sum(not o.ok for o in report.checked)
+    typer.echo(f"{len(report.checked)} re-run, {bad} differ; {len(report.listed)} listed")
+    if bad:
+        raise typer.Exit(1)
+
+
 def _register_subcommands() -> None:
     """The sub-commands that live in other packages. They are part of ada: a broken import is a bug
     and fails here (and in CI), never a silently missing command."""

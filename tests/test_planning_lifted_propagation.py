@@ -121,3 +121,48 @@ def test_compiled_propagation_grows_its_bucket_queue():
     assert list(jit.cost) == [float(i) for i in range(n)]
     assert jit.advance() and jit.known == INF  # bucket 200 was the last
     assert not jit.advance()
+
+
+def test_the_adaptive_graph_switches_after_its_work_and_gives_the_same_values(monkeypatch):
+    import ada.planning.lifted.propagation as prop
+
+    if not compiled_available():
+        pytest.skip("numba is not importable (or ADA_JIT=0)")
+    rng = random.Random(5)
+    *graph, state, _ = random_graph(rng)
+    monkeypatch.setattr(prop, "kernels_loaded", lambda: False)
+    monkeypatch.setattr(prop, "SWITCH_WORK", 3 * len(graph[0]))
+    g = prop.AdaptiveGraph(*graph)
+    ref = PythonGraph(*graph)
+    kinds = []
+    for _ in range(6):
+        p, r = g.start(state), ref.start(state)
+        kinds.append(g.compiled)
+        p.run(-1)
+        r.run(-1)
+        assert list(p.cost) == r.cost and list(p.best) == r.best
+    assert kinds == [False, False, False, True, True, True]
+    monkeypatch.setattr(prop, "kernels_loaded", lambda: True)
+    assert prop.AdaptiveGraph(*graph).compiled  # a process that loaded them uses them at once
+
+
+def test_a_short_plan_never_loads_numba(tmp_path):
+    # issue #35 item 3: ada plan on a Mining task paid half a second for numba it did not need
+    import subprocess
+    import sys
+
+    from ada.envs.minecraft import generate_benchmark
+
+    task = generate_benchmark("mining", seed=7)[0]
+    from ada.core.domain import Domain
+    from ada.envs.minecraft import ground_truth_library, vocabulary
+
+    (tmp_path / "d.pddl").write_text(Domain(vocabulary(), ground_truth_library(True)).to_pddl())
+    (tmp_path / "p.pddl").write_text(task.problem.to_pddl())
+    code = ("import sys; sys.argv = ['ada', 'plan', sys.argv[1], sys.argv[2], '--planner', 'lifted']\n"
+            "from ada.__main__ import main\n"
+            "try:\n    main()\nexcept SystemExit:\n    pass\n"
+            "print('numba loaded:', 'numba' in sys.modules)")
+    r = subprocess.run([sys.executable, "-c", code, str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")],
+                       capture_output=True, text=True, timeout=300)
+    assert "plan valid" in r.stdout and "numba loaded: False" in r.stdout, r.stdout + r.stderr

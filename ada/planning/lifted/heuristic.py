@@ -70,8 +70,9 @@ class FFHeuristic:
         self.levels = levels if levels is not None else (PORTFOLIO if dual else (0,))
         """Which relaxed plans ``evaluate`` returns (``_extract`` levels; the first gives the helpful
         atoms). Default: the portfolio (h_FF, h_1, h_cc); ``dual=False``: h_FF alone. ``compiled``
-        picks the cost propagation (``propagation.py``; default: compiled when numba is available):
-        the values are the same either way."""
+        picks the cost propagation (``propagation.py``; default: an adaptive graph, the reference
+        propagation for short calls and the compiled one once it pays): the values are the same
+        either way."""
         self.dual = len(self.levels) > 1
         self._order = sorted(range(len(self.levels)), key=lambda j: self.levels[j] >= 2)
         n_atoms = len(task.atoms)
@@ -201,7 +202,7 @@ class FFHeuristic:
                     eff_info[e] = (oi, tuple(children), constrained)
         self.parents = parents
         self.graph = make_graph(parents, is_and, n_children, weight, sources, compiled)
-        """The cost propagation's graph (``propagation.py``: compiled when numba is available)."""
+        """The cost propagation's graph (``propagation.py``: adaptive by default)."""
         self.n_children = n_children
         self.weight = weight
         self.is_and = is_and

@@ -6,8 +6,10 @@ Two implementations of one algorithm, giving the same costs and best supporters 
 
 - :class:`PythonPropagation`, the reference, in plain Python;
 - :class:`CompiledPropagation`, the same loop compiled by numba (about ten times faster on the
-  Mini Minecraft graphs; ``docs/planner.md``, "Measured"). Used by default when numba is
-  importable; ``ADA_JIT=0`` in the environment selects the reference.
+  Mini Minecraft graphs; ``docs/planner.md``, "Measured"). By default (:class:`AdaptiveGraph`) a
+  process uses it once it has loaded numba, and loads numba once a call has spent
+  ``SWITCH_WORK`` node visits in the reference propagation, so a short call never pays the half
+  second numba costs to load; ``ADA_JIT=0`` in the environment keeps the reference.
 
 Either is made per evaluation by its graph (:class:`PythonGraph` / :class:`CompiledGraph`, built
 once per heuristic): ``run(goal)`` stops where the goal pops (its cost is then known, and so is
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import sys
 from collections.abc import Sequence
 
 INF = float("inf")
@@ -199,7 +202,8 @@ class CompiledPropagation:
 
 
 def compiled_available() -> bool:
-    """Whether the compiled propagation can be used: numba importable and ``ADA_JIT`` not ``0``."""
+    """Whether the compiled propagation can be used: numba importable and ``ADA_JIT`` not ``0``
+    (this imports, and the first time after an install compiles, the kernels)."""
     if os.environ.get("ADA_JIT", "1") == "0":
         return False
     try:
@@ -209,13 +213,54 @@ def compiled_available() -> bool:
     return True
 
 
+def kernels_loaded() -> bool:
+    """Whether this process has already loaded the compiled kernels."""
+    return "ada.planning.lifted.propagation_kernels" in sys.modules and os.environ.get("ADA_JIT", "1") != "0"
+
+
+SWITCH_WORK = 2_000_000
+"""Node visits of the reference propagation (graph nodes × evaluations) after which an adaptive
+graph loads the compiled kernels: loading numba costs about half a second once per process, about
+what the reference propagation spends on a couple of million node visits, so a short call (``ada
+plan`` on a Mining task: a few evaluations of a graph of a few thousand nodes) never pays it, and
+a long one pays it once. Costs and best supporters are the same either way, node for node."""
+
+
+class AdaptiveGraph:
+    """The default graph: the compiled propagation if this process has loaded it, else the
+    reference one until ``SWITCH_WORK`` node visits, then the compiled one (when available). The
+    choice changes only the time an evaluation takes, never a value: both propagations give the
+    same costs and best supporters (``tests/test_planning_lifted_propagation.py``)."""
+
+    def __init__(self, parents: Sequence[Sequence[int]], is_and: Sequence[bool], n_children: Sequence[int],
+                 weight: Sequence[int], sources: Sequence[int]) -> None:
+        self.n = len(parents)
+        self._args = (parents, is_and, n_children, weight, sources)
+        self._graph: PythonGraph | CompiledGraph
+        self._work = 0
+        if kernels_loaded():
+            self._graph, self._adapting = CompiledGraph(*self._args), False
+        else:
+            self._graph, self._adapting = PythonGraph(*self._args), True
+
+    @property
+    def compiled(self) -> bool:
+        return isinstance(self._graph, CompiledGraph)
+
+    def start(self, state: int):
+        if self._adapting:
+            self._work += self.n
+            if self._work > SWITCH_WORK:
+                self._adapting = False
+                if compiled_available():
+                    self._graph = CompiledGraph(*self._args)
+        return self._graph.start(state)
+
+
 def make_graph(parents, is_and, n_children, weight, sources, compiled: bool | None = None):
-    """The graph for the default propagation (compiled when available; ``compiled`` forces it)."""
-    use = compiled_available() if compiled is None else compiled
+    """The graph for the cost propagation: ``compiled`` True or False forces one; None (default)
+    gives an :class:`AdaptiveGraph`."""
+    if compiled is None:
+        return AdaptiveGraph(parents, is_and, n_children, weight, sources)
+    use = compiled and compiled_available()
     return (CompiledGraph if use else PythonGraph)(parents, is_and, n_children, weight, sources)
-
-
-# load the compiled loops with this module (about a second, once per process; the first time after
-# an install also compiles them, a few seconds): the cost falls on whoever imports the lifted
-# planner, not inside a planning call's time
-compiled_available()
