@@ -111,3 +111,21 @@ def test_all_published_mining_tasks_with_a_right_two_action_goal_are_solved(mini
     assert len(must) >= 25
     assert must <= r.solved_ids
     assert r.solved_count >= len(must)
+
+
+def test_goals_are_asked_as_one_batch_per_round_with_the_same_result():
+    # issue #31 item 5 / #30: the baseline asked one request at a time, so --llm-concurrency did nothing
+    env = environment_for("mining")
+    tasks = MINING[:6]
+    one_by_one = simulated_llm(MINING, seed=3)
+    batched = simulated_llm(MINING, seed=3)
+    calls: list[int] = []
+    real = batched.answer_all
+    batched.answer_all = lambda reqs, **k: (calls.append(len(reqs)), real(reqs, **k))[1]  # type: ignore[method-assign]
+    b = run_baseline("lowlevel-only", tasks, env, batched, BaselineConfig(iterations=2, seed=3))
+    assert calls and calls[0] >= 2 and len(calls) == len(b.iterations)  # one batch per round
+    # the result is what answering each request on its own gives
+    single = one_by_one.answer_all
+    one_by_one.answer_all = lambda reqs, **k: tuple(x for r in reqs for x in single([r], **k))  # type: ignore[method-assign]
+    a = run_baseline("lowlevel-only", tasks, env, one_by_one, BaselineConfig(iterations=2, seed=3))
+    assert a == b

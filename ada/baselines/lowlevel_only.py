@@ -3,7 +3,8 @@ search plans from the initial state straight to each goal. No operator library, 
 
 Per round, for every task not yet solved:
 
-1. **goals** — Ada's goal step unchanged (``ada.baselines.goals``): the goal prompt, request kind
+1. **goals** — asked as one batch per round (``LLM.answer_all``: ``--llm-concurrency`` requests
+   in flight, the same answers and run files at any concurrency), Ada's goal step unchanged (``ada.baselines.goals``): the goal prompt, request kind
    ``goal`` keyed by the task id (so ``published:mining`` goal proposals replay exactly as for Ada),
    the tolerant parser and ``repair_goal``; a goal-supervised task (``supervised_tasks``, as in Ada)
    plans for its true goal instead;
@@ -61,13 +62,17 @@ def run_lowlevel_only(
         records: list[TaskRecord] = []
         rejections_all: list[str] = []
         n_candidates = 0
+        # every goal request of the round depends only on the round's examples: one batch, answered
+        # with up to --llm-concurrency requests in flight and committed in request order
+        asking = [t for t in unsolved if t.id not in supervised]
+        requests = [llm.request(goal_messages(t, env, examples, config.n_goals), tag=RequestTag("goal", t.id, it),
+                                n=config.goal_completions, temperature=config.temperature) for t in asking]
+        answers = {t.id: r for t, r in zip(asking, llm.answer_all(requests))}
         for i, t in enumerate(unsolved):
             if t.id in supervised:
                 goals, rejections = (t.problem.goal,), ()
             else:
-                req = llm.request(goal_messages(t, env, examples, config.n_goals), tag=RequestTag("goal", t.id, it),
-                                  n=config.goal_completions, temperature=config.temperature)
-                texts = [c.text for c in llm.complete(req).completions]
+                texts = [c.text for c in answers[t.id].completions]
                 goals, rejections = repaired_goals(texts, t, env, config.n_goals)
             rejections_all.extend(rejections)
             n_candidates += len(goals)
