@@ -17,7 +17,6 @@ benchmark yet) is a ``not-run`` result with the reason, never a made-up number.
 
 from __future__ import annotations
 
-import json
 import os
 import socket
 import time
@@ -30,6 +29,7 @@ from ada.errors import AdaError, ConfigError
 from ada.experiments.cells import CellSpec
 from ada.experiments.results import CellResult, IterationPoint, point_from_summary
 from ada.experiments.store import RESULT, ExperimentDir, dump_json
+from ada.io import read_json
 
 from ada.systems import BASELINE_NAMES  # noqa: E402  (the one table of system names)
 
@@ -121,7 +121,7 @@ def _ada_failures(run_path: Path, solved: frozenset[str]) -> tuple[tuple[str, in
     if not its:
         return ()
     counts: dict[str, int] = {}
-    for r in json.loads((root / str(its[-1]) / "tasks.json").read_text()):
+    for r in read_json(root / str(its[-1]) / "tasks.json", "task records"):
         if r["task_id"] in solved:
             continue
         why = r["attempts"][-1]["failure"] if r["attempts"] else "no-candidate"
@@ -138,7 +138,7 @@ def _dependency_results(cell: CellSpec, deps: dict[str, str | os.PathLike]) -> l
         f = d / RESULT
         if not f.exists():
             raise ConfigError(f"{cell.id}: dependency {dep_id} has no result at {f}")
-        sources.append((dep_id, d, CellResult.from_dict(json.loads(f.read_text()))))
+        sources.append((dep_id, d, CellResult.from_dict(read_json(f, "cell result"))))
     bad = [i for i, _, r in sources if not r.ok]
     if bad:
         raise ConfigError(f"{cell.id}: dependencies without a result: {', '.join(bad)}")

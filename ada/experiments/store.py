@@ -24,9 +24,10 @@ import os
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
-from ada.errors import DataNotFound
+from ada.errors import DataNotFound, FileFormatError
 from ada.experiments.cells import CellSpec
 from ada.experiments.results import CellResult
+from ada.io import read_json, read_text
 
 MANIFEST = "experiment.json"
 RESULT = "result.json"
@@ -57,7 +58,7 @@ def read_jsonl(path: Path) -> list[dict]:
     if not path.exists():
         return []
     out = []
-    for line in path.read_text().splitlines():
+    for line in read_text(path, "experiment log").splitlines():
         line = line.strip()
         if line:
             try:
@@ -83,8 +84,8 @@ class ExperimentDir:
         if not f.exists():
             return None
         try:
-            r = CellResult.from_dict(json.loads(f.read_text()))
-        except (ValueError, KeyError):
+            r = CellResult.from_dict(json.loads(read_text(f, "cell result")))
+        except (ValueError, KeyError, FileFormatError):
             return None
         return r if r.key == key else None
 
@@ -112,7 +113,7 @@ class ExperimentDir:
         f = self.path / MANIFEST
         if not f.exists():
             raise DataNotFound(f"no experiment at {self.path} (missing {MANIFEST})")
-        return json.loads(f.read_text())
+        return read_json(f, "experiment manifest")
 
     def results(self) -> list[CellResult]:
         """The current manifest's cells that have a result (others are left out)."""
@@ -128,8 +129,8 @@ class ExperimentDir:
         if not f.exists():
             return None
         try:
-            return CellResult.from_dict(json.loads(f.read_text()))
-        except (ValueError, KeyError):
+            return CellResult.from_dict(json.loads(read_text(f, "cell error record")))
+        except (ValueError, KeyError, FileFormatError):
             return None
 
     def outcomes(self) -> list[tuple[dict, CellResult | None]]:

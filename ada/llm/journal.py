@@ -27,7 +27,9 @@ class ReceiptJournal:
         self._rows: dict[str, list[Any]] = {}
         self._lock = threading.Lock()
         if self.path.exists():
-            for line in self.path.read_bytes().splitlines():
+            from ada.io import read_bytes
+
+            for line in read_bytes(self.path, "receipt journal").splitlines():
                 try:
                     item = json.loads(line)  # bytes: an undecodable line is a ValueError, ignored like the others
                     self._rows.setdefault(str(item["key"]), list(item["row"]))

@@ -21,6 +21,8 @@ from pathlib import Path
 
 from ada.core.domain import Domain
 from ada.core.problem import Plan, PlanStep, Problem
+from ada.errors import FileFormatError
+from ada.io import read_text
 from ada.planning.base import Planner, PlanResult, PlanStatus
 from ada.sources import PACKAGE_ROOT, sources_digest
 
@@ -86,8 +88,8 @@ class PlanCache:
             f = self.directory / key[:2] / f"{key}.json"
             if f.exists():
                 try:
-                    r = result_from_json(json.loads(f.read_text()))
-                except (ValueError, KeyError):
+                    r = result_from_json(json.loads(read_text(f, "cached plan")))
+                except (ValueError, KeyError, FileFormatError):
                     r = None  # a torn write: treat as a miss
                 else:
                     self._memory[key] = r
