@@ -98,14 +98,7 @@ def read_text(path: str | os.PathLike, what: str = "file") -> str:
     """A UTF-8 text file, at most ``max_text_bytes()`` long; a missing file is ``DataNotFound``, a
     directory, an unreadable, oversized or non-UTF-8 file a ``FileFormatError`` naming it."""
     p = Path(path)
-    try:
-        data = _read_bounded(p, max_text_bytes(), what)
-    except FileNotFoundError:
-        raise DataNotFound(f"{what} not found: {p}") from None
-    except IsADirectoryError:
-        raise FileFormatError(p, f"is a directory, not a {what}") from None
-    except OSError as e:
-        raise FileFormatError(p, f"cannot read the {what}: {e.strerror or e}") from None
+    data = read_bytes(p, what)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as e:

@@ -706,7 +706,7 @@ def t_cli_resume(ctx: Context, rng: random.Random) -> tuple[str, str]:
         shutil.rmtree(d.parent, ignore_errors=True)
 
 
-def t_cli_plan(ctx: Context, rng: random.Random) -> tuple[str, str]:
+def t_cli_plan(ctx: Context, rng: random.Random, planner: str = "lifted") -> tuple[str, str]:
     d = ctx.fresh("plan")
     dom_text, prob_text = rng.choice(ctx.problems)
     if rng.random() < 0.5:
@@ -716,7 +716,7 @@ def t_cli_plan(ctx: Context, rng: random.Random) -> tuple[str, str]:
     (d / "domain.pddl").write_text(dom_text, encoding="utf-8", errors="surrogatepass")
     (d / "problem.pddl").write_text(prob_text, encoding="utf-8", errors="surrogatepass")
     try:
-        return cli(["plan", str(d / "domain.pddl"), str(d / "problem.pddl"), "--planner", "lifted",
+        return cli(["plan", str(d / "domain.pddl"), str(d / "problem.pddl"), "--planner", planner,
                     "--max-evaluations", "3000", "--max-grounding", "300000", "--timeout", "20"],
                    watched=d, codes=(0, 1, 2))
     finally:
@@ -775,21 +775,7 @@ def t_deep(ctx: Context, rng: random.Random) -> tuple[str, str]:
 
 def t_cli_plan_planners(ctx: Context, rng: random.Random) -> tuple[str, str]:
     """``ada plan`` with every planner (issue #32: lifted was the only one fuzzed)."""
-    d = ctx.fresh("plan-any")
-    dom_text, prob_text = rng.choice(ctx.problems)
-    if rng.random() < 0.5:
-        prob_text = text_input(rng, [prob_text])
-    else:
-        dom_text = text_input(rng, [dom_text])
-    (d / "domain.pddl").write_text(dom_text, encoding="utf-8", errors="surrogatepass")
-    (d / "problem.pddl").write_text(prob_text, encoding="utf-8", errors="surrogatepass")
-    planner = rng.choice(("fd", "up", "auto", "lifted"))
-    try:
-        return cli(["plan", str(d / "domain.pddl"), str(d / "problem.pddl"), "--planner", planner,
-                    "--max-evaluations", "3000", "--max-grounding", "300000", "--timeout", "20"],
-                   watched=d, codes=(0, 1, 2))
-    finally:
-        shutil.rmtree(d, ignore_errors=True)
+    return t_cli_plan(ctx, rng, rng.choice(("fd", "up", "auto", "lifted")))
 
 
 def t_cli_audit_run(ctx: Context, rng: random.Random) -> tuple[str, str]:
