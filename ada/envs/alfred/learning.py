@@ -60,12 +60,16 @@ Both solve all 223 tasks with the ground-truth library; the lifted planner in me
 
 ALFRED_MAX_EVALUATIONS = 2_000
 """ALFRED's default work budget per planner call (``max_evaluations``), instead of the global 20,000:
-the same rule as the global default — ten times the most any solved call needed — applied to
-ALFRED's own calls: with the ground-truth library every one of the 223 tasks is solved within 199
-evaluations (``benchmarks/planner_budgets.py --sources alfred``: margin 10.1 at 2,000). ALFRED
-states are large (a scene's objects and receptacles), so an evaluation costs ~10-40 ms with a learned
-library, and a hopeless call — a wrong candidate goal that the relaxation still reaches — would
-spend minutes at 20,000 (``docs/alfred.md``, "Budgets")."""
+chosen by the rule the global default follows — ten times the most any solved call needed —
+applied to ALFRED's own calls when, with the ground-truth library, every one of the 223 tasks was
+solved within 199 evaluations. Since the lifted planner compiles negative preconditions into
+complement atoms, 219 of them are (the largest solved call needs 1,276), and four cool-then-slice
+tasks need more than 2,000 (all 223 within 20,000; ``benchmarks/planner_budgets.py --sources
+alfred``, ``docs/planner.md``, "Weak spots"): the rule no longer holds for the ground truth, while
+the simulated model's learning run needs at most 198. ALFRED states are large (a scene's objects and
+receptacles), so an evaluation costs ~10-40 ms with a learned library, and a hopeless call — a
+wrong candidate goal that the relaxation still reaches — would spend minutes at 20,000
+(``docs/alfred.md``, "Budgets")."""
 
 
 def is_alfred(benchmark: str) -> bool:
