@@ -43,11 +43,13 @@ def run_outcome(run_dir: Path) -> dict[str, Any]:
     iteration, the accepted operators, LLM calls, the planner work (evaluations and calls) per
     iteration, the final library's operator names, the number of tasks."""
     run_dir = Path(run_dir)
-    summary = json.loads((run_dir / "summary.json").read_text())
+    from ada.io import read_json
+
+    summary = read_json(run_dir / "summary.json", "run summary")
     its = summary["iterations"]
     work = []
     for i in range(len(its)):
-        records = json.loads((run_dir / "iterations" / str(i) / "tasks.json").read_text())
+        records = read_json(run_dir / "iterations" / str(i) / "tasks.json", "task records")
         attempts = [a for r in records for a in r.get("attempts", [])]
         work.append({"planner_calls": len(attempts),
                      "evaluations": sum(int(a.get("work", {}).get("evaluations", 0)) for a in attempts)})

@@ -30,6 +30,7 @@ from ada.experiments.paper import (
 from ada.experiments.render import Bullets, Details, Document, Heading, Image, Para, Table, to_html, to_markdown
 from ada.experiments.results import REFERENCE_MODEL, CellResult
 from ada.experiments.store import ExperimentDir
+from ada.io import read_text
 from ada.paths import PROJECT_ROOT
 
 SOURCES = {
@@ -343,7 +344,7 @@ def _run_command(store: ExperimentDir, cfg: dict) -> str | None:
 
     stored = store.path / "experiment.toml"
     mine = PROJECT_ROOT / "experiments" / f"{cfg.get('name', '')}.toml"
-    if not (stored.is_file() and mine.is_file()) or stored.read_text() != mine.read_text():
+    if not (stored.is_file() and mine.is_file()) or read_text(stored, "experiment file") != read_text(mine, "experiment file"):
         return None
     out = "" if store.path.resolve() == (Path(DEFAULT_ROOT) / cfg["name"]).resolve() else f" --out {_shown(store.path)}"
     return f"ada experiment run {_shown(mine)}{out}"
@@ -611,7 +612,7 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
             inline = inline_libraries == "all" or (inline_libraries == "auto" and g.kind != "published")
             if inline and path.exists():
                 doc.add(Para(f"**{title}**: {len(r.library)} {what}: {names}. File: [{r.library_file}]({link})."))
-                lines = path.read_text().splitlines()
+                lines = read_text(path, "library file").splitlines()
                 text = "\n".join(lines[:INLINE_LINES])
                 if len(lines) > INLINE_LINES:
                     text += f"\n... ({len(lines) - INLINE_LINES} more lines in {r.library_file})"
@@ -640,7 +641,7 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
         doc.add(Heading(2, "See also"), Bullets(tuple(see)))
     toml = store.path / "experiment.toml"
     if toml.exists():
-        doc.add(Details("the experiment's config (experiment.toml)", toml.read_text(), "toml"))
+        doc.add(Details("the experiment's config (experiment.toml)", read_text(toml, "experiment file"), "toml"))
     return doc, images
 
 

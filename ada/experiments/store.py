@@ -27,7 +27,7 @@ from typing import Any, Iterable, Mapping
 from ada.errors import DataNotFound, FileFormatError
 from ada.experiments.cells import CellSpec
 from ada.experiments.results import CellResult
-from ada.io import read_json, read_text
+from ada.io import read_bytes, read_json, read_text
 
 MANIFEST = "experiment.json"
 RESULT = "result.json"
@@ -160,7 +160,7 @@ def file_tree(root: str | os.PathLike) -> dict[str, bytes]:
     """Every file under ``root`` as {relative POSIX path: bytes}, sorted: what "byte-identical run
     directories" compares (``ada experiment compare``, the determinism benchmarks, the tests)."""
     root = Path(root)
-    return {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+    return {p.relative_to(root).as_posix(): read_bytes(p, "experiment file") for p in sorted(root.rglob("*")) if p.is_file()}
 
 
 def differing_files(a: Mapping[str, object], b: Mapping[str, object]) -> list[str]:

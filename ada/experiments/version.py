@@ -37,7 +37,9 @@ def stamped_version(report_text: str) -> str | None:
 def report_staleness(report_path: str | Path) -> str | None:
     """None when the report at ``report_path`` was generated from cells computed by this code;
     else why not (its code version differs from :func:`code_version`, or it names none)."""
-    text = Path(report_path).read_text(encoding="utf-8")
+    from ada.io import read_text
+
+    text = read_text(report_path, "report")
     stamped = stamped_version(text)
     if stamped is None:
         return f"{report_path} names no code version (not written by ada report?)"

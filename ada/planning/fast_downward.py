@@ -95,7 +95,9 @@ class FastDownwardPlanner:
             timings = (("write", t_write), ("translate", _phase_time(out, "translate")),
                        ("search", _phase_time(out, "search")), ("fd", t_fd))
             if code in (0, 1, 2, 3) and plan_file.exists():
-                plan = _read_plan(plan_file.read_text(), domain, problem)
+                from ada.io import read_text
+
+                plan = _read_plan(read_text(plan_file, "Fast Downward plan"), domain, problem)
                 return PlanResult(PlanStatus.SOLVED, self.name, plan, timings=timings,
                                   expanded=_expanded(out))
             if code in _UNSOLVABLE:

@@ -295,7 +295,7 @@ def export_world(name: str, out: str | os.PathLike, *, seed: int = 0, splits: Se
     root.mkdir(parents=True, exist_ok=True)
     (root / "domain.pddl").write_text(world.domain.to_pddl())
     if world.language.source:
-        (root / "domain.language.toml").write_text(Path(world.language.source).read_text())
+        (root / "domain.language.toml").write_text(read_text(world.language.source, "language file"))
     for wp in world.problems(seed):
         if splits is not None and wp.split not in splits:
             continue
