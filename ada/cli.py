@@ -283,10 +283,10 @@ def export_file_names(task_ids) -> list[str]:
 EXPORT_FILES = frozenset({"domain.pddl", "problems", "tasks.json"})
 
 
-def _check_export_folder(out: Path) -> None:
+def _prepare_export_folder(out: Path) -> None:
     """``ada export --out`` writes into a new or empty folder, or over an earlier export (only
     ``domain.pddl``, ``problems/`` of ``.pddl`` files and ``tasks.json``); anything else is refused,
-    so no file of the user's is replaced."""
+    so no file of the user's is replaced; an earlier export's problems are removed."""
     from ada.errors import ConfigError
 
     if not out.exists():
@@ -335,7 +335,7 @@ def export_cmd(
         raise typer.Exit(2) from None
     tasks = tasks[:limit] if limit is not None else tasks
     try:
-        _check_export_folder(out)
+        _prepare_export_folder(out)
         (out / "problems").mkdir(parents=True, exist_ok=True)
     except (AdaError, OSError) as e:
         typer.echo(f"error: {e}" if isinstance(e, AdaError) else f"error: cannot write {out}: {e.strerror or e}", err=True)
@@ -412,7 +412,7 @@ def docs_check(
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None
     if report.listed:
-        typer.echo(f"not re-run here (a command over a minute; --all runs those with expect: lines):")
+        typer.echo("not re-run here (a command over a minute; --all runs those with expect: lines):")
         for f in report.listed:
             extra = "; ".join(x for x in (f"cost {f.cost}" if f.cost else "", f"verified {f.verified}" if f.verified else "") if x)
             typer.echo(f"     {f.where}  {f.command}" + (f"  ({extra})" if extra else ""))

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -47,10 +48,8 @@ def _read_bounded(p: Path, limit: int, what: str) -> bytes:
     """The file's bytes, at most ``limit`` of them (a regular file is measured first; a device or
     a pipe is read up to one byte past the limit)."""
     with p.open("rb") as f:
-        try:
-            size = os.fstat(f.fileno()).st_size if p.is_file() else None
-        except OSError:
-            size = None
+        st = os.fstat(f.fileno())
+        size = st.st_size if stat.S_ISREG(st.st_mode) else None  # a device or pipe has no size to trust
         if size is not None and size > limit:
             data = b""
         else:

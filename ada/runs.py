@@ -195,7 +195,7 @@ def read_audit(path: str | os.PathLike):
 
 
 def _cache_rows(path: Path) -> int:
-    """Rows of an LLM cache, read only (0 when it is not a readable cache: opening it says why)."""
+    """Rows of an LLM cache, read only (-1 when it is not a readable cache: opening it says why)."""
     import sqlite3
 
     try:
@@ -284,6 +284,7 @@ class RunDirectory:
         self.ada_config()
         root = self.path / "iterations"
         done = sorted(int(p.name) for p in root.iterdir() if p.name.isdigit()) if root.exists() else []
+        last_library: tuple[Path, str] | None = None  # the last completed iteration's folder and library
         for i in done:
             d = self.iteration_dir(i)
             if not (d / "state.json").exists():
@@ -293,21 +294,19 @@ class RunDirectory:
                                       ("summary.json", SummaryRecord, "iteration summary")):
                 read_model(d / name, model, what)
             state_from_json(read_json(d / "state.json", "learner state"), str(d / "state.json"))
-            _read_library(d / "library.pddl")
+            last_library = (d, _read_library(d / "library.pddl"))
             if (d / AUDIT).exists():
                 read_audit(d / AUDIT)
-        complete = [i for i in done if (self.iteration_dir(i) / "state.json").exists()]
-        if complete:
+        if last_library is not None:
             # written before the last state.json (write_iteration), so a completed iteration implies them
-            last = self.iteration_dir(complete[-1]) / "library.pddl"
+            d, text = last_library
             for name, what in (("library.pddl", "library"), ("summary.json", "run summary")):
                 if not (self.path / name).exists():
-                    raise FileFormatError(self.path / name, f"is missing, though iteration {complete[-1]} completed "
+                    raise FileFormatError(self.path / name, f"is missing, though iteration {d.name} completed "
                                                             f"(the {what} is written before its state.json)")
-            top = _read_library(self.path / "library.pddl")
-            if top != read_text(last, "library"):
-                raise FileFormatError(self.path / "library.pddl", f"differs from {last}, the library of the last "
-                                                                  f"completed iteration it is a copy of")
+            if _read_library(self.path / "library.pddl") != text:
+                raise FileFormatError(self.path / "library.pddl", f"differs from {d / 'library.pddl'}, the library "
+                                                                  f"of the last completed iteration it is a copy of")
             read_model(self.path / "summary.json", RunSummaryRecord, "run summary")
         del cfg
 

@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ada.errors import ConfigError
+from ada.io import read_text
 
 _BLOCK = re.compile(r"<!--\s*(check|figure|report)\b(.*?)-->", re.DOTALL)
 
@@ -102,7 +103,7 @@ def collect(paths: list[Path]) -> tuple[DocFigure, ...]:
         files += sorted(p.rglob("*.md")) if p.is_dir() else [p]
     figures: list[DocFigure] = []
     for f in files:
-        figures += parse_figures(f.read_text(encoding="utf-8"), f)
+        figures += parse_figures(read_text(f, "markdown file"), f)
     return tuple(figures)
 
 
@@ -154,11 +155,8 @@ def check_docs(paths: list[Path], root: Path, *, run_all: bool = False, timeout:
     for fig in collect(paths):
         if only and only not in fig.command:
             continue
-        if fig.kind == "figure" and not run_all:
+        if fig.kind == "figure" and not (run_all and fig.expect):  # one without expectations can only be listed
             report.listed.append(fig)
-            continue
-        if fig.kind == "figure" and not fig.expect:
-            report.listed.append(fig)  # a figure without expectations can only be listed
             continue
         outcome = run_check(fig, root, timeout if fig.kind != "figure" else max(timeout, 3600))
         report.checked.append(outcome)

@@ -31,10 +31,10 @@ vcrpy cassette, whichever the file is.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
-import re
 from urllib.parse import parse_qsl, urlsplit
 
 from ada.errors import ConfigError
@@ -107,7 +107,8 @@ def parse_spec(spec: str) -> BackendSpec:
         rest, _, url = rest.partition("@")
         if not url.startswith(("http://", "https://")):
             raise ConfigError(f"endpoint in spec {spec!r} must start with http:// or https://")
-        if urlsplit(url).username is not None or urlsplit(url).password is not None:
+        parts = urlsplit(url)
+        if parts.username is not None or parts.password is not None:
             raise ConfigError(f"the LLM endpoint carries credentials (user:password@host): {_SECRETS_ADVICE}")
     if kind in ("cassette", "published") and not rest:
         raise ConfigError(f"spec {spec!r} needs a {'path' if kind == 'cassette' else 'run name'} after ':'")
