@@ -96,6 +96,10 @@ def plan(domain: "Domain | str | PathLike", problem: "Problem | str | PathLike",
 
     d = domain if isinstance(domain, _Domain) else parse_domain(_text(domain))
     p = problem if isinstance(problem, _Problem) else parse_problem(_text(problem))
+    from ada.pddl.names import canonical_domain, canonical_problem  # PDDL names are case-insensitive
+
+    d = canonical_domain(d)
+    p = canonical_problem(d, p)
     require_valid_problem(d, p)
     return make_planner(planner, budget).plan(d, p, timeout)
 

@@ -96,9 +96,15 @@ def plan_cmd(
             if not report.ok:
                 raise typer.Exit(2)
         dom = parse_domain(dtext, source=str(domain))
-        prob = parse_problem(ptext, source=str(problem))
+        from ada.pddl.names import canonical_problem  # PDDL names are case-insensitive
+
+        prob = canonical_problem(dom, parse_problem(ptext, source=str(problem)))
         for issue in require_valid_problem(dom, prob, source=str(problem), domain_source=str(domain)):  # every planner
             typer.echo(f"warning: {issue}", err=True)
+        from ada.pddl.costs import COST_NOTE, mentions_action_costs
+
+        if mentions_action_costs(dtext):
+            typer.echo(f"note: {COST_NOTE}", err=True)
         from ada.planning.budget import PlanningBudget
 
         budget = PlanningBudget(max_evaluations=max_evaluations, max_grounding=max_grounding, safety_seconds=timeout)
@@ -164,6 +170,7 @@ def learn_cmd(
     problems: Optional[str] = typer.Option(None, "--problems", help="With --domain: a folder or glob of problem files."),
     given: Optional[list[str]] = typer.Option(None, "--given", help="With --domain: an operator the learner is given (repeatable); the others are learned."),
     language: Optional[Path] = typer.Option(None, "--language", help="With --domain: a TOML file of predicate templates for the task descriptions."),
+    distinct_parameters: Optional[bool] = typer.Option(None, "--distinct-parameters/--plain-parameters", help="With --domain: plan with pairwise different objects for an action's parameters, or with plain PDDL semantics (default: decided from the domain's own plans: plain when some problem is solved only with coinciding parameters)."),
 ) -> None:
     """Learn an operator library for BENCHMARK from natural-language tasks (Ada)."""
     from ada.cli_learn import LearnRequest, run_learn
@@ -174,7 +181,8 @@ def learn_cmd(
         learning_budget=learning_budget, learning_execution=learning_execution, max_evaluations=max_evaluations,
         max_grounding=max_grounding,
         safety_seconds=safety_seconds, domain=str(domain) if domain else None, problems=problems,
-        given=list(given) if given else None, language=str(language) if language else None).items() if v is not None}
+        given=list(given) if given else None, language=str(language) if language else None,
+        distinct_parameters=distinct_parameters).items() if v is not None}
     code = run_learn(LearnRequest(asked, out=out, resume=resume, llm_concurrency=llm_concurrency,
                                   llm_timeout=llm_timeout, record=record, workers=workers))
     if code:
@@ -195,7 +203,7 @@ def evaluate_cmd(
     data: Optional[Path] = typer.Option(None, "--data"),
     as_json: bool = typer.Option(False, "--json"),
     retries: int = typer.Option(6, "--retries", help="Per task, plan again without a learned operator whose step failed, this many times."),
-    distinct: bool = typer.Option(True, "--distinct-parameters/--plain-parameters", help="Plan with pairwise different objects for an operator's parameters (default) or plain PDDL semantics."),
+    distinct: Optional[bool] = typer.Option(None, "--distinct-parameters/--plain-parameters", help="Plan with pairwise different objects for an operator's parameters, or with plain PDDL semantics (default: the benchmark's: pairwise different for Mini Minecraft and the built-in worlds; your --domain's is decided from its own plans)."),
     task: Optional[list[str]] = typer.Option(None, "--task", help="Evaluate only this task id (repeatable), e.g. --task train_17."),
     max_evaluations: Optional[int] = typer.Option(None, "--max-evaluations", min=1, help=f"Work budget: states the lifted planner may evaluate per call (default: the benchmark's; {DEFAULT_MAX_EVALUATIONS:,} for most)."),
     max_grounding: Optional[int] = typer.Option(None, "--max-grounding", min=1, help=f"Work budget: lifted grounding steps per call (default {DEFAULT_MAX_GROUNDING:,})."),
@@ -308,7 +316,7 @@ def _prepare_export_folder(out: Path) -> None:
 
 @app.command("export")
 def export_cmd(
-    benchmark: str = typer.Argument(..., help="mining | crafting | crafting-exists | compositional | alfred | ... (any registered benchmark)."),
+    benchmark: Optional[str] = typer.Argument(None, help="mining | crafting | crafting-exists | compositional | alfred | ... (any registered benchmark); omit with --domain."),
     out: Path = typer.Option(..., "--out", "-o", help="Directory for domain.pddl, problems/*.pddl and tasks.json."),
     task: Optional[list[str]] = typer.Option(None, "--task", help="Only this task id (repeatable), e.g. --task train_0."),
     source: str = typer.Option("reference", "--source", help="reference | generated"),
@@ -316,10 +324,13 @@ def export_cmd(
     seed: int = typer.Option(0, "--seed", help="With --source generated: the generator's seed."),
     limit: Optional[int] = typer.Option(None, "--limit", help="Only the first N tasks."),
     data: Optional[Path] = typer.Option(None, "--data", help="Benchmark data root (default: ../shared/data or $ADA_DATA)."),
+    domain: Optional[Path] = typer.Option(None, "--domain", help="Your own PDDL domain (as for ada learn --domain); with --problems."),
+    problems: Optional[str] = typer.Option(None, "--problems", help="With --domain: a folder or glob of problem files."),
+    language: Optional[Path] = typer.Option(None, "--language", help="With --domain: a TOML file of predicate templates (the instructions in tasks.json)."),
 ) -> None:
-    """Write BENCHMARK's ground-truth domain and its tasks' problems as standard PDDL files — to plan
-    them with `ada plan` or any other planner. tasks.json maps each task id to its file and its
-    natural-language instruction."""
+    """Write BENCHMARK's (or your --domain's) ground-truth domain and its tasks' problems as standard
+    PDDL files — to plan them with `ada plan` or any other planner. tasks.json maps each task id to
+    its file and its natural-language instruction (for your domain: as ada learn would phrase it)."""
     from dataclasses import replace
 
     from ada.core.domain import Domain
@@ -327,6 +338,9 @@ def export_cmd(
 
     root = str(data) if data else None
     try:
+        from ada.envs.pddl.options import command_benchmark
+
+        benchmark = command_benchmark(benchmark, domain, problems, None, language)
         env = environment_for(benchmark, data_root=root)
         tasks = select_tasks(load_tasks(benchmark, source=source, splits=split, seed=seed, data_root=root),
                              task, f"{benchmark} ({source})")

@@ -64,6 +64,8 @@ def check_options(asked: dict[str, Any]) -> None:
 
     if asked.get("domain") is None and any(asked.get(k) is not None for k in ("problems", "given", "language")):
         raise ConfigError("--problems, --given and --language go with --domain DOMAIN.pddl")
+    if asked.get("domain") is None and asked.get("distinct_parameters") is not None:
+        raise ConfigError("--distinct-parameters/--plain-parameters go with --domain DOMAIN.pddl (your own PDDL world)")
     if asked.get("domain") is not None:
         if asked.get("problems") is None:
             raise ConfigError("--domain needs --problems DIR_OR_GLOB (the problem files)")

@@ -72,6 +72,7 @@ def resolve_setup(
     max_evaluations: int | None = None,
     max_grounding: int | None = None, safety_seconds: float | None = None, domain: str | None = None,
     problems: str | None = None, given: Sequence[str] | None = None, language: str | None = None,
+    distinct_parameters: bool | None = None,
 ) -> LearnSetup:
     """Everything a learning run needs, from the user's choices. Unless a ``config`` is given, the
     benchmark's own setting defaults apply (``BenchmarkSpec.config_defaults``: ALFRED repairs with
@@ -80,11 +81,16 @@ def resolve_setup(
     environment's — direct execution, 1, for Mini Minecraft; ``AdaConfig.learning_budget``).
     ``max_evaluations`` / ``max_grounding`` / ``safety_seconds``: the planner's work budget and
     safety net (``ada.planning.budget``; default: the benchmark's, ``ada.envs.registry.default_budget``). ``domain`` / ``problems`` /
-    ``given`` / ``language``: learn on a PDDL world built from these files (``ada.envs.pddl``)."""
+    ``given`` / ``language``: learn on a PDDL world built from these files (``ada.envs.pddl``);
+    ``distinct_parameters`` its parameter semantics (None: decided from the domain's own plans,
+    ``register_pddl_world``)."""
     if domain is not None:  # the user's own PDDL world (registered again on resume from these files)
         from ada.envs.pddl import world_from_files
 
-        benchmark = world_from_files(domain, problems, given=tuple(given or ()), language=language).name
+        benchmark = world_from_files(domain, problems, given=tuple(given or ()), language=language,
+                                     distinct_parameters=distinct_parameters).name
+    elif distinct_parameters is not None:
+        raise ConfigError("--distinct-parameters/--plain-parameters go with --domain DOMAIN.pddl (your own PDDL world)")
     base = (config if config is not None else AdaConfig()).updated(iterations=iterations, seed=seed)
     # the benchmark's own work budget (ALFRED's) unless a configuration is given; the limits set win
     planning = default_budget(benchmark) if config is None else base.planning
@@ -357,22 +363,24 @@ def evaluate_library(
     library: Library, benchmark: str, *, source: str = "reference", splits: Sequence[str] | None = None,
     check_station: bool = True, planner: str | None = None, data_root=None, limit: int | None = None,
     config: AdaConfig = AdaConfig(operator_retries=6), on_task: Callable = lambda *a, **k: None,
-    policy: Policy | None = None, distinct_parameters: bool = True, task_ids: Sequence[str] | None = None,
+    policy: Policy | None = None, distinct_parameters: bool | None = None, task_ids: Sequence[str] | None = None,
     seed: int = 0,
 ) -> EvaluationResult:
     """Solve every task with a fixed library (and, if given, a learned low-level policy) and the
     tasks' true goals: no LLM, no learning of operators. The low-level policy keeps being updated
-    from task to task, as during learning. ``distinct_parameters`` (default on) plans with
-    injective parameter semantics (``ada.planning.distinct``): a learned recipe naming one object
-    for two ingredients is then not applicable. ``task_ids``: only these tasks (in the benchmark's
+    from task to task, as during learning. ``distinct_parameters`` True plans with injective
+    parameter semantics (``ada.planning.distinct``: a learned recipe naming one object for two
+    ingredients is then not applicable), False with plain PDDL's; None (default): the benchmark's
+    (injective for Mini Minecraft and the built-in worlds; a user's world decides from its domain's
+    own plans, ``ada.envs.pddl.learning.register_pddl_world``). ``task_ids``: only these tasks (in the benchmark's
     order; an unknown id is a ``ConfigError``). ``seed``: which generated task set (with
     ``source="generated"``; the reference lists have one). The planner's work budget is ``config.planning``;
     a task whose planner call hits the wall-clock safety net is reported as non-reproducible."""
     tasks = load_tasks(benchmark, source=source, data_root=data_root, splits=splits, seed=seed)
     tasks = select_tasks(tasks, task_ids, benchmark)
     tasks = tasks[:limit]
-    env = environment_for(benchmark, distinct_parameters=distinct_parameters,
-                          **_env_kwargs(check_station, planner, data_root))
+    chosen = {} if distinct_parameters is None else {"distinct_parameters": distinct_parameters}
+    env = environment_for(benchmark, **chosen, **_env_kwargs(check_station, planner, data_root))
     env = replace(env, initial_library=Library(tuple(o for o in library if o.name in env.initial_library)))
     planner_ = env.planner(config.planning)
     policy = policy if policy is not None else initial_state(env).policy

@@ -125,6 +125,7 @@ class SetupRecord(Record):
     problems: str | None = None
     given: list[str] | None = None
     language: str | None = None
+    distinct_parameters: bool | None = None
 
 
 class RunConfigRecord(Record):

@@ -123,3 +123,24 @@ def test_read_iteration_audits_computes_missing_files(tmp_path):
 
     assert [dataclasses.replace(a, subject='') for a in audits] == [dataclasses.replace(a, subject='') for a in written]
     assert not stored.exists()
+
+
+def test_operators_are_compared_by_their_effect_on_states():
+    """IPC rovers' ground truth deletes and re-adds ``(available ?r)``, which it requires: under PDDL's
+    semantics (delete, then add) that is no effect, so a learned operator leaving it alone is exact."""
+    from ada.pddl import parse_domain, parse_operator
+
+    truth = parse_domain("""(define (domain r) (:requirements :strips :typing) (:types rover waypoint)
+      (:predicates (available ?r - rover) (at ?r - rover ?w - waypoint) (sent ?w - waypoint))
+      (:action send :parameters (?r - rover ?w - waypoint)
+        :precondition (and (at ?r ?w) (available ?r))
+        :effect (and (not (available ?r)) (sent ?w) (available ?r))))""")
+    learned = parse_operator("""(:action send_0 :parameters (?x - rover ?y - waypoint)
+      :precondition (and (available ?x) (at ?x ?y)) :effect (sent ?y))""")
+    a = audit_operator(learned, truth.library, truth.vocabulary)
+    assert a.truth == "send" and a.exact and not a.errors, a.errors
+    # an atom deleted and added but not required: the add is an effect, the delete is not
+    truth2 = parse_domain(str(truth).replace("(and (at ?r ?w) (available ?r))", "(at ?r ?w)"))
+    b = audit_operator(parse_operator("""(:action send_0 :parameters (?x - rover ?y - waypoint)
+      :precondition (at ?x ?y) :effect (and (sent ?y) (available ?x)))"""), truth2.library, truth2.vocabulary)
+    assert b.exact and not b.errors, b.errors

@@ -178,7 +178,7 @@ DIFFERENCES = [
     ("undeclared parent type", _dom("(:types a - b) (:predicates (p ?x - a))"), None, True, False, True),
     ("type and predicate share a name", _dom("(:types p) (:predicates (p ?x - p))"), None, True, False, False),
     ("names differ only in case", _dom("(:types t) (:constants A a - t) (:predicates (p ?x - t))"), None, True, False, False),
-    ("either type", _dom("(:types t u) (:predicates (p ?x - (either t u)))"), None, False, False, False),
+    ("either type", _dom("(:types t u) (:predicates (p ?x - (either t u)))"), None, True, False, False),
     ("declared type object", _dom("(:types tile object) (:predicates (p ?x - object))"), None, True, True, True),
     ("undeclared requirements", "(define (domain d) (:requirements :strips) (:types t) (:predicates (p ?x - t)))",
      None, True, True, True),

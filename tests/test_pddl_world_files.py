@@ -147,3 +147,17 @@ def test_export_builtin_world_and_read_it_back(tmp_path: Path):
         copy = mine[t.id]
         assert copy.problem.init == t.problem.init and copy.problem.goal == t.problem.goal
         assert copy.language == t.language
+
+
+def test_ada_export_writes_your_own_domain_and_its_problems(files: Path, tmp_path: Path):
+    out = tmp_path / "exported"
+    r = subprocess.run([sys.executable, "-m", "ada", "export", "--domain", str(files / "keys.pddl"),
+                        "--problems", str(files / "problems"), "--out", str(out)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    index = json.loads((out / "tasks.json").read_text())
+    assert [e["id"] for e in index] == [Path(n).stem for n in sorted(PROBLEMS)]
+    assert index[1]["instruction"] == "Find your way so that you are in r2 and you hold k1."
+    first = subprocess.run([sys.executable, "-m", "ada", "plan", str(out / "domain.pddl"), str(out / index[0]["file"])],
+                           capture_output=True, text=True, timeout=120)
+    assert first.returncode == 0 and "plan valid" in first.stdout, first.stdout + first.stderr

@@ -25,9 +25,8 @@ DOMAIN_CASES = [
      "conditional effects ('forall' ... 'when')", 9),
     ("forall-effect", "  (:action a :parameters ()\n   :effect (forall (?x - thing) (p ?x)))\n)",
      "universally quantified effects", 9),
-    ("increase", "  (:action a :parameters (?x - thing) :precondition (p ?x)\n   :effect (and (q ?x) (increase (total-cost) 1)))\n)",
+    ("increase", "  (:action a :parameters (?x - thing) :precondition (p ?x)\n   :effect (and (q ?x) (increase (fuel ?x) 1)))\n)",
      "numeric fluents ('increase' in an effect)", 9),
-    ("functions", "  (:functions (total-cost))\n)", "numeric fluents (:functions)", 8),
     ("comparison", "  (:action a :parameters (?x - thing)\n   :precondition (and (p ?x) (> (fuel ?x) 0)) :effect (q ?x))\n)",
      "numeric fluents (a comparison '>')", 9),
     ("durative", "  (:durative-action a :parameters (?x - thing) :duration (= ?duration 1)\n"
@@ -36,7 +35,7 @@ DOMAIN_CASES = [
     ("imply", "  (:action a :parameters (?x - thing)\n   :precondition (imply (p ?x) (q ?x)) :effect (q ?x))\n)",
      "an implication ('imply')", 9),
     ("either", "  (:action a :parameters (?x - (either thing object)) :precondition (p ?x) :effect (q ?x))\n)",
-     "'either' types", 8),
+     "'either' types outside predicate declarations", 8),
 ]
 
 
@@ -55,8 +54,6 @@ PROBLEM_HEAD = """; problem
 """
 
 PROBLEM_CASES = [
-    ("numeric-init", "  (:init (p a) (= (fuel a) 3))\n  (:goal (q a)))", "numeric fluents ('=' in :init)", 4),
-    ("metric", "  (:init (p a))\n  (:goal (q a))\n  (:metric minimize (total-cost)))", "plan metrics (:metric)", 6),
     ("timed", "  (:init (p a) (at 10 (q b)))\n  (:goal (q a)))", "timed initial literals", 4),
     ("goal-comparison", "  (:init (p a))\n  (:goal (and (q a) (< (fuel a) 2))))", "numeric fluents (a comparison '<')", 5),
     ("preference", "  (:init (p a))\n  (:goal (preference p0 (q a))))", "preferences", 5),
@@ -99,3 +96,27 @@ def test_register_pddl_world_rejects_unsupported_domain_file(tmp_path):
     with pytest.raises(UnsupportedPDDL) as e:
         register_pddl_world("pddl:bad", tmp_path / "domain.pddl", tmp_path)
     assert "conditional effects" in str(e.value) and ":9:" in str(e.value)
+
+
+def test_action_costs_are_read_and_ignored():
+    """The competitions' action costs (``ada.pddl.costs``): ``:functions``, ``(increase (total-cost) N)``,
+    ``(= (total-cost) 0)`` in ``:init`` and ``:metric`` are read and dropped; the rest is as without them."""
+    from ada.pddl.costs import mentions_action_costs
+
+    costly = HEAD + """  (:functions (total-cost) - number (weight ?x - thing) - number)
+  (:action a :parameters (?x - thing) :precondition (p ?x)
+   :effect (and (q ?x) (increase (total-cost) (weight ?x))))
+)
+"""
+    plain = HEAD + "  (:action a :parameters (?x - thing) :precondition (p ?x)\n   :effect (and (q ?x)))\n)\n"
+    assert read_domain(costly, source="d.pddl") == read_domain(plain, source="d.pddl")
+    assert mentions_action_costs(costly) and not mentions_action_costs(plain)
+    p = read_problem(PROBLEM_HEAD + "  (:init (p a) (= (total-cost) 0) (= (weight a) 3))\n  (:goal (q a))\n"
+                     "  (:metric minimize (total-cost)))", source="p.pddl")
+    assert p == read_problem(PROBLEM_HEAD + "  (:init (p a))\n  (:goal (q a)))", source="p.pddl")
+
+
+def test_either_in_a_predicate_declaration_is_the_members_common_type():
+    d = read_domain(HEAD.replace("(:types thing)", "(:types thing - object a b - thing c)")
+                    .replace("(:predicates", "(:predicates (at ?x - (either a b) ?y - (either a c))") + ")\n", source="d.pddl")
+    assert [x.type for x in d.vocabulary.predicate("at").params] == ["thing", "object"]

@@ -117,3 +117,29 @@ def test_simulator_agrees_with_the_plan_validator():
             assert out.ok, out.reason
             s = out.state
         assert holds(t.problem.goal, s, sim.objects(s), world.vocabulary.is_subtype)
+
+
+def test_grounding_limits_count_what_static_facts_leave_not_raw_combinations():
+    """Untyped domains type their parameters with static facts (IPC zenotravel: ``(aircraft ?a)``):
+    an action of 6 parameters over 30 objects has 30⁶ = 729,000,000 raw combinations, far over
+    ``MAX_GROUND_ACTIONS``; checking each static fact as soon as its parameters are bound grounds
+    only the instances they allow, in the same order as before."""
+    from ada.envs.pddl.simulator import grounding
+    from ada.pddl import parse_domain, parse_problem
+
+    domain = parse_domain("""(define (domain z) (:requirements :strips)
+      (:predicates (plane ?x) (city ?x) (lvl ?x) (next ?a ?b) (at ?x ?c) (fuel ?a ?l))
+      (:action zoom :parameters (?a ?c1 ?c2 ?l1 ?l2 ?l3)
+        :precondition (and (plane ?a) (city ?c1) (city ?c2) (lvl ?l1) (lvl ?l2) (lvl ?l3)
+                           (next ?l2 ?l1) (next ?l3 ?l2) (at ?a ?c1) (fuel ?a ?l1) (not (= ?c1 ?c2)))
+        :effect (and (not (at ?a ?c1)) (at ?a ?c2) (not (fuel ?a ?l1)) (fuel ?a ?l3))))""")
+    planes, cities, levels = [f"p{i}" for i in range(2)], [f"c{i}" for i in range(22)], [f"l{i}" for i in range(6)]
+    objects = " ".join(planes + cities + levels)
+    init = " ".join([f"(plane {p})" for p in planes] + [f"(city {c})" for c in cities] + [f"(lvl {x})" for x in levels]
+                    + [f"(next {levels[i]} {levels[i + 1]})" for i in range(5)] + ["(at p0 c0)", "(fuel p0 l5)"])
+    problem = parse_problem(f"(define (problem q) (:domain z) (:objects {objects}) (:init {init}) (:goal (at p0 c1)))")
+    g = grounding(domain, problem)
+    # 2 planes x 22 x 21 ordered city pairs x 4 level triples (l3 < l2 < l1 consecutive)
+    assert len(g.actions) == 2 * 22 * 21 * 4
+    steps = [a.step.args for a in g.actions]
+    assert steps == sorted(steps, key=lambda s: [(planes + cities + levels).index(x) for x in s])

@@ -122,3 +122,18 @@ def test_language_file_errors(tmp_path):
     ok.write_text('goal = "Now {goal}!"\n[predicates]\non = "{y} carries {x}"\nclear = "{1} is free"\n')
     lang = load_language(ok, vocab)
     assert verbalise(And((Atom("on", ("a", "b")), Atom("clear", ("c",)))), vocab, lang) == "Now b carries a and c is free!"
+
+
+@pytest.mark.parametrize("predicate, args, sentence", [
+    ("have_image", ("Phenomenon4", "thermograph0"), "Phenomenon4 has image thermograph0"),
+    ("communicated_soil_data", ("waypoint2",), "the soil data of waypoint2 is communicated"),
+    ("at_rock_sample", ("waypoint0",), "rock sample is at waypoint0"),
+    ("fuel-level", ("plane1", "fl3"), "the fuel level of plane1 is fl3"),
+    ("equipped_for_soil_analysis", ("rover0",), "rover0 is equipped for soil analysis"),
+    ("supports", ("camera0", "colour"), "camera0 supports colour"),
+    ("at", ("truck0", "depot0"), "truck0 is at depot0"),
+    ("served", ("p1",), "p1 is served"),
+    ("visited", ("loc-x0-y1",), "loc-x0-y1 is visited"),
+])
+def test_the_competitions_naming_styles_read_as_english_without_a_language_file(predicate, args, sentence):
+    assert fallback(predicate, args) == sentence

@@ -8,6 +8,9 @@ and a polarity — or, for a precondition conjunct that is not a literal (``fora
 variables as placeholders) and with its free variables as arguments, so that it is compared under a
 parameter mapping exactly like a literal.
 
+Effects are compared by what they do to a state (``state_effects``): a delete of an atom the
+operator also adds is no effect, and neither is that add when the precondition requires the atom.
+
 Two things are set aside rather than compared as literals:
 
 - **static type facts**: a unary precondition literal whose predicate is named like a declared type
@@ -195,8 +198,7 @@ def normalize(op: Operator, vocabulary: Vocabulary, *, type_predicates: Iterable
             type_facts.append(item)
             continue
         pre.add(item)
-    add = frozenset(Item(e.atom.predicate, e.atom.args, True) for e in op.effects if e.positive)
-    delete = frozenset(Item(e.atom.predicate, e.atom.args, False) for e in op.effects if not e.positive)
+    add, delete = state_effects(op, pre)
     params = list(op.parameters)
     declared = {p.name for p in params}
     for it in sorted(pre | add | delete) + sorted(type_facts):
@@ -211,6 +213,20 @@ def normalize(op: Operator, vocabulary: Vocabulary, *, type_predicates: Iterable
                 params.append(Param(v, UNKNOWN_TYPE))
     return NormalOperator(op.name, tuple(params), frozenset(pre), add, delete, frozenset(inequalities),
                           tuple(sorted(type_facts)))
+
+
+def state_effects(op: Operator, pre: Iterable[Item] = ()) -> tuple[frozenset[Item], frozenset[Item]]:
+    """The add and delete items of ``op`` by what they do to a state (PDDL: delete, then add): an
+    atom both deleted and added stays true, so its delete is no effect; if the precondition also
+    requires it true, its add is none either (IPC rovers' ``communicate_*`` delete and re-add
+    ``(available ?r)``, which they require: the same operator as one that leaves it alone)."""
+    added = {(e.atom.predicate, e.atom.args) for e in op.effects if e.positive}
+    required = {(i.key, i.args) for i in pre if i.positive and not i.complex}
+    add = frozenset(Item(p, a, True) for p, a in added if (p, a) not in required
+                    or all(not (e.atom.predicate == p and e.atom.args == a) for e in op.effects if not e.positive))
+    delete = frozenset(Item(e.atom.predicate, e.atom.args, False) for e in op.effects
+                       if not e.positive and (e.atom.predicate, e.atom.args) not in added)
+    return add, delete
 
 
 def is_invented(item: Item, vocabulary: Vocabulary) -> bool:

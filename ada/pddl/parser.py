@@ -2,7 +2,7 @@
 
 Accepted beyond strict PDDL: sections in any order (``:constants`` after ``:predicates``), a
 declared type named ``object``, missing ``:typing``, chatter and code fences around a block,
-keywords in any case. Everything else fails with ``ParseError`` (line, column, offending text);
+keywords in any case, action costs (read and ignored: ``ada.pddl.costs``). Everything else fails with ``ParseError`` (line, column, offending text);
 valid PDDL outside ada's language (e.g. ``forall`` in an effect) fails with ``UnsupportedPDDL``.
 """
 
@@ -12,6 +12,7 @@ from ada.core.domain import Domain, Library, Operator, Predicate, TypeDecl, Voca
 from ada.core.formula import TRUE, And, Atom, Exists, Forall, Formula, Literal, Not, Or, Param
 from ada.core.problem import Plan, PlanStep, Problem
 from ada.errors import ParseError, UnsupportedPDDL
+from ada.pddl.costs import is_cost_increase, is_function_value
 from ada.pddl.sexpr import SExpr, SList, Token, find_blocks, parse_sexprs
 
 DEFAULT_TYPE = "object"
@@ -50,8 +51,16 @@ def _single(text: str, source: str) -> SList:
 # --------------------------------------------------------------------------- typed lists
 
 
-def parse_typed_list(items: tuple[SExpr, ...], source: str = "", default: str = DEFAULT_TYPE) -> tuple[Param, ...]:
-    """``?a ?b - t1 ?c - t2 ?d`` -> params (untyped ones get ``default``)."""
+EITHER = "either:"
+"""Prefix of a placeholder type ``either:a,b`` that ``parse_typed_list(allow_either=True)`` returns for
+``(either a b)``; ``parse_domain`` replaces it by the members' nearest common ancestor."""
+
+
+def parse_typed_list(items: tuple[SExpr, ...], source: str = "", default: str = DEFAULT_TYPE, *,
+                     allow_either: bool = False) -> tuple[Param, ...]:
+    """``?a ?b - t1 ?c - t2 ?d`` -> params (untyped ones get ``default``). ``(either a b)`` types:
+    a placeholder ``either:a,b`` when ``allow_either`` (predicate declarations), else
+    ``UnsupportedPDDL``."""
     out: list[Param] = []
     pending: list[str] = []
     i = 0
@@ -65,11 +74,20 @@ def parse_typed_list(items: tuple[SExpr, ...], source: str = "", default: str = 
             t = items[i + 1]
             if isinstance(t, SList):
                 if t.items and _kw(t.items[0]) == "either":
-                    raise _err("'either' types are not supported", t, source, UnsupportedPDDL)
-                raise _err("expected a type name", t, source)
+                    members = t.items[1:]
+                    if not allow_either:
+                        raise _err("'either' types are supported in predicate declarations only (there they "
+                                   "stand for the members' nearest common type), not here", t, source, UnsupportedPDDL)
+                    if not members or any(not isinstance(m, Token) for m in members):
+                        raise _err("(either ...) needs type names", t, source)
+                    type_name = EITHER + ",".join(m.text for m in members)
+                else:
+                    raise _err("expected a type name", t, source)
+            else:
+                type_name = t.text
             if not pending:
                 raise _err("type without names", it, source)
-            out.extend(Param(n, t.text) for n in pending)
+            out.extend(Param(n, type_name) for n in pending)
             pending = []
             i += 2
             continue
@@ -127,6 +145,8 @@ def effects_from_sexpr(node: SExpr, source: str = "") -> tuple[Literal, ...]:
     if not node.items:
         return ()
     kw = _kw(node.items[0])
+    if is_cost_increase(node):
+        return ()  # an action cost: read and ignored (ada.pddl.costs)
     if kw == "and":
         out: list[Literal] = []
         for x in node.items[1:]:
@@ -254,19 +274,42 @@ def parse_domain(text: str, source: str = "") -> Domain:
                 if not isinstance(b, SList) or not b.items:
                     raise _err("expected a predicate declaration", b, source)
                 pname = _name(b.items[0], "a predicate name", source)
-                predicates.append(Predicate(pname, parse_typed_list(b.items[1:], source)))
+                predicates.append(Predicate(pname, parse_typed_list(b.items[1:], source, allow_either=True)))
         elif key == ":action":
             ops.append(operator_from_sexpr(s, source))
-        elif key in (":functions", ":derived", ":durative-action", ":constraints"):
+        elif key == ":functions":
+            continue  # used only as action costs, or refused where used otherwise (ada.pddl.costs)
+        elif key in (":derived", ":durative-action", ":constraints"):
             raise _err(f"{key} is not supported", s, source, UnsupportedPDDL)
         else:
             raise _err(f"unknown domain section {key}", s, source)
+    if any(x.type.startswith(EITHER) for p in predicates for x in p.params):
+        predicates = _resolve_either(predicates, types)
     vocab = Vocabulary(name, tuple(types), constants, tuple(predicates), requirements)
     try:
         lib = Library(tuple(ops))
     except ValueError as e:
         raise ParseError(str(e), source=source) from None
-    return Domain(vocab, lib)
+    from ada.pddl.names import canonical_domain  # PDDL names are case-insensitive: one spelling each
+
+    return canonical_domain(Domain(vocab, lib))
+
+
+def _resolve_either(predicates: list[Predicate], types: list[TypeDecl]) -> list[Predicate]:
+    """Each ``(either a b)`` argument type of a predicate becomes the nearest type both ``a`` and
+    ``b`` descend from (IPC-2002 zenotravel: ``(at ?x - (either person aircraft) ?c - city)`` ->
+    ``?x - object``). Planning does not change: a predicate's argument types constrain no action,
+    only which atoms ``ada.pddl.check`` accepts, and it then accepts each member (and their common
+    ancestor's other subtypes)."""
+    vocab = Vocabulary("_", tuple(types))
+
+    def common(names: list[str]) -> str:
+        chains = [vocab.ancestors(n) + ((DEFAULT_TYPE,) if DEFAULT_TYPE not in vocab.ancestors(n) else ()) for n in names]
+        return next((t for t in chains[0] if all(t in c for c in chains[1:])), DEFAULT_TYPE)
+
+    return [Predicate(p.name, tuple(Param(x.name, common(x.type[len(EITHER):].split(","))
+                                          if x.type.startswith(EITHER) else x.type) for x in p.params))
+            for p in predicates]
 
 
 # --------------------------------------------------------------------------- problems
@@ -293,6 +336,8 @@ def parse_problem(text: str, source: str = "") -> Problem:
             objects = objects + parse_typed_list(body, source)
         elif key == ":init":
             for b in body:
+                if is_function_value(b):
+                    continue  # (= (total-cost) 0), (= (road-length a b) 5): action costs, ignored
                 f = formula_from_sexpr(b, source)
                 if not isinstance(f, Atom):
                     raise _err("initial state facts must be atoms", b, source, UnsupportedPDDL)
@@ -301,9 +346,9 @@ def parse_problem(text: str, source: str = "") -> Problem:
             if len(body) != 1:
                 raise _err("(:goal ...) must contain exactly one formula", s, source)
             goal = formula_from_sexpr(body[0], source)
-        elif key in (":requirements",):
-            continue
-        elif key in (":metric", ":constraints"):
+        elif key in (":requirements", ":metric"):
+            continue  # the metric: action costs are ignored (ada.pddl.costs)
+        elif key in (":constraints",):
             raise _err(f"{key} is not supported", s, source, UnsupportedPDDL)
         else:
             raise _err(f"unknown problem section {key}", s, source)

@@ -1,6 +1,7 @@
 """S-expression reading with positions, tolerant of the chatter around LLM-written PDDL.
 
-``;`` starts a comment to the end of the line. Tokens remember their 1-based line and column, so
+``;`` starts a comment to the end of the line; a ``?`` starts a token (a variable) even when glued
+to the name before it, as in Fast Downward's reader. Tokens remember their 1-based line and column, so
 every parse error can point at the offending text.
 """
 
@@ -68,8 +69,10 @@ def tokenize(text: str, source: str = "") -> list[Token]:
             tokens.append(Token(c, line, col))
             i, col = i + 1, col + 1
             continue
-        j = i
-        while j < n and not text[j].isspace() and text[j] not in _DELIMS and text[j] != "`":
+        j = i + 1
+        # a '?' starts a variable even when glued to the name before it: PDDL names cannot hold one,
+        # and Fast Downward's reader splits there too (zenotravel's "(aircraft?a)" is "(aircraft ?a)")
+        while j < n and not text[j].isspace() and text[j] not in _DELIMS and text[j] not in "`?":
             j += 1
         tokens.append(Token(text[i:j], line, col))
         col += j - i

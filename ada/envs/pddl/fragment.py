@@ -4,14 +4,17 @@ Supported (what ada's core, its lifted planner and the PDDL-world simulator shar
 with typed parameters (a type hierarchy), domain constants, preconditions with positive and
 negative literals, equality, ``and`` / ``or`` / ``not`` / ``exists`` / ``forall``; effects that
 are conjunctions of literals; problems with typed objects, an initial state of ground atoms and a
-goal formula of the same precondition language.
+goal formula of the same precondition language; action costs (``total-cost``) read and ignored
+(``ada.pddl.costs``).
 
 Outside it, each reported as ``ada.errors.UnsupportedPDDL`` naming the construct, its 1-based line
 and column in the file, and an excerpt: conditional effects (``when``), universally quantified
-effects (``forall`` in an effect), numeric fluents (``:functions``, ``increase`` / ``decrease`` /
-``assign`` / ``scale-up`` / ``scale-down``, numeric comparisons, ``(= (f) 3)`` in ``:init``),
+effects (``forall`` in an effect), numeric fluents (``increase`` of anything but ``total-cost``,
+``decrease`` / ``assign`` / ``scale-up`` / ``scale-down``, numeric comparisons),
 object fluents (function terms as arguments), durative actions, derived predicates, implications
-(``imply``), ``either`` types, constraints and preferences, timed initial literals and plan metrics.
+(``imply``), ``either`` types outside predicate declarations (in a declaration they stand for the
+members' nearest common type: ``ada.pddl.parser``), constraints and preferences, timed initial
+literals.
 
 :func:`read_domain` / :func:`read_problem` check the whole text first (so the line numbers are the
 file's), then parse it with ``ada.pddl``; a ``ParseError`` of the shared parser is re-raised with
@@ -26,6 +29,7 @@ from ada.core.domain import Domain
 from ada.core.problem import Problem
 from ada.errors import ParseError, UnsupportedPDDL
 from ada.pddl import parse_domain, parse_problem
+from ada.pddl.costs import is_cost_increase, is_function_value
 from ada.pddl.sexpr import SExpr, SList, Token, parse_sexprs
 
 SUPPORTED = ("STRIPS with typing, constants, negative preconditions, equality, and/or/not/exists/forall "
@@ -34,12 +38,12 @@ SUPPORTED = ("STRIPS with typing, constants, negative preconditions, equality, a
 NUMERIC_EFFECTS = ("increase", "decrease", "assign", "scale-up", "scale-down")
 COMPARISONS = ("<", ">", "<=", ">=")
 SECTIONS = {
-    ":functions": "numeric fluents (:functions)",
     ":derived": "derived predicates (:derived)",
     ":durative-action": "durative actions (:durative-action)",
     ":constraints": "constraints (:constraints)",
-    ":metric": "plan metrics (:metric)",
 }
+"""Sections outside the fragment (``:functions`` and ``:metric`` are read for action costs, which
+are ignored: ``ada.pddl.costs``; a function used otherwise is refused where it is used)."""
 
 
 def _kw(node: SExpr) -> str | None:
@@ -110,6 +114,8 @@ def _check_effect(node: SExpr, source: str) -> None:
         if any(_head(x) == "when" for x in _lists(node)):
             raise _unsupported("conditional effects ('forall' ... 'when')", node, source)
         raise _unsupported("universally quantified effects ('forall' in an effect)", node, source)
+    if is_cost_increase(node):
+        return  # an action cost: read and ignored (ada.pddl.costs)
     if kw in NUMERIC_EFFECTS:
         raise _unsupported(f"numeric fluents ('{node.items[0].text}' in an effect)", node, source)
     if kw == "not":
@@ -121,10 +127,10 @@ def _check_effect(node: SExpr, source: str) -> None:
     _check_formula(node, "an effect", source)
 
 
-def _check_typed_list(items: tuple[SExpr, ...], source: str) -> None:
+def _check_typed_list(items: tuple[SExpr, ...], source: str, allow_either: bool = False) -> None:
     for x in items:
-        if isinstance(x, SList) and _head(x) == "either":
-            raise _unsupported("'either' types", x, source)
+        if isinstance(x, SList) and _head(x) == "either" and not allow_either:
+            raise _unsupported("'either' types outside predicate declarations", x, source)
 
 
 def _define(text: str, kind: str, source: str) -> SList:
@@ -151,7 +157,7 @@ def check_domain_text(text: str, source: str = "") -> None:
         elif kw == ":predicates":
             for p in s.items[1:]:
                 if isinstance(p, SList):
-                    _check_typed_list(p.items[1:], source)
+                    _check_typed_list(p.items[1:], source, allow_either=True)
         elif kw == ":action":
             items = s.items[2:]
             for key, value in zip(items[0::2], items[1::2]):
@@ -178,6 +184,8 @@ def check_problem_text(text: str, source: str = "") -> None:
         elif kw == ":init":
             for fact in s.items[1:]:
                 h = _head(fact)
+                if is_function_value(fact):
+                    continue  # a function's value (action costs: ignored)
                 if h == "=":
                     raise _unsupported("numeric fluents ('=' in :init)", fact, source)
                 if h == "at" and len(fact.items) > 2 and _is_number(fact.items[1]):

@@ -33,6 +33,8 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Mapping, Sequence
 
+from ada.core.domain import Domain
+from ada.core.problem import Problem
 from ada.envs.pddl.domains import BUILTIN_DOMAINS, BuiltinDomain
 from ada.envs.pddl.fragment import read_domain, read_problem
 from ada.envs.pddl.oracle import pddl_oracle
@@ -155,13 +157,17 @@ def _is_domain_file(text: str) -> bool:
     return False
 
 
-def _read_problems(files: Sequence[Path], split: str, taken: set[str]) -> list[WorldProblem]:
+def _read_problems(files: Sequence[Path], split: str, taken: set[str], domain: Domain) -> list[WorldProblem]:
+    """The problems in ``files``, their names in ``domain``'s spelling (PDDL names are
+    case-insensitive: ``ada.pddl.names``)."""
+    from ada.pddl.names import canonical_problem
+
     out = []
     for f in files:
         text = read_text(f, "problem file")
         if _is_domain_file(text):  # a problems directory often holds the domain file too
             continue
-        problem = read_problem(text, source=str(f))
+        problem = canonical_problem(domain, read_problem(text, source=str(f)))
         pid = f.stem
         k = 2
         while pid in taken:
@@ -195,9 +201,9 @@ def register_pddl_world(
     lang = load_language(lang_file, domain.vocabulary) if lang_file.is_file() else Language()
     taken: set[str] = set()
     train_files = _problem_files(problems)
-    wps = _read_problems(train_files, "train", taken)
+    wps = _read_problems(train_files, "train", taken, domain)
     if test is not None:
-        wps += _read_problems(_problem_files(test), "test", taken)
+        wps += _read_problems(_problem_files(test), "test", taken, domain)
     if not any(w.split == "train" for w in wps):
         raise ConfigError(f"no problem files found for {problems!r} (a directory of *.pddl files, a glob, or a list)")
     world_name = name or f"pddl:{domain.name}"
@@ -211,14 +217,39 @@ def register_pddl_world(
         ("distinct_parameters", distinct_parameters),
     )
     smallest = min((w.problem for w in fixed if w.split == "train"), key=lambda p: (len(p.objects), p.name))
+    distinct, notes = ((distinct_parameters, ()) if distinct_parameters is not None
+                       else parameter_semantics(domain, [w.problem for w in fixed if w.split == "train"]))
+    from ada.pddl.costs import COST_NOTE, mentions_action_costs
+
+    if mentions_action_costs(read_text(dpath, "domain file")):
+        notes = (*notes, COST_NOTE)
     world = PDDLWorld(
         name=world_name, domain=domain, given=tuple(given), problems=lambda seed: fixed, language=lang,
         examples=lambda seed: (smallest,),
         description=description or f"PDDL world from {dpath} ({sum(w.split == 'train' for w in fixed)} problems)",
-        sources=("files",), card=card,
-        distinct_parameters=True if distinct_parameters is None else distinct_parameters,
+        sources=("files",), card=card, distinct_parameters=distinct, notes=notes,
     )
     return register_world(world)
+
+
+def parameter_semantics(domain: Domain, problems: Sequence[Problem]) -> tuple[bool, tuple[str, ...]]:
+    """Whether a user's world plans with injective parameters, decided from its domain's own plans:
+    every problem is planned with the ground-truth actions and injective parameters (ada's default,
+    ``ada.planning.distinct``; the simulated model's oracle makes these very calls, and they are
+    cached), and the ones that fail again with plain PDDL semantics. If plain semantics solves any of
+    them, the domain needs coinciding parameters (IPC rovers: ``communicate_rock_data rover0 general
+    waypoint0 waypoint1 waypoint0``) and the world plans with plain semantics; else injective. The
+    second value: a note saying so, naming the problems (empty when injective)."""
+    from ada.envs.pddl.oracle import plan_with_ground_truth
+
+    failing = [p for p in problems if plan_with_ground_truth(domain, p, distinct=True) is None]
+    needs = [p.name for p in failing if plan_with_ground_truth(domain, p, distinct=False) is not None]
+    if not needs:
+        return True, ()
+    shown = ", ".join(needs[:5]) + (f" and {len(needs) - 5} more" if len(needs) > 5 else "")
+    return False, (f"plain PDDL parameter semantics: {len(needs)} problem(s) are solved by the domain's own "
+                   f"actions only when an action's parameters may name the same object ({shown}); "
+                   f"--distinct-parameters overrides",)
 
 
 def _check_name_free(name: str) -> None:
@@ -231,10 +262,12 @@ def _check_name_free(name: str) -> None:
 
 
 def world_from_files(domain: str | os.PathLike, problems_dir_or_glob, given: Sequence[str] = (),
-                     language: str | os.PathLike | None = None, name: str | None = None) -> BenchmarkSpec:
+                     language: str | os.PathLike | None = None, name: str | None = None, *,
+                     distinct_parameters: bool | None = None) -> BenchmarkSpec:
     """Build and register a PDDL world from files only (``register_pddl_world``); the benchmark is
     named ``name`` or ``pddl:<domain name>``: ``learn_benchmark(spec.name, out, llm="simulated:0")``."""
-    return register_pddl_world(name, domain, problems_dir_or_glob, given, language)
+    return register_pddl_world(name, domain, problems_dir_or_glob, given, language,
+                               distinct_parameters=distinct_parameters)
 
 
 # ----------------------------------------------------------------------------- cards

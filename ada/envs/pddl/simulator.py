@@ -9,8 +9,10 @@ validator's (``ada.planning.validate``): an action applies when its precondition
 effect deletes, then adds (an atom both deleted and added stays true).
 
 Grounding is done once per (domain, problem) and cached (``grounding``): facts of predicates that
-no action changes (static predicates) and equalities are decided while grounding, so instances
-that can never apply are never built; a precondition that is a conjunction of literals is kept as
+no action changes (static predicates) and equalities are decided while grounding — each as soon as
+its parameters are bound, one parameter at a time — so instances that can never apply are never
+built, and the limits (``MAX_GROUND_ACTIONS``, ``MAX_GROUNDING_NODES``) count what types and static
+facts leave, not raw combinations; a precondition that is a conjunction of literals is kept as
 two frozensets (needed true / needed false), checked with subset tests; any other precondition
 (``or``, quantifiers) is evaluated with ``ada.core.evaluate.holds``. ``actions(state)`` returns
 only the applicable instances, found through an index on one positive dynamic precondition atom
@@ -21,7 +23,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from itertools import product
 from typing import Mapping, Sequence
 
 from ada.core.domain import Domain, Operator
@@ -34,8 +35,15 @@ from ada.errors import ConfigError
 State = frozenset  # frozenset[Atom]
 
 MAX_GROUND_ACTIONS = 2_000_000
-"""Instances a world may ground before construction stops with a ``ConfigError`` (a domain whose
-actions take many parameters over many objects needs another simulator)."""
+"""Instances a world may ground — those that its types and static facts leave — before construction
+stops with a ``ConfigError`` (a domain whose actions take many parameters over many objects needs
+another simulator)."""
+
+MAX_GROUNDING_NODES = 20_000_000
+"""Partial bindings the grounding may try (one parameter bound at a time, a static fact or equality
+checked as soon as its parameters are bound): the work limit on the way to the instances. Untyped
+IPC zenotravel's ``zoom`` has 13⁶ raw combinations of 13 objects and 22 instances its static type
+facts allow; it tries a few hundred."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -104,25 +112,26 @@ def _ground_operator(op: Operator, objects: Mapping[str, str], domain: Domain, i
     domains: list[list[str]] = []
     for p in op.parameters:
         domains.append([o for o in order if objects[o] == p.type or vocab.is_subtype(objects[o], p.type)])
-    # literals decided while grounding: equalities and static facts; the others are checked per state
+    # literals decided while grounding: equalities and static facts; the others are checked per state.
+    # Each decided literal is checked as soon as the last of its parameters is bound.
     decided = [l for l in lits if l.atom.predicate == "=" or l.atom.predicate in static]
     dynamic = [l for l in lits if l not in decided]
+    position = {name: i for i, name in enumerate(params)}
+    checks: list[list[Literal]] = [[] for _ in range(len(params) + 1)]
+    for l in decided:
+        where = [position.get(x, len(params) - 1) for x in l.atom.args if is_variable(x)]
+        checks[max(where) + 1 if where else 0].append(l)
+
+    def true_in_init(l: Literal, b: Mapping[str, str]) -> bool:
+        a = l.atom.substitute(b)
+        truth = (a.args[0] == a.args[1]) if a.predicate == "=" and len(a.args) == 2 else a in init
+        return truth == l.positive
+
     out: list[GroundAction] = []
-    for values in product(*domains):
-        budget[0] -= 1
-        if budget[0] < 0:
-            raise ConfigError(f"grounding the PDDL world needs more than {MAX_GROUND_ACTIONS:,} action instances "
-                              f"(at {op.name}); the domain is too large for the PDDL-world simulator")
+    if not all(true_in_init(l, {}) for l in checks[0]):
+        return out
+    for values in _bindings(params, domains, checks, true_in_init, budget, op.name):
         b = dict(zip(params, values))
-        ok = True
-        for l in decided:
-            a = l.atom.substitute(b)
-            truth = (a.args[0] == a.args[1]) if a.predicate == "=" and len(a.args) == 2 else a in init
-            if truth != l.positive:
-                ok = False
-                break
-        if not ok:
-            continue
         pos, neg = [], []
         for l in dynamic:
             a = l.atom.substitute(b)
@@ -131,11 +140,43 @@ def _ground_operator(op: Operator, objects: Mapping[str, str], domain: Domain, i
         if formula is not None and not _may_hold(formula, static, init, objects, vocab):
             continue
         grounded = [e.substitute(b) for e in op.effects]
+        budget[0] -= 1
+        if budget[0] < 0:
+            raise ConfigError(f"grounding the PDDL world needs more than {MAX_GROUND_ACTIONS:,} action instances "
+                              f"(at {op.name}, after types and static facts); the domain is too large for the "
+                              f"PDDL-world simulator")
         out.append(GroundAction(
             PlanStep(op.name, tuple(values)), frozenset(pos), frozenset(neg), formula,
             frozenset(e.atom for e in grounded if not e.positive), frozenset(e.atom for e in grounded if e.positive),
         ))
     return out
+
+
+def _bindings(params: list[str], domains: list[list[str]], checks: list[list[Literal]], ok, budget: list[int],
+              name: str):
+    """The parameters' values in ``product`` order, a prefix dropped as soon as a check fails
+    (``checks[i]``: the literals decided once ``i`` parameters are bound)."""
+    n = len(params)
+    binding: dict[str, str] = {}
+    values: list[str] = []
+
+    def extend(i: int):
+        if i == n:
+            yield tuple(values)
+            return
+        for v in domains[i]:
+            budget[1] -= 1
+            if budget[1] < 0:
+                raise ConfigError(f"grounding the PDDL world tries more than {MAX_GROUNDING_NODES:,} partial "
+                                  f"bindings (at {name}); the domain is too large for the PDDL-world simulator")
+            binding[params[i]] = v
+            if all(ok(l, binding) for l in checks[i + 1]):
+                values.append(v)
+                yield from extend(i + 1)
+                values.pop()
+        binding.pop(params[i], None)
+
+    yield from extend(0)
 
 
 def _may_hold(formula: Formula, static: frozenset[str], init: frozenset[Atom], objects, vocab) -> bool:
@@ -159,7 +200,7 @@ def grounding(domain: Domain, problem: Problem) -> Grounding:
     objects = typed_objects(domain, problem)
     static = static_predicates(domain)
     init = frozenset(problem.init)
-    budget = [MAX_GROUND_ACTIONS]
+    budget = [MAX_GROUND_ACTIONS, MAX_GROUNDING_NODES]
     actions: list[GroundAction] = []
     for op in domain.library:
         _check_variables(op)

@@ -18,8 +18,9 @@ A domain may declare short templates in a TOML file beside its PDDL (``<domain>.
 
 Predicates without a template get a readable fallback from the predicate's and the arguments'
 names: ``(on a b)`` -> "a is on b", ``(clear a)`` -> "a is clear", ``(handempty)`` -> "handempty
-is true", ``(is-red a)`` -> "a is red", ``(has-key r k)`` -> "r has key k", three or more
-arguments -> "in-city holds for a, b and c". Negation: "a is not on b" (the first " is " / " has "
+is true", ``(is-red a)`` -> "a is red", ``(has-key r k)`` -> "r has key k", the competitions'
+styles (``have_image``, ``communicated_soil_data``, ``at_rock_sample``, ``fuel-level``: ``fallback``),
+three or more arguments -> "in-city holds for a, b and c". Negation: "a is not on b" (the first " is " / " has "
 negated), else "it is not true that ...". Conjunctions join with commas and "and"; disjunctions
 read "at least one of: ...; ..."; quantifiers "for some ball b: ..." / "for every ball b: ...".
 """
@@ -132,19 +133,45 @@ def _term(t: str) -> str:
     return t[1:] if is_variable(t) else t
 
 
+PREPOSITIONS = frozenset(
+    "at on in into inside onto above below under over near next by with without to from of off behind "
+    "beside between across along around through via for as adjacent connected linked".split())
+"""First words that read as a relation after "is" (``at``, ``on_board``, ``in-city``, ``next``)."""
+
+
+def _participle(word: str) -> bool:
+    return len(word) > 3 and word.endswith("ed")
+
+
 def fallback(predicate: str, args: Sequence[str]) -> str:
-    """The readable default for ``(predicate args...)`` (module docstring)."""
+    """The readable default for ``(predicate args...)`` (module docstring): the common naming styles
+    of the competitions' domains read as English — ``(have_image d m)`` "d has image m",
+    ``(communicated_soil_data w)`` "the soil data of w is communicated", ``(at_rock_sample w)``
+    "rock sample is at w", ``(fuel-level a l)`` "the fuel level of a is l"; ``at``, ``on``,
+    ``served``, ``visited`` as "x is at y", "x is served"."""
     w = words(predicate)
+    first, _, rest = w.partition(" ")
     a = [_term(x) for x in args]
     if not a:
         return f"{w} is true"
+    if len(a) <= 2 and first in ("have", "has") and rest:
+        return f"{a[0]} has {rest}" + (f" {a[1]}" if len(a) == 2 else "")
     if len(a) == 1:
         if w.startswith(("is ", "has ")):
             return f"{a[0]} {w}"
+        if rest and _participle(first) and rest.split()[0] not in PREPOSITIONS:
+            return f"the {rest} of {a[0]} is {first}"
+        if rest and first in PREPOSITIONS:
+            return f"{rest} is {first} {a[0]}"
         return f"{a[0]} is {w}"
     if len(a) == 2:
         if w.startswith(("is ", "has ")):
             return f"{a[0]} {w} {a[1]}"
+        if not rest and len(w) > 3 and w.endswith("s") and not w.endswith("ss"):  # a verb: (supports i m)
+            return f"{a[0]} {w} {a[1]}"
+        ws = w.split()
+        if rest and not any(x in PREPOSITIONS or _participle(x) for x in ws):
+            return f"the {w} of {a[0]} is {a[1]}"
         return f"{a[0]} is {w} {a[1]}"
     return f"{w} holds for {_list(a)}"
 

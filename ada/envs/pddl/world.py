@@ -14,8 +14,10 @@ Learning-environment settings and why:
   budget)``), with injective parameters (``ada.planning.distinct``: an operator's parameters name
   different objects, so an LLM-written ``stack ?x ?y`` cannot stack a block on itself) — none of the
   built-in ground-truth operators needs two parameters to coincide (checked by the tests: every
-  generated problem is solved with ``distinct_parameters=True``); a user world whose actions do
-  need it passes ``distinct_parameters=False``;
+  generated problem is solved with ``distinct_parameters=True``); a user's world decides from its
+  domain's own plans (``ada.envs.pddl.learning.parameter_semantics``: plain semantics when some
+  problem is solved by the ground-truth actions only with coinciding parameters), or is told
+  (``distinct_parameters=``, ``--distinct-parameters/--plain-parameters``);
 - each high-level operator stands for one primitive action, so while learning a step is executed
   directly (``learning_budget=1``: its subgoal counts as achieved only if one primitive action
   achieves it — a definition missing a precondition is not rescued by search, as for Mini
@@ -87,6 +89,8 @@ class PDDLWorld:
     learning_budget: int | None = LEARNING_BUDGET
     distinct_parameters: bool = True
     """Plan with injective parameters (module docstring); ``environment(distinct_parameters=)`` overrides."""
+    notes: tuple[str, ...] = ()
+    """What the world's construction decided that a user should know (its environment's notes)."""
     card: tuple[tuple[str, object], ...] = ()
     """How to rebuild the world in another process (``ada.envs.pddl.learning.register_from_card``)."""
 
@@ -170,7 +174,7 @@ class PDDLWorld:
             max_arity=self.max_arity if max_arity is None else max_arity,
             ground_truth_library=self.ground_truth,
             example_problems=self.examples(seed),
-            notes=tuple(notes),
+            notes=tuple(notes) + self.notes,
             learning_budget=self.learning_budget if learning_budget is _UNSET else learning_budget,
             direct_action=self.direct_action,
             learning_execution="direct",
