@@ -62,20 +62,19 @@ def test_a_stored_config_from_before_work_budgets_still_reads():
     assert AdaConfig.from_dict(d) == AdaConfig()
 
 
-def test_baseline_cells_get_ada_sampling_settings():
-    # a test that fails if a baseline cell and Ada's cell of the same benchmark got different sampling
-    from ada.experiments.cells import expand_cells
-    from ada.experiments.config import load_config
-    from ada.experiments.execute import baseline_config
-    from ada.paths import PROJECT_ROOT
-
-    cells = expand_cells(load_config(PROJECT_ROOT / "experiments" / "table1-offline.toml"))
-    for c in cells:
-        if c.system == "ada" or c.llm_kind == "published":
-            continue
-        b = baseline_config(c)
-        ada = AdaConfig(iterations=c.iterations, seed=c.seed)
-        assert {f: getattr(b, f) for f in SHARED_FIELDS} == {f: getattr(ada, f) for f in SHARED_FIELDS}, c.id
+def test_a_baseline_takes_every_shared_setting_from_adas_config():
+    """``BaselineConfig.from_ada`` (what a baseline cell and the published replay use) carries each
+    shared setting of the given Ada config, not the defaults: every one is set off its default here."""
+    changed = {}
+    for f, info in SamplingConfig.model_fields.items():
+        d = info.default
+        changed[f] = (not d) if isinstance(d, bool) else (d + 1 if isinstance(d, int) else
+                                                          round(d / 2, 3) if isinstance(d, float) else d)
+    changed["supervised_ids"] = ("train_1", "train_2")  # its default is None
+    assert all(changed[f] != SamplingConfig.model_fields[f].default for f in SHARED_FIELDS), changed
+    ada = AdaConfig(**changed)
+    b = BaselineConfig.from_ada(ada)
+    assert {f: getattr(b, f) for f in SHARED_FIELDS} == {f: getattr(ada, f) for f in SHARED_FIELDS}
 
 
 @pytest.mark.parametrize("name", ["table1-offline.toml", "table1-published.toml", "pddl-worlds.toml"])
@@ -87,8 +86,7 @@ def test_every_baseline_cell_is_like_for_like_with_adas_cell_of_the_same_benchma
     from ada.paths import PROJECT_ROOT
 
     path = PROJECT_ROOT / "experiments" / name
-    if not path.exists():
-        pytest.skip(f"no {name} shipped")
+    assert path.exists(), f"{name} is shipped"
     assert like_for_like_mismatches(expand_cells(load_config(path))) == []
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from ada.errors import ConfigError
-from ada.experiments.docs_check import check_docs, parse_figures, run_check
+from ada.experiments.docs_check import check_docs, collect, parse_figures, run_check
 
 ROOT = Path(__file__).resolve().parents[1]
 PY = sys.executable
@@ -50,9 +50,21 @@ def test_tmp_is_a_fresh_folder_per_check(tmp_path):
     assert run_check(fig, tmp_path, 30).ok
 
 
+DOC_FILES = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "README.md"]
+
+
 @pytest.mark.shared_data
-def test_the_project_docs_hold_what_their_commands_print():
-    report = check_docs([ROOT / "docs", ROOT / "README.md"], ROOT)
+@pytest.mark.parametrize("doc", DOC_FILES, ids=lambda p: p.name)
+def test_the_project_docs_hold_what_their_commands_print(doc):
+    """One test per page, so the pages' checks run side by side under xdist."""
+    report = check_docs([doc], ROOT)
     differ = [(o.figure.where, o.missing or o.detail) for o in report.checked if not o.ok]
     assert not differ, differ
-    assert len(report.checked) >= 10 and report.listed
+
+
+def test_the_project_docs_check_and_list_figures():
+    figures = collect([ROOT / "docs", ROOT / "README.md"])
+    kinds = [f.kind for f in figures]
+    assert kinds.count("check") >= 10 and kinds.count("figure") >= 5 and kinds.count("report") >= 2, kinds
+    assert all(f.cost and f.verified for f in figures if f.kind == "figure"), \
+        [f.where for f in figures if f.kind == "figure" and not (f.cost and f.verified)]

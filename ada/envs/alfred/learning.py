@@ -54,8 +54,10 @@ DEFAULT_PLANNER = "lifted"
 """ALFRED's high-level planner: ada's lifted planner on the relevance-pruned problem. Its outcome is
 decided by its work budget (``ada.planning.budget``); Fast Downward (``planner="fd"``, what the
 authors used) has no deterministic limit — only a wall-clock one, which a loaded machine can reach.
-Both solve all 223 tasks with the ground-truth library; the lifted planner in median 0.12 s a task
-(``benchmarks/alfred_planning.py --planner lifted``), Fast Downward in 0.5 s on the same machine."""
+Both solve all 223 tasks with the ground-truth library at 20,000 evaluations
+(``benchmarks/alfred_planning.py --planner lifted`` / ``--planner fd``; their times: docs/planner.md);
+at ALFRED's own 2,000 (``ALFRED_MAX_EVALUATIONS``) the lifted planner solves 219 (docs/planner.md,
+"Weak spots")."""
 
 
 ALFRED_MAX_EVALUATIONS = 2_000

@@ -12,8 +12,9 @@ Among children of equal priority, :class:`GreedySearch` pops the oldest first (F
 it breadth-first and LIFO follows one branch deep, and which is fast depends on the task: greedy
 search's run time is heavy-tailed, and a single rule has rare tasks that cost thousands of
 evaluations where the other needs a hundred (``docs/planner.md``, "Weak spots"). :func:`greedy_search`
-therefore runs the FIFO search alone for ``FIRST_SLICE`` evaluations, then alternates the two
-searches with doubling slices (FIFO to ``2 s``, LIFO to ``2 s``, …, ``s = FIRST_SLICE``): a call
+therefore runs the FIFO search alone for ``FIRST_SLICE`` evaluations, then the LIFO search to the
+same count, then alternates the two with doubling slices (FIFO to ``2 s``, LIFO to ``2 s``, FIFO to
+``4 s``, …, ``s = FIRST_SLICE``; each search's own evaluations): a call
 either search finishes within the first slice costs exactly what the FIFO search costs, and any
 other costs at most about twice the better search's work (plus one slice). The work budget
 (``max_evaluations``) bounds the two searches' evaluations together; the counts reported are their
