@@ -35,7 +35,10 @@ the script reads local clones, under ``--root`` (default ``$ADA_IPC_ROOT``, else
 
 (a copy without ``.git`` works too; a ``COMMIT`` file holding the commit id then names the version
 in the output). A missing collection is one skip line with the reason and the clone command; the
-other collection's domains still run. Exit status: 0 when any domain ran, 2 when none could.
+other collection's domains still run. Exit status: 0 when any domain ran, 2 when none could, 1 when
+the run was interrupted (SIGTERM, Ctrl-C: the table then has the domains done). ``--json`` is
+rewritten after every domain; ``--reuse FILE`` takes the domains already in such a file (same
+settings) instead of running them again.
 
     .venv/bin/python benchmarks/ipc_domains.py --problems 3 --no-learn          # quick look
     .venv/bin/python benchmarks/ipc_domains.py --json result.json               # 10 problems, with learning
@@ -242,7 +245,13 @@ def run(cmd: list[str], timeout: float, env: dict | None = None, cwd: str | None
     try:
         out, err = proc.communicate(timeout=timeout)
         killed = False
-    except subprocess.TimeoutExpired:
+    except BaseException as e:
+        if not isinstance(e, subprocess.TimeoutExpired):  # interrupted: end the child and its workers too
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+            raise
         try:
             os.killpg(proc.pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
@@ -784,6 +793,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-up", action="store_true", help="skip unified-planning's validation")
     ap.add_argument("--keep-plans", action="store_true", help="keep every plan in the --json records")
     ap.add_argument("--keep-runs", type=Path, default=None, help="keep the learning run directories here")
+    ap.add_argument("--reuse", type=Path, default=None,
+                    help="an earlier --json file (same settings): its domains are not run again")
     ap.add_argument("--list", action="store_true", help="print the domain list and exit")
     args = ap.parse_args(argv)
     if args.list:
@@ -827,39 +838,82 @@ def main(argv: list[str] | None = None) -> int:
             validator = UPValidator()
         except Exception as e:  # noqa: BLE001
             skips.append(f"SKIP unified-planning validation: {type(e).__name__}: {e}")
+    reused = reuse_records(args.reuse, args) if args.reuse else {}
+
+    def dump(records, total, interrupted=None):
+        if not args.json:
+            return
+        data = {"settings": {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()},
+                "llm": LLM, "simulated": True, "label": LABEL,
+                "collections": {k: {"url": c.url, "commit": commits.get(k), "present": present.get(k)}
+                                for k, c in COLLECTIONS.items()},
+                "skips": skips, "total_wall": round(total, 1), "interrupted": interrupted, "domains": records}
+        tmp = args.json.with_name(args.json.name + ".tmp")
+        tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
+        os.replace(tmp, args.json)  # after every domain: an interrupted run keeps what it did
+
+    def on_term(signum, frame):
+        raise Interrupted(f"signal {signal.Signals(signum).name}")
+
+    signal.signal(signal.SIGTERM, on_term)
     records: list[dict] = []
-    for e in entries:
-        if not present.get(e.collection):
-            continue
-        folder = args.root / e.collection / e.path
-        if not folder.is_dir():
-            records.append({"name": e.name, "collection": e.collection, "path": e.path, "why": e.why,
-                            "error": f"folder not found: {folder}"})
-            continue
-        print(f"{e.name}: {folder}", file=sys.stderr, flush=True)
-        try:
-            records.append(bench_domain(e, folder, args, validator))
-        except Exception as ex:  # noqa: BLE001 - one domain never stops the others
-            records.append({"name": e.name, "collection": e.collection, "path": e.path, "why": e.why,
-                            "error": f"{type(ex).__name__}: {ex}"})
+    interrupted = None
+    try:
+        for e in entries:
+            if not present.get(e.collection):
+                continue
+            folder = args.root / e.collection / e.path
+            if not folder.is_dir():
+                records.append({"name": e.name, "collection": e.collection, "path": e.path, "why": e.why,
+                                "error": f"folder not found: {folder}"})
+                continue
+            if e.name in reused:
+                print(f"{e.name}: record reused from {args.reuse}", file=sys.stderr, flush=True)
+                records.append({**reused[e.name], "reused_from": str(args.reuse)})
+                continue
+            print(f"{e.name}: {folder}", file=sys.stderr, flush=True)
+            try:
+                records.append(bench_domain(e, folder, args, validator))
+            except Exception as ex:  # noqa: BLE001 - one domain never stops the others
+                records.append({"name": e.name, "collection": e.collection, "path": e.path, "why": e.why,
+                                "error": f"{type(ex).__name__}: {ex}"})
+            dump(records, time.perf_counter() - t0)
+    except (Interrupted, KeyboardInterrupt) as ex:
+        interrupted = f"INTERRUPTED ({ex or 'keyboard'}) after {len(records)} of {len(entries)} domains"
+        print(interrupted, file=sys.stderr, flush=True)
     total = time.perf_counter() - t0
     ran = [r for r in records if r.get("read")]
     if not ran:
-        reasons = skips + [f"{r['name']}: {r.get('error')}" for r in records]
+        reasons = skips + [f"{r['name']}: {r.get('error')}" for r in records] + ([interrupted] if interrupted else [])
         print("error: nothing could run: " + ("; ".join(reasons) or "no domain selected"), file=sys.stderr)
         return 2
     text = report(records, skips, args, commits, total)
+    if interrupted:
+        text = f"**{interrupted}**: the table has the domains done.\n\n" + text
     print(text)
-    if args.json:
-        args.json.write_text(json.dumps({"settings": {k: str(v) if isinstance(v, Path) else v
-                                                      for k, v in vars(args).items()},
-                                         "llm": LLM, "simulated": True, "label": LABEL,
-                                         "collections": {k: {"url": c.url, "commit": commits.get(k),
-                                                             "present": present.get(k)}
-                                                         for k, c in COLLECTIONS.items()},
-                                         "skips": skips, "total_wall": round(total, 1), "domains": records},
-                                        indent=1, sort_keys=True))
-    return 0
+    dump(records, total, interrupted)
+    return 1 if interrupted else 0
+
+
+class Interrupted(BaseException):
+    pass
+
+
+def reuse_records(path: Path, args) -> dict[str, dict]:
+    """The records of an earlier ``--json`` file made with the same problem count, planners' timeout and
+    learning settings (an interrupted run goes on where it stopped)."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as e:
+        print(f"warning: --reuse {path}: {e}; nothing reused", file=sys.stderr)
+        return {}
+    st = data.get("settings") or {}
+    same = ("problems", "timeout", "no_learn", "given", "learn_timeout")
+    diff = [k for k in same if st.get(k) != getattr(args, k)]
+    if diff:
+        print(f"warning: --reuse {path}: other settings ({', '.join(diff)}); nothing reused", file=sys.stderr)
+        return {}
+    return {r["name"]: r for r in data.get("domains") or [] if r.get("read") and not r.get("error")}
 
 
 if __name__ == "__main__":
