@@ -753,7 +753,14 @@ def report(records: list[dict], skips: list[str], args, commits: dict, total: fl
         cells.append(learn_cell(rec.get("learn")) if not rec.get("refused") else "skipped (refused)")
         lines.append("| " + " | ".join(c.replace("\n", " ") for c in cells) + " |")
     lines.append("")
-    lines.append(f"Total wall time: {total:.0f} s.")
+    reused = [r for r in records if r.get("reused_from")]
+    if reused:
+        own = sum(r.get("wall") or 0 for r in records)
+        lines.append(f"Total wall time: {total:.0f} s for this run; {len(reused)} domain record(s) reused from "
+                     f"{', '.join(sorted({r['reused_from'] for r in reused}))}; the domains' own wall times sum to "
+                     f"{own:.0f} s.")
+    else:
+        lines.append(f"Total wall time: {total:.0f} s.")
     lines.append("")
     fl = failures(records)
     lines.append(f"## Failures ({len(fl)})")
