@@ -94,12 +94,11 @@ def plan(domain: "Domain | str | PathLike", problem: "Problem | str | PathLike",
     from ada.pddl.check import require_valid_problem
     from ada.planning import make_planner
 
-    d = domain if isinstance(domain, _Domain) else parse_domain(_text(domain))
-    p = problem if isinstance(problem, _Problem) else parse_problem(_text(problem))
     from ada.pddl.names import canonical_domain, canonical_problem  # PDDL names are case-insensitive
 
-    d = canonical_domain(d)
-    p = canonical_problem(d, p)
+    # parse_domain already gives every use its declaration's spelling; a Domain value may not
+    d = canonical_domain(domain) if isinstance(domain, _Domain) else parse_domain(_text(domain))
+    p = canonical_problem(d, problem if isinstance(problem, _Problem) else parse_problem(_text(problem)))
     require_valid_problem(d, p)
     return make_planner(planner, budget).plan(d, p, timeout)
 

@@ -143,6 +143,12 @@ LEARN_DEFAULTS = {"benchmark": "mining", "iterations": 2, "seed": 0, "source": "
 """What ``ada learn`` uses for an option not given (a resumed run uses its stored settings instead)."""
 
 
+def _completion_defaults() -> str:
+    from ada.config import CompletionLimits
+
+    return CompletionLimits().to_spec()
+
+
 @app.command("learn")
 def learn_cmd(
     benchmark: Optional[str] = typer.Argument(None, help="mining (default) | crafting | crafting-exists | compositional | alfred (= alfred-223) | alfred-clean | alfred-cot-250 | any registered benchmark (ada learn --list)."),
@@ -164,6 +170,7 @@ def learn_cmd(
     safety_seconds: Optional[float] = typer.Option(None, "--safety-seconds", min=0.001, help=f"Wall-clock safety net per planner call (default {DEFAULT_SAFETY_SECONDS:g} s); a hit is recorded as non-reproducible, never as unsolved."),
     llm_concurrency: Optional[int] = typer.Option(None, "--llm-concurrency", min=1, help="LLM requests in flight per step (default 8; results are identical at any value)."),
     llm_timeout: Optional[float] = typer.Option(None, "--llm-timeout", min=0.001, help="Seconds per HTTP request to the LLM (default 120); a timeout is retried, then fails the step."),
+    max_tokens: Optional[str] = typer.Option(None, "--max-tokens", help=f"Completion limits per LLM step, per item asked (goal, plan, definition): STEP=N,... or none (default {_completion_defaults()}); a cut completion is recorded as cut."),
     record: Optional[Path] = typer.Option(None, "--record", help="Record every answer to this ada cassette (replay it later with --llm cassette:PATH)."),
     workers: Optional[int] = typer.Option(None, "--workers", "-w", min=1, help="Processes that plan independent tasks at once (default: $ADA_WORKERS or the cores available; results are identical at any value)."),
     domain: Optional[Path] = typer.Option(None, "--domain", help="Learn on your own PDDL domain (its actions are the primitive actions); with --problems."),
@@ -182,7 +189,7 @@ def learn_cmd(
         max_grounding=max_grounding,
         safety_seconds=safety_seconds, domain=str(domain) if domain else None, problems=problems,
         given=list(given) if given else None, language=str(language) if language else None,
-        distinct_parameters=distinct_parameters).items() if v is not None}
+        distinct_parameters=distinct_parameters, max_tokens=max_tokens).items() if v is not None}
     code = run_learn(LearnRequest(asked, out=out, resume=resume, llm_concurrency=llm_concurrency,
                                   llm_timeout=llm_timeout, record=record, workers=workers))
     if code:

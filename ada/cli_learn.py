@@ -6,7 +6,9 @@ well as a terminal, and one clear line (never a traceback) for everything that c
 
 from __future__ import annotations
 
+from collections import Counter
 import sys
+import threading
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -43,7 +45,8 @@ def run_dir_name(setup_kwargs: dict[str, Any], benchmark: str) -> Path:
     return Path("runs") / f"{safe}-{kind}-{setup_kwargs.get('source', 'generated')}-s{setup_kwargs.get('seed', 0)}"
 
 
-CORE = ("llm", "source", "seed", "iterations", "check_station", "planner", "limit", "strict_replay", "data_root")
+CORE = ("llm", "source", "seed", "iterations", "check_station", "planner", "limit", "strict_replay", "data_root",
+        "max_tokens")
 """The settings every run stores (None: the benchmark's default), in ``config.json``'s ``setup``."""
 
 
@@ -86,6 +89,10 @@ def check_options(asked: dict[str, Any]) -> None:
         make_planner(asked["planner"])
     if asked.get("learning_execution") not in (None, "direct", "search"):
         raise ConfigError(f"--learning-execution must be direct or search, got {asked['learning_execution']!r}")
+    if asked.get("max_tokens") is not None:
+        from ada.config import CompletionLimits
+
+        CompletionLimits.from_spec(asked["max_tokens"])
     if asked.get("data_root") is not None and not Path(asked["data_root"]).is_dir():
         raise ConfigError(f"--data: not a folder: {asked['data_root']}")
 
@@ -102,6 +109,8 @@ def resumed_setup(stored: dict[str, Any], asked: dict[str, Any], run: Path) -> d
             continue
         if v != old:
             conflicts.append(f"--{k.replace('_', '-')} {v!r} (the run was started with {old!r})")
+    if "max_tokens" not in stored:  # a run started before completions were bounded asked without limits
+        stored = {**stored, "max_tokens": "none"}
     if conflicts:
         raise ConfigError(f"{run} is resumed with its stored settings ({run / 'config.json'}); these options "
                           f"contradict them: {'; '.join(conflicts)}. Start a new run with --out to change them.")
@@ -110,29 +119,49 @@ def resumed_setup(stored: dict[str, Any], asked: dict[str, Any], run: Path) -> d
 
 class Progress:
     """Progress for a terminal (a rich bar) and, when output goes to a file or a pipe, one plain
-    line per step and every tenth of a step's tasks — so a long run is never silent."""
+    line per step and every tenth of a step's tasks — so a long run is never silent. While the LLM
+    answers a batch (``LLM answers`` events: calls answered k/N, completion tokens), the bar shows
+    k/N and tokens per second; plain output gets a line every ``HEARTBEAT`` seconds until the batch
+    is answered (a batch answered sooner, a replay or the simulated model, prints nothing). The clock
+    here only paces what is printed."""
+
+    HEARTBEAT = 10.0
 
     def __init__(self, console, terminal: bool):
         self.console = console
         self.terminal = terminal
         self._bar = None
         self._last: tuple = ()
+        self._batch: dict | None = None  # the LLM batch being answered: iteration, done, total, tokens, start
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._beat: threading.Thread | None = None
 
     def __enter__(self) -> "Progress":
         if self.terminal:
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress as Bar, TextColumn
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress as Bar, TextColumn, TimeElapsedColumn
 
             self._bar = Bar(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                            TextColumn("{task.fields[info]}"), console=self.console, transient=True)
+                            TextColumn("{task.fields[info]}"), TimeElapsedColumn(), console=self.console,
+                            transient=True)
             self._bar.__enter__()
             self._task = self._bar.add_task("starting", total=1, info="")
+        else:
+            self._beat = threading.Thread(target=self._heartbeat, name="ada-progress", daemon=True)
+            self._beat.start()
         return self
 
     def __exit__(self, *exc) -> None:
+        self._stop.set()
+        if self._beat is not None:
+            self._beat.join(timeout=1.0)
         if self._bar is not None:
             self._bar.__exit__(*exc)
 
     def event(self, kind, iteration, done, total, **info) -> None:
+        if kind == "LLM answers":
+            self._llm(iteration, done, total, info.get("tokens", 0))
+            return
         extra = f"solved {info['solved']}" if "solved" in info else info.get("name", "")
         if self._bar is not None:
             self._bar.update(self._task, description=f"iteration {iteration}: {kind}", completed=done, total=total,
@@ -144,6 +173,46 @@ class Progress:
             if key != self._last:
                 self._last = key
                 self.print(f"iteration {iteration}: {kind} {done}/{total}" + (f" ({extra})" if extra else ""))
+
+    def _llm(self, iteration: int, done: int, total: int, tokens: int) -> None:
+        now = time.monotonic()
+        with self._lock:
+            if done == 0 or self._batch is None:
+                self._batch = {"iteration": iteration, "start": now, "printed": False}
+            b = self._batch
+            b.update(done=done, total=total, tokens=tokens)
+            line = self._llm_line(b, now)
+            finished = done >= total
+            if finished:
+                self._batch = None
+        if self._bar is not None:
+            self._bar.update(self._task, description=f"iteration {iteration}: LLM answers", completed=done,
+                             total=total, info=self._llm_info(b, now))
+        elif finished and b["printed"]:
+            self.print(line)
+
+    @staticmethod
+    def _llm_info(b: dict, now: float) -> str:
+        waited = now - b["start"]
+        rate = f", {b['tokens'] / waited:.1f} tokens/s" if waited > 0 and b["tokens"] else ""
+        return f"{b['tokens']:,} completion tokens{rate}"
+
+    @classmethod
+    def _llm_line(cls, b: dict, now: float) -> str:
+        return (f"iteration {b['iteration']}: LLM {b['done']}/{b['total']} answers, {cls._llm_info(b, now)}, "
+                f"{now - b['start']:.0f} s")
+
+    def _heartbeat(self) -> None:
+        while not self._stop.wait(self.HEARTBEAT / 4):
+            now = time.monotonic()
+            with self._lock:
+                b = self._batch
+                due = b is not None and now - b.get("beat", b["start"]) >= self.HEARTBEAT
+                if due:
+                    b["beat"], b["printed"] = now, True
+                    line = self._llm_line(b, now) + " (waiting)"
+            if due:
+                self.print(line)
 
     def print(self, text: str) -> None:
         (self._bar.console if self._bar is not None else self.console).print(text, highlight=False)
@@ -167,6 +236,11 @@ def damaged_file_hint(error: AdaError, run_dir: Path | None) -> str | None:
         rel = Path(error.path).resolve().relative_to(Path(run_dir).resolve())
     except ValueError:
         return None
+    from ada.runs import ORACLE
+
+    if rel.parts == (ORACLE,):
+        return (f"nothing was overwritten. {rel} is damaged: delete it, and ada learn --resume {run_dir} plans the "
+                "simulated model's tasks with the ground truth again (the same plans; it only takes time)")
     if len(rel.parts) >= 3 and rel.parts[0] == "iterations" and rel.parts[1].isdigit():
         i = int(rel.parts[1])
         return (f"nothing was overwritten. {rel} is damaged: remove {Path(run_dir) / 'iterations' / str(i)} and "
@@ -262,6 +336,8 @@ def run_learn(req: LearnRequest) -> int:
     console.print(f"{setup.benchmark}: solved {len(state.solved)}/{len(setup.tasks)} training tasks in "
                   f"{state.iteration} iteration(s); library of {len(state.library)} operators -> {run_dir}/library.pddl "
                   f"({time.perf_counter() - t0:.1f}s)", highlight=False)
+    for line in unsolved_lines(Path(run_dir), state.iteration - 1, set(state.solved_ids)):
+        console.print(line, highlight=False)
     nonrep = sorted({t for h in state.history for t in h.non_reproducible})
     if nonrep:
         console.print(f"NON-REPRODUCIBLE: {len(nonrep)} task(s) had a planner call that hit the "
@@ -270,6 +346,47 @@ def run_learn(req: LearnRequest) -> int:
                       f"(listed in {run_dir}/summary.json). Rerun with a larger --safety-seconds.", highlight=False)
     sys.stdout.flush()
     return 0
+
+
+def unsolved_lines(run_dir: Path, iteration: int, solved: set[str], shown: int = 10) -> list[str]:
+    """Why the training tasks left unsolved were not solved, from the last iteration's records (a
+    task solved earlier is not tried again, so its last try is there): per task its candidate goals'
+    rejections and its plans' failures, counted; then what may help when the planner's budget ran
+    out. Nothing for a run that solved every task or completed no iteration."""
+    f = run_dir / "iterations" / str(iteration) / "tasks.json"
+    if iteration < 0 or not f.exists():
+        return []
+    from ada.io import read_model
+    from ada.run_schema import TaskRecordFile
+
+    records = [r for r in read_model(f, list[TaskRecordFile], "task records") if r.task_id not in solved]
+    if not records:
+        return []
+    lines = [f"unsolved: {len(records)} training task(s); the last try of each (in {f}):"]
+    budget = False
+    for r in records[:shown]:
+        why = Counter(g.split(":", 1)[0] for g in r.goal_rejections)
+        tries = Counter(_attempt_reason(a.failure, a.message) for a in r.attempts)
+        budget = budget or any("budget" in k for k in tries)
+        parts = ([f"{len(r.goals)} candidate goal(s)" if r.goals else "no candidate goal"]
+                 + ([f"goals rejected: {', '.join(f'{k} ×{n}' for k, n in sorted(why.items()))}"] if why else [])
+                 + ([f"plans: {', '.join(f'{k} ×{n}' for k, n in sorted(tries.items()))}"] if tries else []))
+        lines.append(f"  {r.task_id}: " + "; ".join(parts))
+    if len(records) > shown:
+        lines.append(f"  ... and {len(records) - shown} more")
+    if budget:
+        lines.append("  the planner's work budget ran out on a candidate goal: a larger --max-evaluations (it counts "
+                     "work, so the run stays reproducible) or --planner fd may solve it")
+    return lines
+
+
+def _attempt_reason(failure: str, message: str) -> str:
+    """One attempt's failure, short: the planner's own status when it says one (budget-exhausted,
+    unsolvable, timeout), else the failure kind."""
+    for status in ("budget-exhausted", "unsolvable", "timeout", "grounding"):
+        if status in message:
+            return f"{failure} ({status})"
+    return failure or "failed"
 
 
 __all__ = ["DEFAULTS", "LearnRequest", "check_options", "resumed_setup", "run_dir_name", "run_learn"]

@@ -5,7 +5,8 @@
     AdaConfig                      the learning loop (Algorithm 1)
       ├─ SamplingConfig fields     shared with the baselines: iterations, temperature, seed, goal samples
       ├─ scoring: ScoringConfig    the acceptance rule (ada.scoring)
-      └─ planning: PlanningBudget  the planner's work budget and safety net (ada.planning.budget)
+      ├─ planning: PlanningBudget  the planner's work budget and safety net (ada.planning.budget)
+      └─ completion: CompletionLimits  max_tokens per LLM step (bounded completions)
     BaselineConfig                 the three baselines (ada.baselines.config): SamplingConfig fields,
       └─ limits: SandboxLimits     the code-policy sandbox
     ExperimentConfig               an experiment TOML (ada.experiments.config)
@@ -19,10 +20,11 @@ JSON forms written to and read from run directories.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import ClassVar, Literal
 
 from pydantic import Field, ValidationError
 
+from ada.errors import ConfigError
 from ada.planning.budget import PlanningBudget
 from ada.scoring import ScoringConfig
 from ada.settings import Settings, settings_error
@@ -49,6 +51,64 @@ class SamplingConfig(Settings):
     n_goal_examples: int = Field(10, ge=0)
 
 
+class CompletionLimits(Settings):
+    """``max_tokens`` per LLM step, counted per item the request asks for (a goal request asks for
+    up to ``n_goals`` goals, an operator request for up to ``n_definitions`` definitions, a
+    decomposition request for one plan): the request's ``max_tokens`` is the item's figure times
+    the items asked. None: unbounded (runs started before completions were bounded).
+
+    The defaults are sized from the authors' published GPT-3.5 completions
+    (``benchmarks/completion_lengths.py``): the longest of each step (goal 1,016 characters, an
+    ALFRED goal with its reasoning; decomposition 817; one operator definition 3,153) at a cautious 2
+    characters per token (GPT tokenizers give about 3-4 on PDDL, SmolLM2's about 1.9), times 1.5,
+    rounded up to a multiple of 128. A small model that writes long chatter may need more; a
+    completion cut at its limit is recorded as cut (``finish_reason="length"``) and its unreadable
+    rest is rejected by parsing, like any malformed answer."""
+
+    goal: int | None = Field(768, ge=1)
+    decompose: int | None = Field(640, ge=1)
+    operator: int | None = Field(2432, ge=1)
+
+    STEPS: ClassVar[tuple[str, ...]] = ("goal", "decompose", "operator")
+
+    def max_tokens(self, step: str, items: int = 1) -> int | None:
+        """The ``max_tokens`` of a ``step`` request asking for ``items`` items (None: unbounded)."""
+        per = getattr(self, step)
+        return None if per is None else per * max(1, items)
+
+    @classmethod
+    def unbounded(cls) -> "CompletionLimits":
+        return cls(goal=None, decompose=None, operator=None)
+
+    @classmethod
+    def from_spec(cls, spec: str) -> "CompletionLimits":
+        """``goal=N,decompose=N,operator=N`` (any subset; the others keep their defaults; ``none`` as a
+        value: unbounded), or ``none`` for every step unbounded (the command line's ``--max-tokens``)."""
+        text = spec.strip()
+        if text.lower() == "none":
+            return cls.unbounded()
+        values: dict[str, int | None] = {}
+        for part in filter(None, (x.strip() for x in text.split(","))):
+            step, sep, value = part.partition("=")
+            step = step.strip()
+            if not sep or step not in cls.STEPS:
+                raise ConfigError(f"--max-tokens {spec!r}: expected STEP=N for steps {', '.join(cls.STEPS)} "
+                                  f"(comma-separated), or none")
+            v = value.strip()
+            if v.lower() == "none":
+                values[step] = None
+            elif v.isdigit() and int(v) >= 1:
+                values[step] = int(v)
+            else:
+                raise ConfigError(f"--max-tokens {spec!r}: {step} needs a whole number of tokens >= 1 or none, got {v!r}")
+        if not values:
+            raise ConfigError(f"--max-tokens {spec!r}: give STEP=N (steps {', '.join(cls.STEPS)}) or none")
+        return cls().updated(**values)
+
+    def to_spec(self) -> str:
+        return ",".join(f"{k}={'none' if getattr(self, k) is None else getattr(self, k)}" for k in self.STEPS)
+
+
 SHARED_FIELDS = tuple(SamplingConfig.model_fields)
 """The settings Ada and the baselines share (a test asserts equal defaults and equal values per cell)."""
 
@@ -71,6 +131,8 @@ class AdaConfig(SamplingConfig):
     """The high-level planner's work budget (evaluations, grounding steps) — what ends a hopeless
     search — and its wall-clock safety net (a hit is recorded as non-reproducible, never as
     unsolved; ``ada.planning.budget``)."""
+    completion: CompletionLimits = CompletionLimits()
+    """``max_tokens`` per LLM step (``CompletionLimits``); every request also stops at ``<END>``."""
     balance: Literal["drop", "reject", "off"] = "drop"
     """How repair treats a delete effect the precondition does not require (``ada.repair``):
     ``drop`` it (default: deleting a false atom changes nothing in STRIPS), ``reject`` the operator,
@@ -104,6 +166,7 @@ class AdaConfig(SamplingConfig):
         """The configuration a run directory stored (``to_dict``); older runs' keys are mapped."""
         d = dict(d)
         d.pop("planner_timeout", None)  # runs before work budgets: a wall-clock limit, now a safety net
+        d.setdefault("completion", CompletionLimits.unbounded().to_dict())  # runs before bounded completions
         try:
             return AdaConfig.model_validate(d)
         except ValidationError as e:
@@ -116,4 +179,4 @@ PUBLISHED_REPLAY = dict(goal_completions=4, operator_completions=3, n_plan_sampl
 up to 5 decompositions and 3 operator completions per key, one proposal each)."""
 
 
-__all__ = ["AdaConfig", "PUBLISHED_REPLAY", "SHARED_FIELDS", "SamplingConfig"]
+__all__ = ["AdaConfig", "CompletionLimits", "PUBLISHED_REPLAY", "SHARED_FIELDS", "SamplingConfig"]

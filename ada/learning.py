@@ -28,6 +28,7 @@ from ada.errors import ConfigError, DataNotFound
 from ada.io import read_text
 from ada.lowlevel.policy import Policy, PolicyRecord
 from ada.llm import LLM, make_llm
+from ada.config import CompletionLimits
 from ada.loop import AdaConfig, IterationReport, LearnerState, attempt_goal, initial_state, run_iteration
 from ada.paths import PROJECT_ROOT
 from ada.planning.budget import PlanningBudget
@@ -72,7 +73,7 @@ def resolve_setup(
     max_evaluations: int | None = None,
     max_grounding: int | None = None, safety_seconds: float | None = None, domain: str | None = None,
     problems: str | None = None, given: Sequence[str] | None = None, language: str | None = None,
-    distinct_parameters: bool | None = None,
+    distinct_parameters: bool | None = None, max_tokens: str | None = None,
 ) -> LearnSetup:
     """Everything a learning run needs, from the user's choices. Unless a ``config`` is given, the
     benchmark's own setting defaults apply (``BenchmarkSpec.config_defaults``: ALFRED repairs with
@@ -83,7 +84,8 @@ def resolve_setup(
     safety net (``ada.planning.budget``; default: the benchmark's, ``ada.envs.registry.default_budget``). ``domain`` / ``problems`` /
     ``given`` / ``language``: learn on a PDDL world built from these files (``ada.envs.pddl``);
     ``distinct_parameters`` its parameter semantics (None: decided from the domain's own plans,
-    ``register_pddl_world``)."""
+    ``register_pddl_world``). ``max_tokens``: the LLM steps' completion limits as
+    ``goal=N,decompose=N,operator=N`` or ``none`` (``AdaConfig.completion``; None: the defaults)."""
     if domain is not None:  # the user's own PDDL world (registered again on resume from these files)
         from ada.envs.pddl import world_from_files
 
@@ -102,6 +104,8 @@ def resolve_setup(
         base = base.updated(learning_budget=learning_budget)
     if learning_execution is not None:
         base = base.updated(learning_execution=learning_execution)
+    if max_tokens is not None:
+        base = base.updated(completion=CompletionLimits.from_spec(max_tokens))
     if config is None:
         base = base.updated(**benchmark_spec(benchmark).config_defaults)
     if llm == "published" or (llm or "").startswith("published-strict"):
@@ -185,17 +189,35 @@ class LLMOptions:
 
 
 def make_setup_llm(setup: LearnSetup, cache_path: Path | None = None, options: LLMOptions = LLMOptions(),
-                   *, resume: bool = False) -> LLM:
-    kwargs = {}
-    if setup.llm_spec.startswith("simulated"):  # the in-process test double answers from the oracle
-        kwargs["oracle"] = oracle_for(setup.benchmark, setup.tasks, setup.check_station)
-    elif setup.llm_spec.startswith("cassette:") and not _is_tape_spec(setup.llm_spec):
-        kwargs["oracle"] = oracle_for(setup.benchmark, setup.tasks, setup.check_station)  # a vcrpy cassette
+                   *, resume: bool = False, oracle_store: Path | None = None,
+                   on_event: Callable = lambda *a, **k: None) -> LLM:
+    """The run's LLM. A simulated model (or a vcrpy cassette) needs the benchmark's oracle first;
+    preparing it reports ``on_event("simulated model: ground-truth plans", iteration=0, done, total)`` and,
+    with ``oracle_store``, keeps its work there (``ada.envs.pddl.oracle``). The cache is opened
+    first, so a run interrupted while the oracle is prepared is a run ``--resume`` accepts."""
     cache = None
     if cache_path is not None:
         from ada.llm import SqliteCache
 
         cache = SqliteCache(cache_path)
+    try:
+        return _make_llm(setup, cache, options, resume, oracle_store, on_event)
+    except BaseException:
+        if cache is not None:
+            cache.close()
+        raise
+
+
+def _make_llm(setup: LearnSetup, cache, options: LLMOptions, resume: bool, oracle_store: Path | None,
+              on_event: Callable) -> LLM:
+    kwargs = {}
+    if setup.llm_spec.startswith("simulated") or (setup.llm_spec.startswith("cassette:")
+                                                  and not _is_tape_spec(setup.llm_spec)):
+        # the in-process test double (or a vcrpy cassette of it) answers from the oracle
+        kwargs["oracle"] = oracle_for(
+            setup.benchmark, setup.tasks, setup.check_station, store=oracle_store,
+            on_progress=lambda done, total: on_event("simulated model: ground-truth plans", iteration=0, done=done,
+                                                     total=total))
     spec = setup.llm_spec
     if options.endpoint is not None:
         from ada.llm.spec import same_model_elsewhere
@@ -243,15 +265,22 @@ def learn_benchmark(
         state = initial_state(setup.env)
     fresh = not resume
     try:
-        llm = make_setup_llm(setup, run.cache_path, llm_options, resume=resume)
-    except BaseException:
-        if fresh:
-            run.remove_if_unstarted()
+        llm = make_setup_llm(setup, run.cache_path, llm_options, resume=resume, oracle_store=run.oracle_path,
+                             on_event=on_event)
+    except BaseException as e:
+        # an interrupted preparation keeps the oracle's plans found so far (``--resume`` continues);
+        # a start refused for a reason the user must fix leaves nothing, so the same command can be retried
+        if fresh and not (isinstance(e, KeyboardInterrupt) and run.oracle_path.exists()):
+            run.remove_if_unstarted(drop=(run.oracle_path.name,))
         raise
+    now = [state.iteration]  # the iteration the LLM's answers are for (progress display only)
+    llm.on_answers = lambda done, total, tokens: on_event("LLM answers", iteration=now[0], done=done, total=total,
+                                                          tokens=tokens)
     try:
         if resume and llm.cache is not None:  # killed after the last state.json, before the cache's rewrite
             llm.cache.canonicalize()
         while state.iteration < setup.config.iterations and len(state.solved_ids) < len(setup.tasks):
+            now[0] = state.iteration
             state, report = run_iteration(state, setup.tasks, setup.env, llm, setup.config, on_event, workers)
             # the answers themselves say whether a test double gave them (e.g. a local HTTP endpoint)
             simulated = setup.simulated or llm.usage().simulated
@@ -264,11 +293,11 @@ def learn_benchmark(
             fresh = False
             if on_iteration is not None:
                 on_iteration(state, report)
-    except BaseException:
+    except BaseException as e:
         unanswered = fresh and (llm.cache is None or len(llm.cache) == 0)
         llm.close()
-        if unanswered:
-            run.remove_if_unstarted()  # nothing was answered: leave no half-made run behind
+        if unanswered:  # nothing was answered: leave no half-made run behind (but an interrupted one's oracle)
+            run.remove_if_unstarted(drop=() if isinstance(e, KeyboardInterrupt) else (run.oracle_path.name,))
         raise
     llm.close()
     return state, setup

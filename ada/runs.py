@@ -4,6 +4,8 @@ Layout of ``RUN_DIR``::
 
     config.json              what was asked: benchmark, task source, LLM spec, seed, loop settings
     llm-cache.sqlite         every completion, keyed by content + sample index (resuming re-asks nothing)
+    oracle-plans.json        PDDL worlds with the simulated model (a test double): the ground-truth
+                             plans its answers come from, kept so a resume does not search again
     iterations/<i>/
         library.pddl         the library after iteration i, as a PDDL domain
         candidates.json      every proposed operator: definition, provenance, repairs, b, s, verdict
@@ -58,6 +60,7 @@ from ada.core.domain import Vocabulary
 CONFIG = "config.json"
 CACHE = "llm-cache.sqlite"
 AUDIT = "audit.json"
+ORACLE = "oracle-plans.json"
 
 
 _dump = write_json
@@ -218,6 +221,11 @@ class RunDirectory:
     def cache_path(self) -> Path:
         return self.path / CACHE
 
+    @property
+    def oracle_path(self) -> Path:
+        """Where the simulated model's oracle keeps the plans it had to search for (PDDL worlds)."""
+        return self.path / ORACLE
+
     def exists(self) -> bool:
         return (self.path / CONFIG).exists()
 
@@ -248,13 +256,14 @@ class RunDirectory:
         _dump(self.path / CONFIG, {**config, "ada_version": __version__})
         return self
 
-    def remove_if_unstarted(self) -> bool:
+    def remove_if_unstarted(self, drop: tuple[str, ...] = ()) -> bool:
         """Delete a run directory that holds only what ``create`` and an empty cache wrote (a start
-        that failed before any answer); anything else is left alone. True if it was removed. A receipt
-        journal (``llm-cache.sqlite.pending.jsonl``) holds answers received, so its run is kept."""
+        that failed before any answer), and the files named in ``drop``; anything else is left alone.
+        True if it was removed. A receipt journal (``llm-cache.sqlite.pending.jsonl``) holds answers
+        received, so its run is kept."""
         if not self.path.is_dir():
             return False
-        allowed = {CONFIG, CACHE, CACHE + "-journal"}
+        allowed = {CONFIG, CACHE, CACHE + "-journal", *drop}
         names = {p.name for p in self.path.iterdir()}
         if not names <= allowed:
             return False

@@ -144,3 +144,13 @@ def test_operators_are_compared_by_their_effect_on_states():
     b = audit_operator(parse_operator("""(:action send_0 :parameters (?x - rover ?y - waypoint)
       :precondition (at ?x ?y) :effect (and (sent ?y) (available ?x)))"""), truth2.library, truth2.vocabulary)
     assert b.exact and not b.errors, b.errors
+    # the IPC run's case: the learned operator only re-adds the required (available ?x), the truth
+    # deletes and re-adds it: both leave it true
+    c = audit_operator(parse_operator("""(:action send_0 :parameters (?x - rover ?y - waypoint)
+      :precondition (and (available ?x) (at ?x ?y)) :effect (and (sent ?y) (available ?x)))"""),
+        truth.library, truth.vocabulary)
+    assert c.exact and not c.errors, c.errors
+    # an add that is not required stays an effect: learned adds (at ?x ?y) it does not require
+    d = audit_operator(parse_operator("""(:action send_0 :parameters (?x - rover ?y - waypoint)
+      :precondition (available ?x) :effect (and (sent ?y) (at ?x ?y)))"""), truth.library, truth.vocabulary)
+    assert not d.exact and d.errors

@@ -42,6 +42,10 @@ SMOKES = [
     # the learning run's planner work by outcome (Mining's default cassette run: 100 tasks solved)
     ("learning_cost.py", ["--smoke"], False,
      [r"^\| all \| \| [\d,]+ \| 100 / [\d,]+ \| [\d,]+ / [\d,]+ \| [\d,]+ / [\d,]+ \| 0 / 0 \| 0 / 0 \| 0 / 0 \| [\d,]+ \|$"]),
+    # no published completion would have been cut by ada's default max_tokens (the script exits 1 if one would)
+    ("completion_lengths.py", [], True,
+     [rf"^\| {step} \| \d+ \| \d+ \| \d+ \|$" for step in ("goal", "decompose", "operator")]
+     + [r"^\| mining \| operator \| \d+ \|"]),
     ("llm_seam_concurrency.py", ["--quick"], False,
      [r"^\s+8\s+[\d.]+\s+[\d.]+x\s.*\byes$", r"result: identical responses, cache, cassette and accounting"]),
 ]

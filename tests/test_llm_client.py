@@ -317,3 +317,19 @@ llm.answer_all(reqs)
     with SimulatedServer(sim) as srv:
         _, straight, _, _ = _run(srv, tmp_path, "straight", reqs, 1)
     assert cache_path.read_bytes() == straight
+
+
+def test_progress_within_a_batch_reports_each_answer_and_cache_hits_report_nothing(tmp_path):
+    sim = SimulatedBackend(toy_oracle(), seed=6)
+    reqs = _reqs(iterations=1, n=2)  # 3 requests x 2 samples = 6 backend calls (per-sample addressing)
+    seen: list[tuple[int, int, int]] = []
+    with SimulatedServer(sim) as srv:
+        llm = LLM(_backend(srv), cache=SqliteCache(tmp_path / "p.sqlite"), concurrency=4)
+        llm.on_answers = lambda *a: seen.append(a)
+        out = llm.answer_all(reqs)
+        assert seen[0] == (0, 6, 0) and [d for d, _, _ in seen] == list(range(7))
+        assert seen[-1][2] == sum(r.usage.completion_tokens for r in out) > 0
+        seen.clear()
+        llm.answer_all(reqs)  # every answer from the cache: no call, no progress
+        assert seen == []
+        llm.close()

@@ -16,6 +16,7 @@ from ada.audit import audit_run
 from ada.environments import environment_for, load_tasks
 from ada.envs.pddl import export_world, register_from_card, world_card, world_from_files
 from ada.errors import ConfigError
+from ada.pddl.check import ProblemMismatch
 from ada.learning import evaluate_library, learn_benchmark
 from ada.state import base_name
 
@@ -119,7 +120,7 @@ def test_glob_and_explicit_files_and_errors(files: Path):
     bad.mkdir()
     (bad / "p.pddl").write_text(PROBLEMS["p00.pddl"].replace("(at r0)", "(at k0)"))
     world_from_files(files / "keys.pddl", bad, name="pddl:keys-bad")
-    with pytest.raises(ConfigError, match="k0 is a key, not a room"):
+    with pytest.raises(ProblemMismatch, match=r"p.pddl: the problem does not fit the domain: .*k0 is a key, at expects a room"):
         load_tasks("pddl:keys-bad")
 
 

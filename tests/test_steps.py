@@ -8,7 +8,8 @@ import pytest
 from ada.core.domain import Library
 from ada.core.env import Task
 from ada.environments import LearningEnvironment
-from ada.errors import SimulatorError
+from ada.config import CompletionLimits
+from ada.errors import ConfigError, SimulatorError
 from ada.llm.types import ChatResponse, Completion, Provenance, Usage
 from ada.loop import AdaConfig
 from ada.lowlevel.toyworld import LIBRARY, VOCABULARY, corridor
@@ -118,6 +119,49 @@ def test_goal_requests_skip_supervised_tasks_and_goals_are_repaired():
     assert [g.to_pddl() for g in goals.goals("t0")] == ["(holding k1)"]
     assert goals.rejections("t0") and goals.rejections("t0")[0].startswith("repair")
     assert goals.goals("t1") == (TASKS[1].problem.goal,)  # the supervision itself
+
+
+def test_every_step_asks_a_bounded_completion_that_stops_at_the_prompts_end_marker():
+    """max_tokens per item asked (AdaConfig.completion) and the stop sequence <END> on every step."""
+    state = initial_state(env())
+    lim = CONFIG.completion
+    dec = decompose_requests(TASKS, state, env(), CONFIG, "m")
+    ops = operator_requests({"pick-up": [("k1", "c2")]}, state, env(), CONFIG, "m")
+    gls = goal_requests(TASKS, TASKS, state, env(), CONFIG, "m")
+    assert {r.max_tokens for r in dec} == {lim.decompose}
+    assert {r.max_tokens for r in ops} == {lim.operator * CONFIG.n_definitions}
+    assert {r.max_tokens for r in gls} == {lim.goal * CONFIG.n_goals}
+    assert all(r.stop == ("<END>",) for r in dec + ops + gls)
+    unbounded = CONFIG.updated(completion=CompletionLimits.unbounded())
+    assert {r.max_tokens for r in decompose_requests(TASKS, state, env(), unbounded, "m")} == {None}
+
+
+def test_a_completion_cut_at_its_limit_is_rejected_saying_so():
+    state = initial_state(env())
+    uses = {"pick-up": [("k1", "c2")]}
+    cut_pick = PICK[: len(PICK) // 2]  # the server stopped mid-definition
+    prov = Provenance("hand", "test")
+    resp = (ChatResponse("r0", (Completion(cut_pick, 0, "length"), Completion(PICK, 1)), Usage(), 0.0, prov),)
+    props = define_operators(uses, resp, state, env(), CONFIG)
+    rejected = [c for c in props if c.operator is None]
+    assert [c.name for c in props if c.operator is not None] == ["pick-up_0"]  # the whole one is read
+    assert len(rejected) == 1 and rejected[0].reason.startswith("parse-error") and "cut at its max_tokens" in rejected[0].reason
+    # the same text, not cut by the server: rejected, with no word of a cut
+    resp = (ChatResponse("r0", (Completion(cut_pick, 0), Completion(PICK, 1)), Usage(), 0.0, prov),)
+    assert all("cut at" not in c.reason for c in define_operators(uses, resp, state, env(), CONFIG))
+    goals = propose_goals(TASKS[:1], TASKS[:1], (ChatResponse("r", (Completion("(holding", 0, "length"),), Usage(), 0.0,
+                                                                   prov),), env(), CONFIG.updated(supervised_ids=()))
+    assert goals.rejections("t0") and "cut at its max_tokens" in goals.rejections("t0")[0]
+
+
+def test_completion_limits_from_the_command_line_spec():
+    assert CompletionLimits.from_spec("none") == CompletionLimits.unbounded()
+    c = CompletionLimits.from_spec("operator=4000, goal=none")
+    assert (c.goal, c.decompose, c.operator) == (None, CompletionLimits().decompose, 4000)
+    assert CompletionLimits.from_spec(c.to_spec()) == c
+    for bad in ("operator", "plan=3", "goal=0", "goal=-1", "", "goal=many"):
+        with pytest.raises(ConfigError, match="--max-tokens"):
+            CompletionLimits.from_spec(bad)
 
 
 # -- 4. plan and 5. execute ------------------------------------------------------------------------

@@ -9,7 +9,8 @@ variables as placeholders) and with its free variables as arguments, so that it 
 parameter mapping exactly like a literal.
 
 Effects are compared by what they do to a state (``state_effects``): a delete of an atom the
-operator also adds is no effect, and neither is that add when the precondition requires the atom.
+operator also adds is no effect, and so is an add of an atom the precondition requires.
+
 
 Two things are set aside rather than compared as literals:
 
@@ -217,15 +218,15 @@ def normalize(op: Operator, vocabulary: Vocabulary, *, type_predicates: Iterable
 
 def state_effects(op: Operator, pre: Iterable[Item] = ()) -> tuple[frozenset[Item], frozenset[Item]]:
     """The add and delete items of ``op`` by what they do to a state (PDDL: delete, then add): an
-    atom both deleted and added stays true, so its delete is no effect; if the precondition also
-    requires it true, its add is none either (IPC rovers' ``communicate_*`` delete and re-add
-    ``(available ?r)``, which they require: the same operator as one that leaves it alone)."""
+    atom both deleted and added stays true, so its delete is no effect; an atom the precondition
+    requires true is true already, so adding it is no effect, deleted or not (IPC rovers'
+    ``communicate_*`` delete and re-add ``(available ?r)``, which they require: the same operator as
+    one that leaves it alone, or that only re-adds it)."""
     added = {(e.atom.predicate, e.atom.args) for e in op.effects if e.positive}
+    deleted = {(e.atom.predicate, e.atom.args) for e in op.effects if not e.positive}
     required = {(i.key, i.args) for i in pre if i.positive and not i.complex}
-    add = frozenset(Item(p, a, True) for p, a in added if (p, a) not in required
-                    or all(not (e.atom.predicate == p and e.atom.args == a) for e in op.effects if not e.positive))
-    delete = frozenset(Item(e.atom.predicate, e.atom.args, False) for e in op.effects
-                       if not e.positive and (e.atom.predicate, e.atom.args) not in added)
+    add = frozenset(Item(p, a, True) for p, a in added - required)
+    delete = frozenset(Item(p, a, False) for p, a in deleted - added)
     return add, delete
 
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 import contextlib
 import logging
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 from ada.errors import ConfigError, LLMError
 from ada.llm.accounting import Accountant, Budget, UsageSummary
@@ -97,6 +97,10 @@ class LLM:
         self._gate = BudgetGate(budget, self.accountant)
         self.concurrency = concurrency
         self.recorder = recorder
+        self.on_answers: Callable[[int, int, int], None] | None = None
+        """Progress within a batch, for a display (never part of a result): ``(calls answered, calls in
+        the batch, completion tokens received)`` — ``(0, N, 0)`` when a batch that must call the
+        backend N times starts, then after each answer; called in the caller's thread."""
 
     @property
     def budget(self) -> Budget | None:
@@ -232,6 +236,9 @@ class LLM:
             req, ks = asks[a]
             held[u] = self._gate.reserve(req, [ks[j] for j in js])
 
+        progress = self.on_answers
+        counts = [0, 0]  # calls answered, completion tokens received
+
         def received(u: int, replies: list[SampleReply]) -> None:
             a, js = units[u]
             req, ks = asks[a]
@@ -240,11 +247,17 @@ class LLM:
             if cache is not None:
                 for j, reply in zip(js, replies):
                     cache.stage(keys[a][j], req, reply)
+            if progress is not None:
+                counts[0] += 1
+                counts[1] += sum(r.usage.completion_tokens for r in replies)
+                progress(counts[0], len(units), counts[1])
 
         def failed(u: int, _err: BaseException) -> None:
             if u in held:
                 self._gate.release(held.pop(u))
 
+        if progress is not None and units:
+            progress(0, len(units), 0)
         try:
             outcome = run_bounded(len(units), unit_call, concurrency=conc, admit=admit, received=received, failed=failed)
         except BaseException:  # interrupted: what arrived is journaled; nothing stays held

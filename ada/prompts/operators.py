@@ -117,10 +117,12 @@ def build_operator_messages(
 
 @dataclass(frozen=True, slots=True)
 class BlockError:
-    """A ``(:action ...)`` block that could not be read: its index in the completion and the error."""
+    """A ``(:action ...)`` block that could not be read: its index in the completion and the error
+    (and, when several completions were parsed together, the index of the one it came from)."""
 
     index: int
     error: ParseError
+    completion: int = 0
 
     def __str__(self) -> str:
         return f"block {self.index}: {self.error}"
@@ -182,7 +184,7 @@ def _parse_texts(
         for e in errs:
             kind = TRUNCATED if "unbalanced" in e.error.message else PARSE_ERROR
             issues.append(ParseIssue(kind, f"completion {t_index}, block {e.index}: {e.error}"))
-        errors.extend(BlockError(n_blocks + e.index, e.error) for e in errs)
+        errors.extend(BlockError(n_blocks + e.index, e.error, t_index) for e in errs)
         n_blocks += len(ops) + len(errs)
         if not ops and not errs:
             issues.append(ParseIssue(NO_BLOCK, f"completion {t_index}: no (:action ...) block"))

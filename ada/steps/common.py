@@ -1,4 +1,5 @@
-"""What several steps share: seeded randomness, the pending tasks, the goal-supervised tasks."""
+"""What several steps share: seeded randomness, the pending tasks, the goal-supervised tasks, the
+stop sequence of every request."""
 
 from __future__ import annotations
 
@@ -8,7 +9,15 @@ from typing import Sequence
 
 from ada.core.env import Task
 from ada.prompts import supervised_goal_examples
+from ada.prompts.text import END_MARKER
 from ada.state import LearnerState
+
+STOP: tuple[str, ...] = (END_MARKER,)
+"""Every LLM step's stop sequence: the prompts end each few-shot answer with ``<END>``, so a model
+that follows them stops there (the server then omits the marker; the parsers need none)."""
+
+CUT_NOTE = " (the completion was cut at its max_tokens: finish_reason=length)"
+"""Added to the rejection reason of what could not be read in a completion cut at its limit."""
 
 
 def rng_for(seed: int, *parts: object) -> random.Random:

@@ -26,7 +26,7 @@ from ada.prompts import (
     sample_examples,
 )
 from ada.state import LearnerState, base_name
-from ada.steps.common import rng_for
+from ada.steps.common import STOP, rng_for
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,6 +62,7 @@ def decompose_requests(pending: Sequence[Task], state: LearnerState, env, config
         examples = tuple(made) + sample_examples(pool, config.n_solved_examples, rng_for(config.seed, it, "decompose", t.id))
         msgs = build_decompose_messages(t.language, t.problem, examples, spec=env.state_spec)
         out.append(ChatRequest(model=model, messages=msgs, temperature=config.temperature, n=config.n_plan_samples,
+                               max_tokens=config.completion.max_tokens("decompose"), stop=STOP,
                                tag=RequestTag("decompose", t.id, it)))
     return tuple(out)
 

@@ -17,6 +17,7 @@ from ada.llm.types import ChatRequest, ChatResponse, RequestTag
 from ada.prompts import build_operator_messages, distinct_definitions, parse_operator_completions
 from ada.repair import repair_operator
 from ada.state import Candidate, LearnerState
+from ada.steps.common import CUT_NOTE, STOP
 
 
 def example_operators(state: LearnerState, env) -> tuple[Operator, ...]:
@@ -31,6 +32,7 @@ def operator_requests(uses: Mapping[str, Sequence[tuple[str, ...]]], state: Lear
     examples = example_operators(state, env)
     return tuple(
         ChatRequest(model=model, temperature=config.temperature, n=config.operator_completions,
+                    max_tokens=config.completion.max_tokens("operator", config.n_definitions), stop=STOP,
                     tag=RequestTag("operator", name, state.iteration),
                     messages=build_operator_messages(name, list(u), env.vocabulary, examples,
                                                      n_definitions=config.n_definitions, max_usages=config.max_usages))
@@ -56,21 +58,26 @@ def define_operators(uses: Mapping[str, Sequence[tuple[str, ...]]], responses: S
     taken = {c.name for c in state.candidates} | set(state.library.names())
     out: list[Candidate] = []
     for name, resp in zip(uses, responses, strict=True):
-        texts = [c.text for c in resp.completions if c.finish_reason != "no_proposal"]
-        out.extend(define_one(name, texts, env, config, state.iteration, taken, resp.provenance.source))
+        answered = [c for c in resp.completions if c.finish_reason != "no_proposal"]
+        cut = frozenset(i for i, c in enumerate(answered) if c.finish_reason == "length")
+        out.extend(define_one(name, [c.text for c in answered], env, config, state.iteration, taken,
+                              resp.provenance.source, cut=cut))
     return tuple(out)
 
 
-def define_one(name: str, texts: list[str], env, config, it: int, taken: set[str], source: str) -> list[Candidate]:
-    """Parse, repair and de-duplicate the definitions of ``name``; rejected ones are kept as records."""
+def define_one(name: str, texts: list[str], env, config, it: int, taken: set[str], source: str,
+               cut: frozenset[int] = frozenset()) -> list[Candidate]:
+    """Parse, repair and de-duplicate the definitions of ``name``; rejected ones are kept as records.
+    ``cut``: the indices of the texts that ended at their ``max_tokens`` (their unreadable blocks
+    say so)."""
     out: list[Candidate] = []
     if not texts:
         return [Candidate(f"{name}#it{it}", name, it, None, "rejected", "no-proposal: the LLM gave no completion",
                           source=source)]
     parsed = parse_operator_completions(texts, name, max_definitions=None)
     for err in parsed.errors:
-        out.append(Candidate(f"{name}#it{it}.block{err.index}", name, it, None, "rejected", f"parse-error: {err.error}",
-                             source=source))
+        out.append(Candidate(f"{name}#it{it}.block{err.index}", name, it, None, "rejected",
+                             f"parse-error: {err.error}" + (CUT_NOTE if err.completion in cut else ""), source=source))
     if not parsed.definitions and not parsed.errors:
         out.append(Candidate(f"{name}#it{it}", name, it, None, "rejected",
                              "no-definition: the completion held no (:action ...) block", source=source))

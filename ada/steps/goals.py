@@ -19,7 +19,7 @@ from ada.llm.types import ChatRequest, ChatResponse, RequestTag
 from ada.prompts import GoalExample, build_goal_messages, formula_key, parse_goal_completion
 from ada.repair import repair_goal
 from ada.state import LearnerState
-from ada.steps.common import rng_for, supervised_tasks
+from ada.steps.common import CUT_NOTE, STOP, rng_for, supervised_tasks
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,6 +55,7 @@ def goal_request(task: Task, env, examples: Sequence[GoalExample], config, model
     msgs = build_goal_messages(task.language, task.problem, env.vocabulary, examples, n_goals=config.n_goals,
                                spec=env.state_spec)
     return ChatRequest(model=model, messages=msgs, temperature=config.temperature, n=n,
+                       max_tokens=config.completion.max_tokens("goal", config.n_goals), stop=STOP,
                        tag=RequestTag("goal", task.id, iteration))
 
 
@@ -66,19 +67,21 @@ def goal_requests(pending: Sequence[Task], tasks: Sequence[Task], state: Learner
                  for t in asked(pending, tasks, config))
 
 
-def repaired_goals(texts: Sequence[str], task: Task, env, n_goals: int) -> tuple[tuple[Formula, ...], tuple[str, ...]]:
-    """(distinct repaired goals, rejection reasons) from the completions' texts."""
+def repaired_goals(texts: Sequence[str], task: Task, env, n_goals: int,
+                   cut: frozenset[int] = frozenset()) -> tuple[tuple[Formula, ...], tuple[str, ...]]:
+    """(distinct repaired goals, rejection reasons) from the completions' texts (``cut``: the indices
+    of those that ended at their ``max_tokens``; a cut one holding no goal says so)."""
     seen: dict[str, Formula] = {}
     rejections: list[str] = []
     objects = {o.name: o.type for o in task.problem.objects}
     placeholders = dict(getattr(env, "goal_placeholders", ()))
-    for text in texts:
+    for i, text in enumerate(texts):
         if not text.strip():
             rejections.append("no-proposal: empty completion")
             continue
         gp = parse_goal_completion(text, max_goals=n_goals)
         if not gp.goals:
-            rejections.append("parse-error: no goal formula in the completion")
+            rejections.append("parse-error: no goal formula in the completion" + (CUT_NOTE if i in cut else ""))
         for g in gp.goals:
             r = repair_goal(g, env.vocabulary, objects, placeholders=placeholders)
             if r.goal is None:
@@ -97,7 +100,9 @@ def propose_goals(pending: Sequence[Task], tasks: Sequence[Task], responses: Seq
         if t.id not in answers:  # goal-supervised: its goal is the supervision
             out.append((t.id, (t.problem.goal,), ()))
             continue
-        goals, rejections = repaired_goals([c.text for c in answers[t.id].completions], t, env, config.n_goals)
+        completions = answers[t.id].completions
+        goals, rejections = repaired_goals([c.text for c in completions], t, env, config.n_goals,
+                                           frozenset(i for i, c in enumerate(completions) if c.finish_reason == "length"))
         out.append((t.id, goals, rejections))
     return CandidateGoals(tuple(out))
 

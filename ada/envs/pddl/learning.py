@@ -81,7 +81,8 @@ def register_world(world: PDDLWorld, *, aliases: Sequence[str] = ()) -> Benchmar
         name=world.name, family=FAMILY,
         environment=lambda **kw: world.environment(**kw),
         tasks=lambda *, source="generated", data_root=None, splits=("train",), seed=0: world.tasks(seed=seed, splits=splits),
-        oracle=lambda tasks, **_: pddl_oracle(world, tasks),
+        oracle=lambda tasks, store=None, on_progress=None, **_: pddl_oracle(world, tasks, store=store,
+                                                                              on_progress=on_progress),
         sources=world.sources, aliases=tuple(aliases),
         description=world.description,
         config_defaults=dict(CONFIG_DEFAULTS),
@@ -194,7 +195,8 @@ def register_pddl_world(
     dpath = Path(domain_path)
     if not dpath.is_file():
         raise ConfigError(f"domain file not found: {dpath}")
-    domain = read_domain(read_text(dpath, "domain file"), source=str(dpath))
+    domain_text = read_text(dpath, "domain file")
+    domain = read_domain(domain_text, source=str(dpath))
     lang_file = Path(language) if language is not None else language_path(dpath)
     if language is not None and not lang_file.is_file():
         raise ConfigError(f"language file not found: {lang_file}")
@@ -221,7 +223,7 @@ def register_pddl_world(
                        else parameter_semantics(domain, [w.problem for w in fixed if w.split == "train"]))
     from ada.pddl.costs import COST_NOTE, mentions_action_costs
 
-    if mentions_action_costs(read_text(dpath, "domain file")):
+    if mentions_action_costs(domain_text):
         notes = (*notes, COST_NOTE)
     world = PDDLWorld(
         name=world_name, domain=domain, given=tuple(given), problems=lambda seed: fixed, language=lang,

@@ -37,10 +37,10 @@ from typing import Any, Callable, Sequence
 
 from ada.core.domain import Domain, Library, Vocabulary
 from ada.core.env import Task
-from ada.core.formula import And, Atom
+from ada.core.formula import And
 from ada.core.problem import PlanStep, Problem
 from ada.envs.base import LearningEnvironment
-from ada.envs.pddl.simulator import PDDLSimulator, static_predicates, typed_objects
+from ada.envs.pddl.simulator import PDDLSimulator, static_predicates
 from ada.envs.pddl.verbalise import Language, Verbaliser
 from ada.errors import ConfigError
 from ada.planning.base import Planner
@@ -249,38 +249,15 @@ def check_domain(domain: Domain, given: Sequence[str]) -> None:
 
 
 def check_problem(domain: Domain, problem: Problem, source: str = "") -> None:
-    """A ``ConfigError`` naming the problem when it does not fit the domain: another domain name,
-    undeclared types, unknown or mis-typed predicates, objects in the goal that do not exist."""
-    where = source or problem.name
-    vocab = domain.vocabulary
-    if problem.domain_name and problem.domain_name.lower() != domain.name.lower():
-        raise ConfigError(f"{where}: the problem is for domain {problem.domain_name!r}, not {domain.name!r}")
-    declared = set(vocab.type_names()) | {"object"}
-    for o in problem.objects:
-        if o.type not in declared:
-            raise ConfigError(f"{where}: object {o.name} has type {o.type!r}, which the domain does not declare")
-    objects = typed_objects(domain, problem)
+    """A ``ProblemMismatch`` naming the problem and everything in it that does not fit the domain
+    (``ada.pddl.check.check_problem``, the check every planner path makes): object types, the
+    predicates, arities, objects and types of every initial fact and goal atom. Another domain name
+    is no error (planners ignore it, as ``ada plan`` does)."""
+    from ada.pddl.check import ProblemMismatch, check_problem as issues_of
 
-    def check_atom(a: Atom, what: str) -> None:
-        if a.predicate == "=":
-            return
-        p = vocab.predicate(a.predicate)
-        if p is None:
-            raise ConfigError(f"{where}: {what} {a.to_pddl()} uses predicate {a.predicate!r}, which the domain does not declare")
-        if p.arity != len(a.args):
-            raise ConfigError(f"{where}: {what} {a.to_pddl()}: {p.name} takes {p.arity} arguments")
-        for t, arg in zip(p.types, a.args):
-            if arg.startswith("?"):
-                continue
-            if arg not in objects:
-                raise ConfigError(f"{where}: {what} {a.to_pddl()} names {arg!r}, which is not an object or constant")
-            if not (objects[arg] == t or vocab.is_subtype(objects[arg], t)):
-                raise ConfigError(f"{where}: {what} {a.to_pddl()}: {arg} is a {objects[arg]}, not a {t}")
-
-    for a in sorted(problem.init):
-        check_atom(a, "initial fact")
-    for a in problem.goal.atoms():
-        check_atom(a, "goal atom")
+    errors = tuple(i for i in issues_of(domain, problem) if not i.warning)
+    if errors:
+        raise ProblemMismatch(errors, source or problem.name)
 
 
 __all__ = ["ARITY_SLACK", "LEARNING_BUDGET", "LOW_LEVEL_BUDGET", "PDDLWorld", "WorldProblem", "check_domain",
