@@ -146,7 +146,11 @@ def llm_slug(llm: str) -> str:
 
 def expand_cells(config: ExperimentConfig) -> tuple[CellSpec, ...]:
     """All cells of the experiment, in Table 1 order (system, benchmark, LLM, seed); dependencies
-    before the cells that need them."""
+    before the cells that need them. A file with ``llm = "command-line"`` must first get its LLM
+    (``ada.experiments.override.with_llm``)."""
+    from ada.experiments.override import require_llm
+
+    require_llm(config)
     cells: list[CellSpec] = []
     for system in config.systems:
         for bench in config.benchmarks:

@@ -2,6 +2,7 @@
 ``app.add_typer(experiment_app, name="experiment")`` and ``app.command("report")(report_command)``.
 
     ada experiment run experiments/table1-offline.toml [--out DIR] [--workers N] [--engine local|dask|sequential]
+    ada experiment run experiments/table1-live.toml --llm openai:gpt-4o-mini --dry-run   # cells, requests, tokens, $, time
     ada experiment cells experiments/table1-offline.toml        # list the cells and whether they are cached
     ada experiment compare DIR_A DIR_B                          # the cells two runs share: byte-identical?
     ada report runs/experiments/table1-offline --out docs/table1.md
@@ -16,6 +17,7 @@ from typing import Optional
 import typer
 
 from ada.errors import AdaError
+from ada.experiments.dry_run import DEFAULT_LATENCY_SECONDS
 from ada.io import read_text
 
 experiment_app = typer.Typer(name="experiment", help="Declarative experiments (Table 1) with a cached, parallel runner.",
@@ -35,11 +37,32 @@ def run_command(
     engine: Optional[str] = typer.Option(None, "--engine", "-e", help="local | sequential | dask (default: the config's)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="dask: address of an existing scheduler."),
     report: Optional[Path] = typer.Option(None, "--report", help="Also write the report here (Markdown; HTML and PNGs next to it)."),
+    llm: Optional[str] = typer.Option(None, "--llm", help="Every cell asks this LLM spec (e.g. openai:gpt-4o-mini, "
+                                                          "openai:MODEL@http://127.0.0.1:8080/v1); refused for a file "
+                                                          "whose [[cell]] tables name their own llm. Default --out: "
+                                                          "runs/experiments/NAME-<spec slug>."),
+    llm_concurrency: Optional[int] = typer.Option(None, "--llm-concurrency", min=1, help="LLM requests in flight per "
+                                                  "batch in every cell (default 8; the results are the same at any value)."),
+    dry_run: bool = typer.Option(False, "--dry-run", help="Print the cells, each one's expected LLM requests, tokens, "
+                                                          "dollars and wall time, and stop: no request, nothing written."),
+    assume_latency: float = typer.Option(DEFAULT_LATENCY_SECONDS, "--assume-latency", min=0.0,
+                                         help="--dry-run: assumed wall seconds per LLM request."),
+    prices: Optional[Path] = typer.Option(None, "--prices", help="--dry-run: a price table (JSON/TOML, ada.llm.prices) "
+                                                                 "merged over the defaults."),
+    estimate_from: Optional[list[Path]] = typer.Option(None, "--estimate-from", help="--dry-run: recorded experiment "
+                                                       "directories (or `export-figures` files) whose cells give the "
+                                                       "figures (default runs/experiments/table1-offline, else "
+                                                       "experiments/table1-offline.figures.json); repeatable, first "
+                                                       "match wins."),
 ) -> None:
     """Run (or resume) an experiment: finished cells come from the cache, the others run in parallel."""
     from ada.experiments.config import load_config
+    from ada.experiments.override import apply_llm, out_for
     from ada.experiments.runner import run_experiment
 
+    if dry_run:
+        _dry_run(config, llm, out, workers, llm_concurrency, assume_latency, prices, estimate_from)
+        return
     t0 = time.perf_counter()
 
     def on_event(kind, cell, result=None, **_):
@@ -52,9 +75,10 @@ def run_command(
             typer.echo(f"[{t:7.1f}s] done    {cell.id}: {_describe(result)}")
 
     try:
-        cfg = load_config(config)
-        outcome = run_experiment(cfg, out, workers=workers, engine=engine, scheduler=scheduler,
-                                 config_text=read_text(config, "experiment file"), on_event=on_event)
+        cfg = apply_llm(load_config(config), llm)
+        outcome = run_experiment(cfg, out if out is not None or llm is None else out_for(cfg, llm), workers=workers,
+                                 engine=engine, scheduler=scheduler, config_text=read_text(config, "experiment file"),
+                                 on_event=on_event, llm_concurrency=llm_concurrency)
     except AdaError as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None
@@ -67,6 +91,56 @@ def run_command(
         _write(outcome.path, report, plots=True, inline="auto")
     if outcome.errors:
         raise typer.Exit(1)
+
+
+def _dry_run(config: Path, llm: Optional[str], out: Optional[Path], workers: Optional[int],
+             llm_concurrency: Optional[int], latency: float, prices: Optional[Path],
+             estimate_from: Optional[list[Path]]) -> None:
+    """``--dry-run``: the estimate (``ada.experiments.dry_run``); builds no backend, writes nothing."""
+    from ada.experiments.cells import expand_cells
+    from ada.experiments.config import load_config
+    from ada.experiments.dry_run import plan_dry_run
+    from ada.experiments.estimate import DEFAULT_RECORDED, load_recorded
+    from ada.experiments.override import apply_llm, out_for
+
+    try:
+        cfg = apply_llm(load_config(config), llm)
+        cells = expand_cells(cfg)
+        dirs = list(estimate_from) if estimate_from else list(DEFAULT_RECORDED)
+        recorded = [r for r in (load_recorded(d) for d in dirs) if r is not None]
+        if estimate_from and len(recorded) < len(dirs):
+            bad = [str(d) for d in dirs if load_recorded(d) is None]
+            typer.echo(f"error: --estimate-from: no experiment directory or figures file at {', '.join(bad)}", err=True)
+            raise typer.Exit(2)
+        if not estimate_from:
+            recorded = recorded[:1]  # the local run if there is one, else the exported figures
+        spec = ", ".join(dict.fromkeys(c.llm for c in cells))
+        plan = plan_dry_run(cfg.name, spec, cells, out if out is not None else out_for(cfg, llm), recorded,
+                            prices=prices, concurrency=llm_concurrency, latency=latency,
+                            workers=workers or cfg.workers)
+    except AdaError as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from None
+    typer.echo(plan.render())
+
+
+@experiment_app.command("export-figures")
+def export_figures_command(
+    run_dir: Path = typer.Argument(..., help="Experiment directory (written by `ada experiment run`)."),
+    out: Path = typer.Option(..., "--out", "-o", help="JSON file (e.g. experiments/table1-offline.figures.json)."),
+) -> None:
+    """Write the per-cell LLM calls, tokens and wall seconds of an experiment's finished cells — what
+    `ada experiment run --dry-run` estimates from — to a JSON file that stands in for the directory."""
+    from ada.experiments.estimate import export_recorded, load_recorded
+    from ada.experiments.store import ExperimentDir, dump_json
+
+    run = load_recorded(run_dir) if run_dir.is_dir() else None
+    if run is None:
+        typer.echo(f"error: no experiment directory at {run_dir}", err=True)
+        raise typer.Exit(2)
+    code = ExperimentDir(run_dir).manifest().get("code_version", "")
+    dump_json(out, export_recorded(run, code_version=code))
+    typer.echo(f"wrote {out}: {len(run.results)} finished cells of {run.name} (code {code})")
 
 
 @experiment_app.command("check-report")
@@ -134,22 +208,23 @@ def compare_command(
 def cells_command(
     config: Path = typer.Argument(..., help="Experiment TOML file."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Experiment directory (default runs/experiments/NAME)."),
+    llm: Optional[str] = typer.Option(None, "--llm", help="Every cell asks this LLM spec (as for `ada experiment run`)."),
 ) -> None:
     """List the experiment's cells, their cache keys and whether a result is cached."""
     from ada.experiments.cells import cell_keys, expand_cells
     from ada.experiments.config import load_config
-    from ada.experiments.runner import default_out
+    from ada.experiments.override import apply_llm, out_for
     from ada.experiments.store import ExperimentDir
     from ada.experiments.version import code_version
 
     try:
-        cfg = load_config(config)
+        cfg = apply_llm(load_config(config), llm)
         cells = expand_cells(cfg)
     except AdaError as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None
     keys = cell_keys(cells, code_version())
-    store = ExperimentDir(out if out is not None else default_out(cfg))
+    store = ExperimentDir(out if out is not None else out_for(cfg, llm))
     for c in cells:
         r = store.load_result(c.id, keys[c.id])
         state = "cached" if r is not None else "to run"

@@ -9,7 +9,8 @@
     benchmarks = ["mining", "crafting", "compositional", "alfred"]
     seeds = [0, 1, 2]                # replications (default [0])
     iterations = 2                   # learning iterations / baseline rounds (default 2)
-    llm = "simulated"                # or a list; "published", "simulated[?...]", "cassette", any make_llm spec
+    llm = "simulated"                # or a list; "published", "simulated[?...]", "cassette", any make_llm spec;
+                                     # "command-line": the spec given with --llm (ada.experiments.override)
     limit = 5                        # optional: only the first N tasks of every benchmark
     source = "reference"             # tasks: the authors' datasets, or "generated" (ours, no data needed)
     engine = "local"                 # local (processes) | sequential | dask | ray
@@ -63,6 +64,11 @@ DATASETS = {
 defaults to crafting-exists, the dataset of the authors' published Crafting run."""
 
 ENGINES = ("local", "sequential", "dask", "ray")
+
+LLM_FROM_COMMAND_LINE = "command-line"
+"""``[experiment] llm = "command-line"``: every cell asks the LLM given with ``ada experiment run
+FILE --llm SPEC`` (``ada.experiments.override``); such a file runs only with ``--llm``, and no
+``[[cell]]`` of it may name its own LLM source."""
 SOURCES = ("reference", "generated")
 
 _NAME = re.compile(r"^[A-Za-z0-9._-]+$")
@@ -243,7 +249,20 @@ class ExperimentConfig(Settings):
             if c.benchmark != "*" and c.benchmark not in self.benchmarks:
                 raise ExperimentConfigError(f"cell[{i}].benchmark", f"{c.benchmark!r} is not in experiment.benchmarks "
                                                                    f"({', '.join(self.benchmarks)})")
+        if LLM_FROM_COMMAND_LINE in self.llm and len(self.llm) > 1:
+            raise ExperimentConfigError("llm", f"{LLM_FROM_COMMAND_LINE!r} (the LLM given with --llm) must be the "
+                                               f"only LLM source")
+        for i, c in enumerate(self.cells):
+            if c.llm is not None and (LLM_FROM_COMMAND_LINE in self.llm or LLM_FROM_COMMAND_LINE in c.llm):
+                raise ExperimentConfigError(f"cell[{i}].llm", f"every cell of an experiment with llm = "
+                                                             f"{LLM_FROM_COMMAND_LINE!r} asks the LLM given with "
+                                                             f"--llm: a [[cell]] table may not name one")
         return self
+
+    @property
+    def llm_from_command_line(self) -> bool:
+        """True if the cells ask the LLM given with ``--llm`` (``llm = "command-line"``)."""
+        return self.llm == (LLM_FROM_COMMAND_LINE,)
 
     def to_dict(self) -> dict:
         def ov(c: CellOverride) -> dict:
@@ -365,7 +384,7 @@ def datasets_for(benchmark: str) -> tuple[str, ...]:
 
 
 __all__ = [
-    "BENCHMARKS", "CellOverride", "DATASETS", "ENGINES", "ExperimentConfig", "ExperimentConfigError", "SOURCES",
+    "BENCHMARKS", "CellOverride", "DATASETS", "ENGINES", "ExperimentConfig", "ExperimentConfigError", "LLM_FROM_COMMAND_LINE", "SOURCES",
     "SYSTEMS", "SYSTEM_ALIASES", "benchmark_name", "datasets_for", "load_config", "parse_config",
     "parse_config_text", "system_name",
 ]

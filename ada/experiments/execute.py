@@ -53,9 +53,11 @@ def _base(cell: CellSpec, key: str, **kw) -> CellResult:
 
 
 def run_cell(cell: CellSpec, key: str, cell_dir: str | os.PathLike,
-             dependencies: Mapping[str, str | os.PathLike] | None = None) -> CellResult:
+             dependencies: Mapping[str, str | os.PathLike] | None = None, *,
+             llm_concurrency: int | None = None) -> CellResult:
     """Compute one cell's result (writes only inside ``cell_dir``). ``dependencies``: id -> folder
-    of each cell in ``cell.depends`` (with its ``result.json``)."""
+    of each cell in ``cell.depends`` (with its ``result.json``). ``llm_concurrency``: LLM requests
+    in flight per batch (None: the client's default); it changes no answer, so no result."""
     cell_dir = Path(cell_dir)
     cell_dir.mkdir(parents=True, exist_ok=True)
     why = environment_available(cell.dataset)
@@ -68,8 +70,8 @@ def run_cell(cell: CellSpec, key: str, cell_dir: str | os.PathLike,
     if cell.is_derived:
         return _run_union(cell, key, cell_dir, dict(dependencies or {}))
     if cell.system == "ada":
-        return _run_ada(cell, key, cell_dir)
-    return _run_baseline(cell, key, cell_dir)
+        return _run_ada(cell, key, cell_dir, llm_concurrency)
+    return _run_baseline(cell, key, cell_dir, llm_concurrency)
 
 
 def _estimated(kind: str) -> bool:
@@ -77,8 +79,8 @@ def _estimated(kind: str) -> bool:
     return kind in ("published", "simulated")
 
 
-def _run_ada(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
-    from ada.learning import learn_benchmark
+def _run_ada(cell: CellSpec, key: str, cell_dir: Path, llm_concurrency: int | None = None) -> CellResult:
+    from ada.learning import LLMOptions, learn_benchmark
     from ada.runs import RunDirectory
 
     run_path = cell_dir / "run"
@@ -90,7 +92,8 @@ def _run_ada(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
     if resume:
         kwargs["iterations"] = cell.iterations
     # one process per cell: the experiment's engine already runs cells side by side
-    state, setup = learn_benchmark(cell.dataset, run_path, resume=resume, workers=1, **kwargs)
+    state, setup = learn_benchmark(cell.dataset, run_path, resume=resume, workers=1,
+                                   llm_options=LLMOptions(concurrency=llm_concurrency), **kwargs)
     curve = tuple(point_from_summary(s) for s in state.history)
     return _base(
         cell, key, status="ok", llm_kind=cell.llm_kind, llm_label=setup.llm_label, simulated=setup.simulated,
@@ -227,7 +230,7 @@ def baseline_config(cell: CellSpec, replay_config=None):
     return BaselineConfig.from_ada(ada, iterations=cell.iterations, seed=cell.seed)
 
 
-def _run_baseline(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
+def _run_baseline(cell: CellSpec, key: str, cell_dir: Path, llm_concurrency: int | None = None) -> CellResult:
     from ada.baselines import make_baseline_llm, run_baseline
     from ada.environments import environment_for, load_tasks
 
@@ -248,7 +251,8 @@ def _run_baseline(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
     station = True if station is None else station
     run_tasks = tasks[: cell.limit] if cell.limit else tasks
     env = environment_for(cell.dataset, check_station=station)
-    llm = make_baseline_llm(spec, run_tasks, check_station=station)
+    llm = make_baseline_llm(spec, run_tasks, check_station=station,
+                            **({} if llm_concurrency is None else {"concurrency": llm_concurrency}))
     try:
         result = run_baseline(BASELINE_NAMES[cell.system], run_tasks, env, llm, config)
     finally:
@@ -282,7 +286,8 @@ def _run_baseline(cell: CellSpec, key: str, cell_dir: Path) -> CellResult:
 # ----------------------------------------------------------------------------- the engines' entry point
 
 
-def execute_cell(cell: dict, key: str, exp_dir: str, dependencies: dict[str, str]) -> dict:
+def execute_cell(cell: dict, key: str, exp_dir: str, dependencies: dict[str, str],
+                 llm_concurrency: int | None = None) -> dict:
     """Run a cell in a worker (local process, Dask worker or in-process) and store its result in the
     experiment directory; returns ``CellResult.to_dict()``. Failures become ``error`` results (not
     cached: the next run tries again); the run goes on."""
@@ -291,7 +296,8 @@ def execute_cell(cell: dict, key: str, exp_dir: str, dependencies: dict[str, str
     d = store.cell_dir(spec.id, key)
     t0 = time.perf_counter()
     try:
-        result = run_cell(spec, key, d, {k: store.path / v for k, v in dependencies.items()})
+        result = run_cell(spec, key, d, {k: store.path / v for k, v in dependencies.items()},
+                          llm_concurrency=llm_concurrency)
     except (AdaError, OSError, ValueError, KeyError, RuntimeError) as e:
         result = _base(spec, key, status="error", llm_kind=spec.llm_kind, llm_label=spec.llm, simulated=False,
                        reason=f"{type(e).__name__}: {e}")

@@ -46,10 +46,12 @@ def default_out(config: ExperimentConfig) -> Path:
 def run_experiment(
     config: ExperimentConfig, out: str | os.PathLike | None = None, *, workers: int | None = None,
     engine: str | None = None, scheduler: str | None = None, config_text: str | None = None,
-    on_event: Callable[..., None] = lambda *a, **k: None,
+    on_event: Callable[..., None] = lambda *a, **k: None, llm_concurrency: int | None = None,
 ) -> ExperimentOutcome:
     """Run (or resume) the experiment. ``on_event(kind, cell=, result=, ...)`` with kinds
-    ``cached``, ``start``, ``done``. Engine and workers default to the config's."""
+    ``cached``, ``start``, ``done``. Engine and workers default to the config's.
+    ``llm_concurrency``: LLM requests in flight per batch in every cell (None: the client's
+    default, 8); not part of any cell's key (the answers and files are the same at any value)."""
     t0 = time.perf_counter()
     started = time.strftime("%Y-%m-%dT%H:%M:%S")
     engine = engine or config.engine
@@ -100,7 +102,8 @@ def run_experiment(
                     waiting.remove(c)
                     deps = {d: f"cells/{cell_dirname(d, keys[d])}" for d in c.depends}
                     on_event("start", cell=c)
-                    pending[eng.submit(execute_cell, c.to_dict(), keys[c.id], str(store.path), deps)] = c
+                    pending[eng.submit(execute_cell, c.to_dict(), keys[c.id], str(store.path), deps,
+                                       llm_concurrency)] = c
                 if not pending:
                     if waiting:  # cannot happen for expand_cells' output (dependencies are cells too)
                         raise RuntimeError(f"cells with unknown dependencies: {', '.join(c.id for c in waiting)}")
