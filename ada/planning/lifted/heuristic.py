@@ -50,7 +50,9 @@ still ignores them, which keeps the dead-end test sound.
 
 from __future__ import annotations
 
+import heapq
 import itertools
+import operator
 
 from ada.planning.lifted.grounding import GroundTask, Schema, instance_spec, touched_variables
 from ada.planning.lifted.propagation import INF, make_graph
@@ -221,6 +223,18 @@ class FFHeuristic:
         self.n_nodes = len(parents)
         self.goal = task.goal_id
         self.n_atoms = n_atoms
+        # per effect node: the components its instance constrains (``constrained``'s true positions);
+        # per op: those tuples of all its effect nodes, distinct in node order (``_MergedActions``)
+        self._effect_comps: dict[int, tuple[int, ...]] = {}
+        patterns: dict[int, dict[tuple[int, ...], None]] = {}
+        for e, (oi, _, constrained) in eff_info.items():
+            comps = tuple(ci for ci, con in enumerate(constrained) if con)
+            self._effect_comps[e] = comps
+            patterns.setdefault(oi, {})[comps] = None
+        self._patterns = {oi: tuple(ps) for oi, ps in patterns.items()}
+        # per op whose effect nodes all constrain the same components: the key of an instance's
+        # action (its bindings on them; ``_extract``)
+        self._action_key = {oi: _key_of(ps[0]) for oi, ps in self._patterns.items() if len(ps) == 1}
 
     def evaluate(self, state: int):
         """(h, helpful-atom mask) of a state given as a bitmask over the task's atoms.
@@ -281,7 +295,14 @@ class FFHeuristic:
         eaten: set[int] = set()
         seen = set()
         stack = [(goal, False)]
-        chosen: dict[int, list[list]] = {}  # op -> merged actions: per component (constrained, bind)
+        # op with cross-component inequalities -> merged actions: per component (constrained, bind)
+        chosen: dict[int, list[list]] = {}
+        # op without them -> its merged actions (the same merge rule, indexed): the set of their keys
+        # when all its instances constrain the same components (an instance then joins the action
+        # with its bindings there, the only one it agrees with: every Visitall move), else
+        # ``_MergedActions``
+        merged_actions: dict[int, _MergedActions | set] = {}
+        effect_comps, patterns, action_key = self._effect_comps, self._patterns, self._action_key
         # op with cross-component inequalities -> per merged action: the values of the components
         # its effect instances constrain
         chosen_vals: dict[int, list[dict[int, tuple[str, ...]]]] = {}
@@ -366,11 +387,23 @@ class FFHeuristic:
                 stack.append((b, r))
             if not weight[node]:
                 continue
-            groups = chosen.setdefault(oi, [])
-            if pairs:
+            if not pairs:
+                # an instance joins the first action it agrees with (``_MergedActions``)
+                actions = merged_actions.get(oi)
+                key = action_key.get(oi)
+                if key is not None:
+                    if actions is None:
+                        actions = merged_actions[oi] = set()
+                    actions.add(key(binds))
+                else:
+                    if actions is None:
+                        actions = merged_actions[oi] = _MergedActions(patterns[oi])
+                    actions.add(effect_comps[node], binds)
+            else:
                 # effect instances merge into one action only if that action is legal: the values
                 # the two constrain respect the cross-component inequalities (a bed crafted onto
                 # o24 and a bed eating o24 are two actions, not one whose ingredient is its target)
+                groups = chosen.setdefault(oi, [])
                 own: dict[int, tuple[str, ...]] = {}
                 for ci, (con, b) in enumerate(zip(constrained, binds)):
                     if con:
@@ -381,26 +414,131 @@ class FFHeuristic:
                         if v is not None:
                             own[ci] = v
                 group_vals = chosen_vals.setdefault(oi, [])
-            for gi, g in enumerate(groups):
-                if all(not (gc and con and gb != b) for (gc, gb), con, b in zip(g, constrained, binds)):
-                    if pairs:
+                for gi, g in enumerate(groups):
+                    if all(not (gc and con and gb != b) for (gc, gb), con, b in zip(g, constrained, binds)):
                         merged = {**group_vals[gi], **own}
                         if any(ca in merged and cb in merged and merged[ca][pa] == merged[cb][pb]
                                for (ca, pa), (cb, pb) in pairs):
                             continue
                         group_vals[gi] = merged
-                    for j, (con, b) in enumerate(zip(constrained, binds)):
-                        if con:
-                            g[j] = (True, b)
-                    break
-            else:
-                groups.append(list(zip(constrained, binds)))
-                if pairs:
+                        for j, (con, b) in enumerate(zip(constrained, binds)):
+                            if con:
+                                g[j] = (True, b)
+                        break
+                else:
+                    groups.append(list(zip(constrained, binds)))
                     group_vals.append(own)
             if cost[node] == weight[node]:
                 for p in parents[node]:
                     helpful |= 1 << p
-        return sum(len(g) for g in chosen.values()), helpful
+        return sum(len(g) for g in chosen.values()) + sum(len(a) for a in merged_actions.values()), helpful
+
+
+def _key_of(comps: tuple[int, ...]):
+    """The function of an effect instance's binding nodes (one per component) giving its bindings
+    on the components ``comps``."""
+    if not comps:
+        return lambda binds: ()
+    return operator.itemgetter(*comps)
+
+
+class _MergedActions:
+    """The relaxed plan's actions of one operator without cross-component inequalities, as
+    ``_extract`` merges its effect instances: an instance joins the *first* earlier action that
+    agrees with it on every component both constrain (same binding), which then constrains the
+    instance's components too; else it starts a new action. ``len``: the number of actions.
+
+    The same result as scanning the actions in order (what this does while there are ``scan`` or
+    fewer), in time independent of their number once there are more (the scan made an extraction
+    quadratic in the relaxed plan's length: 50 ms per evaluation on IPC-2011 Visitall, whose
+    relaxed plans have over a hundred moves). Actions are bucketed by the components they
+    constrain (``masks``: only grow), and each bucket indexes them, for every constrained-components
+    tuple ``comps`` an instance of the operator can have (``patterns``), by their bindings on the
+    components in both, as a heap of action indices; the first compatible action is the smallest
+    index over the buckets. Entries of an action that left a bucket are dropped when met."""
+
+    __slots__ = ("patterns", "scan", "binds", "masks", "buckets", "_shared")
+
+    SCAN = 8
+    """Actions up to which ``add`` scans them in order by default; the index is built when one more
+    comes (``scan``)."""
+
+    def __init__(self, patterns: tuple[tuple[int, ...], ...], scan: int = SCAN) -> None:
+        self.patterns = patterns
+        self.scan = scan
+        self.binds: list[dict[int, int]] = []  # per action: constrained component -> binding node
+        self.masks: list[tuple[int, ...]] = []  # per action: its constrained components, sorted
+        # constrained components -> (comps, bindings on the shared components) -> heap of action indices
+        self.buckets: dict[tuple[int, ...], dict[tuple, list[int]]] | None = None
+        self._shared: dict[tuple[tuple[int, ...], tuple[int, ...]], tuple[int, ...]] = {}
+
+    def __len__(self) -> int:
+        return len(self.binds)
+
+    def add(self, comps: tuple[int, ...], binds: list[int]) -> None:
+        """Merge an effect instance constraining components ``comps`` with binding nodes ``binds``
+        (one per component of the operator)."""
+        if self.buckets is None:
+            for ai, bind in enumerate(self.binds):
+                if all(bind.get(c, binds[c]) == binds[c] for c in comps):
+                    self._merge(ai, comps, binds)
+                    return
+            self._new(comps, binds)
+            if len(self.binds) > self.scan:
+                self.buckets = {}
+                for ai in range(len(self.binds)):
+                    self._index(ai)
+            return
+        first = -1
+        for mask, table in self.buckets.items():
+            heap = table.get((comps, tuple(binds[c] for c in self._shared_of(mask, comps))))
+            if heap:
+                masks = self.masks
+                while heap and masks[heap[0]] != mask:
+                    heapq.heappop(heap)
+                if heap and (first < 0 or heap[0] < first):
+                    first = heap[0]
+        if first < 0:
+            self._new(comps, binds)
+            self._index(len(self.binds) - 1)
+            return
+        if self._merge(first, comps, binds):
+            self._index(first)
+
+    def _new(self, comps: tuple[int, ...], binds: list[int]) -> None:
+        self.binds.append({c: binds[c] for c in comps})
+        self.masks.append(comps)
+
+    def _merge(self, ai: int, comps: tuple[int, ...], binds: list[int]) -> bool:
+        """Action ``ai`` constrains ``comps`` too (it agrees with ``binds`` where it already did);
+        True if that grew its mask."""
+        bind = self.binds[ai]
+        for c in comps:
+            bind[c] = binds[c]
+        if len(bind) == len(self.masks[ai]):
+            return False
+        self.masks[ai] = tuple(sorted(bind))
+        return True
+
+    def _shared_of(self, mask: tuple[int, ...], comps: tuple[int, ...]) -> tuple[int, ...]:
+        k = (mask, comps)
+        shared = self._shared.get(k)
+        if shared is None:
+            inside = set(mask)
+            shared = self._shared[k] = tuple(c for c in comps if c in inside)
+        return shared
+
+    def _index(self, ai: int) -> None:
+        """Enter action ``ai`` into the bucket of its current mask, under every pattern."""
+        mask, bind = self.masks[ai], self.binds[ai]
+        table = self.buckets.setdefault(mask, {})  # type: ignore[union-attr]
+        for comps in self.patterns:
+            key = (comps, tuple(bind[c] for c in self._shared_of(mask, comps)))
+            heap = table.get(key)
+            if heap is None:
+                table[key] = [ai]
+            else:
+                heapq.heappush(heap, ai)
 
 
 def _compatible(options, ci, pairs, picked):
