@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/planners.py                     # side by side (sample of each set)
     .venv/bin/python benchmarks/planners.py --per-set 0         # every task of every set (hours)
     .venv/bin/python benchmarks/planners.py --quick             # CI smoke: ada only, 3 tasks
+    .venv/bin/python benchmarks/planners.py --planners lifted,powerlifted --per-set 6   # ada vs Powerlifted
     .venv/bin/python benchmarks/planners.py --growth            # cost vs library size, map size, plan length
     .venv/bin/python benchmarks/planners.py --growth-call 70 train_11 --seed 1 --timeout 900   # one growth call
 
@@ -10,8 +11,13 @@
 Downward ``lama-first`` through up-fast-downward, ``ada.planning.fast_downward``), ``pymimir`` (a
 lifted planner on PyPI: its lazy GBFS with its FF heuristic in lifted mode) and ``pyperplan`` (GBFS
 with h_FF, pure Python, grounding; run only where its grounding is feasible: at most
-``--pyperplan-max`` reachable ground actions by ``ada.planning.auto.estimate_ground_actions``). The
-peers are optional (``pip install -e '.[peers]'``); a missing one is skipped with a note. Sets: the
+``--pyperplan-max`` reachable ground actions by ``ada.planning.auto.estimate_ground_actions``) and
+``powerlifted`` (Powerlifted, Corrêa et al. ICAPS 2020/2021, C++; one row per configuration of
+``--powerlifted-configs``, see ``POWERLIFTED_CONFIGS``; built by ``benchmarks/peers/build_powerlifted.sh``
+with ``benchmarks/peers/powerlifted-rule-base.patch``; it reads no ``exists``: a goal that is not a
+conjunction of atoms is compiled into a goal action, :func:`powerlifted_task`, stripped from the plan
+before validation). The peers are optional (``pip install -e '.[peers]'``; Powerlifted: the build
+script); a missing one is skipped with a note. Sets: the
 four reference Mini Minecraft sets with the ground-truth library, the reference compositional set
 with the union of the published-run libraries (the first planner call of ``ada evaluate
 compositional --run MINING --run CRAFTING --no-check-station`` per task: injective parameters
@@ -59,7 +65,21 @@ if str(ROOT) not in sys.path:
 
 MINECRAFT = ("mining", "crafting", "crafting-exists", "compositional")
 SETS = MINECRAFT + ("union", "alfred")
-PLANNERS = ("lifted", "fd", "pymimir", "pyperplan")
+PLANNERS = ("lifted", "fd", "pymimir", "pyperplan", "powerlifted")
+# Powerlifted configurations (-s search, -e evaluator, -g successor generator), from its papers:
+# GBFS + h_add (ICAPS 2021, the delete-relaxation heuristics), the same with h_FF, lazy GBFS with a
+# boosted dual queue of preferred operators + h_FF (AAAI 2022, the lifted FF heuristic) and alternated
+# BFWS(R_x) + h_FF
+# (ICAPS 2022; the README's best satisficing configuration and the driver's default), all with the
+# Yannakakis successor generator.
+POWERLIFTED_CONFIGS = {
+    "gbfs-add": ("gbfs", "add", "yannakakis"),
+    "gbfs-ff": ("gbfs", "ff", "yannakakis"),
+    "lazy-po-ff": ("lazy-po", "ff", "yannakakis"),
+    "alt-bfws1-ff": ("alt-bfws1", "ff", "yannakakis"),
+}
+POWERLIFTED_DEFAULT = ("gbfs-add", "gbfs-ff", "lazy-po-ff", "alt-bfws1-ff")
+POWERLIFTED_BUILD = "benchmarks/peers/build_powerlifted.sh"
 CAPPED = ("timeout", "memory")
 
 
@@ -167,7 +187,191 @@ def run_pyperplan(domain, problem, timeout, memory_mb):
     return "solved", _plan_from(steps, domain, problem), None, evals[0], ""
 
 
-RUNNERS = {"lifted": run_lifted, "fd": run_fd, "pymimir": run_pymimir, "pyperplan": run_pyperplan}
+def powerlifted_driver() -> Path:
+    """Where ``benchmarks/peers/build_powerlifted.sh`` puts Powerlifted's driver (``powerlifted.py``)."""
+    cache = os.environ.get("ADA_POWERLIFTED_CACHE") or str(Path.home() / ".cache" / "ada" / "peers" / "powerlifted")
+    return Path(cache) / "src" / "powerlifted.py"
+
+
+def _fresh(name: str, taken) -> str:
+    taken = {t.lower() for t in taken}
+    while name.lower() in taken:
+        name += "_"
+    return name
+
+
+def _plain_goal(goal) -> bool:
+    """A conjunction of atoms (or one atom): what Powerlifted's goal reader takes as it is."""
+    from ada.core.formula import And, Atom
+
+    if isinstance(goal, Atom):
+        return True
+    return isinstance(goal, And) and all(_plain_goal(a) for a in goal.args)
+
+
+def _prenex(formula, taken: set[str]) -> tuple[tuple, object]:
+    """(variables, body): ``formula`` with its existential quantifiers pulled out of conjunctions
+    (variables renamed apart from ``taken``, which grows), so that the variables can become
+    parameters. ValueError for an ``exists`` under ``or``, ``not`` or ``forall``."""
+    from ada.core.formula import And, Exists, Param
+
+    if isinstance(formula, Exists):
+        binding, variables = {}, []
+        for v in formula.variables:
+            name = v.name
+            while name.lower() in taken:
+                name += "_"
+            taken.add(name.lower())
+            binding[v.name] = name
+            variables.append(Param(name, v.type))
+        inner, body = _prenex(formula.body.substitute(binding), taken)
+        return tuple(variables) + inner, body
+    if isinstance(formula, And):
+        variables, bodies = (), []
+        for a in formula.args:
+            vs, b = _prenex(a, taken)
+            variables += vs
+            bodies.append(b)
+        return variables, And(tuple(bodies))
+    if "(exists" in formula.to_pddl():
+        raise ValueError(f"an exists under {type(formula).__name__.lower()}")
+    return (), formula
+
+
+def powerlifted_task(domain, problem):
+    """(domain, problem, goal action name or None) for Powerlifted.
+
+    Powerlifted reads no ``exists`` (its translator stops: 'PDDL feature "exists" not supported
+    yet') and no goal but a conjunction of atoms. So a goal that is not one (an ``exists``, as in
+    Crafting-exists and ALFRED) is compiled into a goal action: a new operator whose precondition
+    is the goal, its existential variables made the operator's parameters, and whose effect is a
+    fresh 0-ary atom ``(goal-reached)``; the problem's goal becomes that atom. Plans then end with
+    the goal action, which :func:`run_powerlifted` strips before the plan is validated against the
+    original task. A plain conjunctive goal is passed as it is (``None``: no goal action). An
+    operator precondition's existential variables become extra parameters the same way, appended
+    after the operator's own (the plan keeps only the operator's own arguments). ValueError where
+    that is impossible (an ``exists`` under ``or``, ``not`` or ``forall``).
+    """
+    from dataclasses import replace
+
+    from ada.core.domain import Domain, Operator, Predicate
+    from ada.core.formula import Atom, Literal
+
+    ops = []
+    for op in domain.library:
+        if "(exists" not in op.precondition.to_pddl():
+            ops.append(op)
+            continue
+        variables, body = _prenex(op.precondition, {p.name.lower() for p in op.parameters})
+        ops.append(replace(op, parameters=tuple(op.parameters) + variables, precondition=body))
+    vocab = domain.vocabulary
+    if _plain_goal(problem.goal):
+        return Domain(vocab, replace(domain.library, operators=tuple(ops))), problem, None
+    pred = _fresh("goal-reached", [p.name for p in vocab.predicates])
+    action = _fresh("reach-goal", [o.name for o in domain.library] + [p.name for p in vocab.predicates])
+    variables, body = _prenex(problem.goal, set())
+    ops.append(Operator(action, variables, body, (Literal(Atom(pred, ())),)))
+    new_vocab = replace(vocab, predicates=tuple(vocab.predicates) + (Predicate(pred, ()),))
+    new_domain = Domain(new_vocab, replace(domain.library, operators=tuple(ops)))
+    return new_domain, replace(problem, goal=Atom(pred, ())), action
+
+
+def _unsupported_by_powerlifted(domain) -> str | None:
+    """Why Powerlifted cannot read ``domain``'s preconditions (it takes no negation but ``(not (=
+    ..))`` and no ``forall``; its README), or None."""
+    from ada.core.formula import And, Atom, Exists, Forall, Not, Or
+
+    def bad(f) -> str | None:
+        if isinstance(f, Forall):
+            return "forall"
+        if isinstance(f, Not):
+            return None if isinstance(f.arg, Atom) and f.arg.predicate == "=" else "negation"
+        if isinstance(f, (And, Or)):
+            return next((b for b in map(bad, f.args) if b), None)
+        if isinstance(f, Exists):
+            return bad(f.body)
+        return None
+
+    for op in domain.library:
+        why = bad(op.precondition)
+        if why:
+            return f"{why} in a precondition ({op.name}): Powerlifted reads only (not (= ..)), no forall"
+    return None
+
+
+def run_powerlifted(domain, problem, timeout, memory_mb, config="lazy-po-ff"):
+    """Powerlifted's driver (translator in Python, search in C++) on the PDDL written for the other
+    peers, goal compiled by :func:`powerlifted_task`; its own process group, killed at ``timeout``."""
+    import math
+    import re
+    import signal
+
+    driver = powerlifted_driver()
+    search, evaluator, generator = POWERLIFTED_CONFIGS[config]
+    why = _unsupported_by_powerlifted(domain)
+    if why:
+        return "error", None, None, None, f"unsupported: {why}"
+    try:
+        pl_domain, pl_problem, goal_action = powerlifted_task(domain, problem)
+    except ValueError as e:
+        return "error", None, None, None, f"unsupported: {e}"
+    with tempfile.TemporaryDirectory() as tmp:
+        dp, pp = _write_pddl(pl_domain, pl_problem, Path(tmp))
+        plan_file = Path(tmp) / "plan"
+        cmd = [sys.executable, str(driver), "-d", str(dp), "-i", str(pp), "-s", search, "-e", evaluator,
+               "-g", generator, "--time-limit", str(max(1, math.ceil(timeout))), "--plan-file", str(plan_file),
+               "--translator-output-file", str(Path(tmp) / "output.lifted")]
+        proc = subprocess.Popen(cmd, cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                start_new_session=True)
+        try:
+            out, _ = proc.communicate(timeout=timeout + 5)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+            return "timeout", None, None, None, f"powerlifted killed after {timeout:g} s"
+        finally:
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)  # the search, if the driver left it behind
+            except ProcessLookupError:
+                pass
+        found = re.findall(r"^Expanded (\d+) state", out, re.M)
+        expanded = int(found[-1]) if found else None
+        found = re.findall(r"^Evaluated (\d+) state", out, re.M)
+        evaluated = int(found[-1]) if found else None
+        tail = " | ".join(line for line in out.strip().splitlines()[-3:])[:300]
+        code = proc.returncode
+        if code != 0 or not plan_file.exists():
+            if "out of time" in out or code == 23:
+                return "timeout", None, expanded, evaluated, tail
+            if code == 22 or "MemoryError" in out or "bad_alloc" in out:
+                return "memory", None, expanded, evaluated, tail
+            if code in (11, 12):
+                return "unsolvable", None, expanded, evaluated, tail
+            return "error", None, expanded, evaluated, f"exit {code}: {tail}"
+        steps = []
+        for line in plan_file.read_text().splitlines():
+            m = re.match(r"\s*\d+:\s*\((\S+)([^)]*)\)", line)
+            if m:
+                steps.append((m.group(1), m.group(2).split()))
+    if goal_action is not None:
+        if not steps or steps[-1][0].lower() != goal_action.lower():
+            return "error", None, expanded, evaluated, "powerlifted: plan does not end with the goal action"
+        steps = steps[:-1]
+    arity = {o.name.lower(): len(o.parameters) for o in domain.library}
+    steps = [(n, args[: arity.get(n.lower(), len(args))]) for n, args in steps]
+    return "solved", _plan_from(steps, domain, problem), expanded, evaluated, ""
+
+
+RUNNERS = {"lifted": run_lifted, "fd": run_fd, "pymimir": run_pymimir, "pyperplan": run_pyperplan,
+           "powerlifted": run_powerlifted}
+
+
+def runner_for(planner: str):
+    """The runner of ``planner`` (``powerlifted:CONFIG`` runs Powerlifted with that configuration)."""
+    base, _, config = planner.partition(":")
+    if base == "powerlifted":
+        return lambda d, p, t, m: run_powerlifted(d, p, t, m, config=config or "lazy-po-ff")
+    return RUNNERS[base]
 
 
 def worker(job_file: Path) -> None:
@@ -176,8 +380,8 @@ def worker(job_file: Path) -> None:
 
     jobs = pickle.loads(job_file.read_bytes())
     imports = {"lifted": "ada.planning.lifted", "fd": "ada.planning.fast_downward", "pymimir": "pymimir",
-               "pyperplan": "pyperplan.search"}
-    for p in {j["planner"] for j in jobs}:  # imports are not part of a planner call's time
+               "pyperplan": "pyperplan.search", "powerlifted": "ada.planning.fd_pddl"}
+    for p in {j["planner"].partition(":")[0] for j in jobs}:  # imports are not part of a planner call's time
         try:
             __import__(imports[p])
         except ImportError:
@@ -186,7 +390,8 @@ def worker(job_file: Path) -> None:
         planner, domain, problem = job["planner"], job["domain"], job["problem"]
         c0, w0 = _rusage()[0], time.perf_counter()
         try:
-            status, plan, expanded, evaluated, message = RUNNERS[planner](domain, problem, job["timeout"], job["memory_mb"])
+            status, plan, expanded, evaluated, message = runner_for(planner)(domain, problem, job["timeout"],
+                                                                             job["memory_mb"])
         except MemoryError:
             status, plan, expanded, evaluated, message = "memory", None, None, None, "MemoryError"
         except Exception as e:  # a peer that cannot read the input: an error result, not a crash
@@ -301,6 +506,11 @@ def alfred_jobs(per_set: int, data) -> list[tuple[str, object, object]]:
 
 def available(planner: str) -> str | None:
     """None if ``planner`` can run here, else why not."""
+    if planner.partition(":")[0] == "powerlifted":
+        driver = powerlifted_driver()
+        if not driver.is_file() or not (driver.parent / "builds" / "release" / "search" / "search").is_file():
+            return f"Powerlifted not built at {driver.parent} (build it: {POWERLIFTED_BUILD})"
+        return None
     mod = {"pymimir": "pymimir", "pyperplan": "pyperplan"}.get(planner)
     if mod is None:
         return None
@@ -341,7 +551,9 @@ def fmt(x, spec: str = ".2f", none: str = "-") -> str:
 
 
 def side_by_side(args, tmp: Path) -> int:
-    planners = [p for p in args.planners]
+    planners = []
+    for p in args.planners:  # "powerlifted": one row per configuration
+        planners += [f"powerlifted:{c}" for c in args.powerlifted_configs] if p == "powerlifted" else [p]
     notes = []
     for p in list(planners):
         why = available(p)
@@ -352,7 +564,8 @@ def side_by_side(args, tmp: Path) -> int:
           f"{'all tasks' if args.per_set == 0 else f'{args.per_set} tasks per set (evenly spread)'}")
     for n in notes:
         print(n)
-    header = (f"{'set':16} {'planner':10} {'solved':>9} {'skip':>4} {'cpu med':>8} {'p95':>7} {'max':>7} "
+    pw = max([10] + [len(p) for p in planners])
+    header = (f"{'set':16} {'planner':{pw}} {'solved':>9} {'skip':>4} {'cpu med':>8} {'p95':>7} {'max':>7} "
               f"{'(wall med)':>10} {'expanded':>8} {'RSS MB med':>10} {'max':>6} {'t/ada':>7} {'RSS/ada':>7}  notes")
     print(header, flush=True)
     all_rows, summaries = [], []
@@ -401,13 +614,16 @@ def side_by_side(args, tmp: Path) -> int:
                 rr = s["peak_mb_median"] / ada_summary["peak_mb_median"]
             s.update(time_ratio=tr, rss_ratio=rr)
             summaries.append(s)
+            if s["first_error"].startswith("unsupported:"):
+                note = s["first_error"]
+                s["first_error"] = ""
             if skipped and not note:
                 note = f"{skipped} not run after {args.give_up} cap hits in a row"
             if s["statuses"]:
                 note = (note + "; " if note else "") + "other outcomes: " + ",".join(s["statuses"])
             if s["first_error"]:
                 note += f" ({s['first_error'][:90]})"
-            print(f"{set_name:16} {planner:10} {s['solved']:>4}/{s['tasks']:<4} {skipped:>4} {fmt(s['cpu_median'], '.3f'):>8} "
+            print(f"{set_name:16} {planner:{pw}} {s['solved']:>4}/{s['tasks']:<4} {skipped:>4} {fmt(s['cpu_median'], '.3f'):>8} "
                   f"{fmt(s['cpu_p95'], '.3f'):>7} {fmt(s['cpu_max'], '.3f'):>7} {'(' + fmt(s['wall_median']) + ')':>10} "
                   f"{fmt(s['expanded_median'], '.0f'):>8} {fmt(s['peak_mb_median'], '.0f'):>10} {fmt(s['peak_mb_max'], '.0f'):>6} "
                   f"{fmt(tr):>7} {fmt(rr):>7}  {note}", flush=True)
@@ -631,7 +847,10 @@ def plot(results: dict, out: Path) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sets", nargs="+", choices=SETS, default=list(SETS))
-    ap.add_argument("--planners", nargs="+", choices=PLANNERS, default=list(PLANNERS))
+    ap.add_argument("--planners", nargs="+", default=list(PLANNERS),
+                    help=f"any of {', '.join(PLANNERS)} (space- or comma-separated)")
+    ap.add_argument("--powerlifted-configs", nargs="+", choices=sorted(POWERLIFTED_CONFIGS),
+                    default=list(POWERLIFTED_DEFAULT), help="Powerlifted configurations (one table row each)")
     ap.add_argument("--per-set", type=int, default=10, help="tasks per set, evenly spread (0: all)")
     ap.add_argument("--timeout", type=float, default=60.0, help="wall-clock cap per planner call (s)")
     ap.add_argument("--memory-mb", type=int, default=4096, help="address-space cap per planner process (MB)")
@@ -653,6 +872,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.worker:
         worker(args.worker)
         return 0
+    args.planners = [p for item in args.planners for p in item.split(",") if p]
+    bad = [p for p in args.planners if p not in PLANNERS]
+    if bad:
+        ap.error(f"unknown planner(s) {', '.join(bad)}: choose from {', '.join(PLANNERS)}")
     from ada.paths import data_root
 
     args.data = str(data_root(args.data))
