@@ -75,8 +75,9 @@ def _norm(f) -> str:
 
 
 def _new_literal(op: Operator, truth, rnd: random.Random) -> Atom | Not | None:
-    """A well-typed literal over ``op``'s parameters that its precondition does not have."""
-    have = {c.to_pddl() for c in conjuncts(op.precondition)}
+    """A well-typed literal over ``op``'s parameters that its precondition does not have, and not an
+    atom it adds (requiring one would make that add no effect on states: ``state_effects``)."""
+    have = {c.to_pddl() for c in conjuncts(op.precondition)} | {e.atom.to_pddl() for e in op.effects if e.positive}
     options = []
     for p in truth.vocabulary.predicates:
         if p.name in ("tile-up", "tile-down", "tile-left", "tile-right"):

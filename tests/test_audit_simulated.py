@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import pytest
 
+from ada.audit.normal import conjuncts
 from ada.audit import audit_operator, audit_run
 from ada.audit.truth import ground_truth
 from ada.environments import environment_for, minecraft_oracle
@@ -68,8 +69,19 @@ def test_each_injected_mode_is_found_by_kind(mode, oracle):
             if mode == "redundant_variant":
                 assert a.exact and not a.errors, (name, k, a.errors)
             else:
-                assert kinds & EXPECTED[mode], (name, k, mode, kinds)
+                assert kinds & (EXPECTED[mode] | _vacuous(ans.text, name, env, mode)), (name, k, mode, kinds)
     assert applied >= 50
+
+
+def _vacuous(text: str, name: str, env, mode: str) -> set[str]:
+    """A product swapped for a type the precondition already requires (``Hypothetical``) makes that
+    add no effect on states (``ada.audit.normal.state_effects``): the operator then misses the true
+    product's add, which the audit reports as ``missing-effect``."""
+    op, _ = _repaired(text, name, env)
+    if mode != "wrong_tool_or_station" or op is None:
+        return set()
+    required = {c.to_pddl() for c in conjuncts(op.precondition)}
+    return {"missing-effect"} if any(e.positive and e.atom.to_pddl() in required for e in op.effects) else set()
 
 
 def test_default_rates_every_applied_mode_is_found(oracle):

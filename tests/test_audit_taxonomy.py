@@ -92,8 +92,11 @@ def test_plain_missing_and_extra_preconditions_and_effects():
     assert kinds(a) == {"extra-precondition"}
     a = audit(SWORD.replace("(object-of-type ?a Hypothetical)", ""))
     assert kinds(a) == {"missing-effect"}
-    a = audit(SWORD.replace("(object-of-type ?new Sword)", "(object-of-type ?new Sword) (agent-at ?t)"))
+    a = audit(SWORD.replace("(object-of-type ?new Sword)", "(object-of-type ?new Sword) (object-at ?new ?t)"))
     assert kinds(a) == {"extra-effect"}
+    # adding an atom the precondition requires is no effect on any state: not an extra effect
+    a = audit(SWORD.replace("(object-of-type ?new Sword)", "(object-of-type ?new Sword) (agent-at ?t)"))
+    assert a.exact and not a.errors, a.errors
 
 
 def test_invented_predicate_as_written_and_repaired():
