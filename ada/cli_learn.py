@@ -164,6 +164,9 @@ class Progress:
         if kind == "LLM answers":
             self._llm(iteration, done, total, info.get("tokens", 0))
             return
+        if "message" in info:  # a line of its own (e.g. the measured LLM concurrency)
+            self.print(info["message"])
+            return
         extra = f"solved {info['solved']}" if "solved" in info else info.get("name", "")
         if self._bar is not None:
             self._bar.update(self._task, description=f"iteration {iteration}: {kind}", completed=done, total=total,

@@ -188,7 +188,8 @@ def _covered(notes: Sequence[str]) -> str:
 @dataclass(frozen=True)
 class LLMOptions:
     """How the LLM is reached — never part of a run's results, so not stored in ``config.json``:
-    ``concurrency`` (requests in flight per batch; None: 8), ``timeout`` (seconds per HTTP request),
+    ``concurrency`` (requests in flight per batch; None: what a
+    real server is measured to answer at once, ``ada.llm.spec.measure_concurrency``, else 8), ``timeout`` (seconds per HTTP request),
     ``record`` (write an ada cassette of every answer), ``record_mode`` (None: ``append`` on a resume,
     else ``fresh``, which refuses an existing file; ``ada.llm.recorder``), ``endpoint`` (on a
     resume: the spec of the same model at another URL, ``ada.llm.spec.same_model_elsewhere``; the
@@ -238,8 +239,15 @@ def _make_llm(setup: LearnSetup, cache, options: LLMOptions, resume: bool, oracl
         if not same_model_elsewhere(spec, options.endpoint):
             raise ConfigError(f"--llm {options.endpoint!r} is not the run's model ({spec!r}) at another endpoint")
         spec = options.endpoint
-    return make_llm(spec, cache=cache, concurrency=options.concurrency, timeout=options.timeout,
-                    record=options.record, record_mode=options.record_mode or ("append" if resume else "fresh"), **kwargs)
+    llm = make_llm(spec, cache=cache, concurrency=options.concurrency, timeout=options.timeout,
+                   record=options.record, record_mode=options.record_mode or ("append" if resume else "fresh"), **kwargs)
+    if options.concurrency is None:  # a real server the user chose no concurrency for: measured (#31)
+        from ada.llm.spec import measure_concurrency
+
+        note = measure_concurrency(llm, spec)
+        if note is not None:
+            on_event("LLM concurrency", iteration=0, done=0, total=0, message=note)
+    return llm
 
 
 def _is_tape_spec(spec: str) -> bool:
@@ -281,14 +289,10 @@ def learn_benchmark(
             "n_tasks": len(setup.tasks), "ada": setup.config.to_dict(),
             "setup": {k: (str(v) if isinstance(v, Path) else v) for k, v in setup_kwargs.items() if k != "config"},
         })
-        state = None
     fresh = not resume
     try:
-        if state is None:
-            if undecided:
-                from ada.llm import SqliteCache
-
-                SqliteCache(run.cache_path).close()  # a run always has its cache (RunDirectory.check_cache)
+        if fresh:
+            if undecided:  # decided through the run's oracle store, with progress (ada.envs.pddl.learning)
                 setup = resolve_setup(benchmark, **setup_kwargs, **decide)
             state = initial_state(setup.env)
         llm = make_setup_llm(setup, run.cache_path, llm_options, resume=resume, oracle_store=run.oracle_path,
@@ -423,7 +427,7 @@ def load_runs(paths: Sequence[str | os.PathLike]) -> tuple[Library, Policy | Non
 def evaluate_library(
     library: Library, benchmark: str, *, source: str = "reference", splits: Sequence[str] | None = None,
     check_station: bool = True, planner: str | None = None, data_root=None, limit: int | None = None,
-    config: AdaConfig = AdaConfig(operator_retries=6), on_task: Callable = lambda *a, **k: None,
+    config: AdaConfig = AdaConfig(), on_task: Callable = lambda *a, **k: None,
     policy: Policy | None = None, distinct_parameters: bool | None = None, task_ids: Sequence[str] | None = None,
     seed: int = 0,
 ) -> EvaluationResult:

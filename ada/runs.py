@@ -254,6 +254,9 @@ class RunDirectory:
             raise ConfigError(f"cannot create the run directory {self.path}: {e.strerror or e}") from None
         os.close(fd)
         _dump(self.path / CONFIG, {**config, "ada_version": __version__})
+        from ada.llm.cache import SqliteCache
+
+        SqliteCache(self.cache_path).close()  # a run always has its cache (check_cache)
         return self
 
     def remove_if_unstarted(self, drop: tuple[str, ...] = ()) -> bool:

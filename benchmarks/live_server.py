@@ -4,7 +4,8 @@ repair — expected), and ``ada`` against it:
 
 1. ``ada llm check`` — latency, and how many requests the server answers at once (the
    ``--llm-concurrency`` it recommends; llama.cpp: 1);
-2. ``ada learn mining --limit 3 --iterations 1 --record CASSETTE`` at that concurrency; the server
+2. ``ada learn mining --limit 3 --iterations 1 --record CASSETTE`` without ``--llm-concurrency``, so
+   ``ada learn`` measures the server itself and picks the same (its line is checked); the server
    gets SIGKILL once the first answers of the run have arrived (mid-batch), ``ada learn`` fails
    with its resume hint, the server is restarted and ``ada learn --resume`` finishes the run;
 3. the recording is replayed offline (``--llm cassette:CASSETTE``, no server) into a second run
@@ -43,6 +44,11 @@ import time
 import urllib.request
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from ada.llm.openai_backend import AUTO_PROBE_LEVELS
+
+PROBE_POSTS = 3 + sum(AUTO_PROBE_LEVELS)
+"""Requests of one measurement by ``ada learn`` (a warm-up, two alone, then each level): not answers."""
 
 ROOT = Path(__file__).resolve().parent.parent
 MODEL_NAME = "smollm2-135m"
@@ -261,13 +267,12 @@ def run(python: str, model: str, out: Path, *, max_tokens: str = DEFAULT_MAX_TOK
         rc, lines, _ = ada(["llm", "check", "--backend", spec, "--model", MODEL_NAME], log)
         check_text = "\n".join(t for _, t in lines.lines)
         res["check"] = {"exit": rc, "recommended": recommended(check_text), "output": check_text}
-        conc = concurrency or res["check"]["recommended"] or 1
-        res["llm_concurrency"] = conc
+        # without --llm-concurrency, ada learn measures the server itself (ada.llm.spec.measure_concurrency)
+        pick = [] if concurrency is None else ["--llm-concurrency", str(concurrency)]
         posts_before_learn = posts_ok(servers[0].log)
 
         learn = ["learn", "mining", "--llm", spec, "--limit", str(limit), "--iterations", "1", "--out", str(run_dir),
-                 "--record", str(cassette), "--max-tokens", max_tokens, "--llm-timeout", f"{timeout:g}",
-                 "--llm-concurrency", str(conc)]
+                 "--record", str(cassette), "--max-tokens", max_tokens, "--llm-timeout", f"{timeout:g}", *pick]
         killed = threading.Event()
 
         def watch() -> None:  # SIGKILL the server once `kill_after` answers of the run are journaled
@@ -293,7 +298,7 @@ def run(python: str, model: str, out: Path, *, max_tokens: str = DEFAULT_MAX_TOK
         servers[1].start()
         t0 = time.perf_counter()
         rc2, lines2, silence2 = ada(["learn", "--resume", str(run_dir), "--record", str(cassette), "--llm-timeout",
-                                     f"{timeout:g}", "--llm-concurrency", str(conc)], log)
+                                     f"{timeout:g}", *pick], log)
         res["resume"] = {"exit": rc2, "wall_s": round(time.perf_counter() - t0, 1), "longest_silence_s": round(silence2, 1),
                          "first_line_s": round(lines2.first_line_s or 0.0, 1),
                          "last_lines": [t for _, t in lines2.lines[-4:]]}
@@ -302,9 +307,13 @@ def run(python: str, model: str, out: Path, *, max_tokens: str = DEFAULT_MAX_TOK
             s.stop()
 
     every = lines1.lines + lines2.lines
+    picked = [int(m.group(1)) for _, t in every if (m := re.match(r"LLM concurrency (\d+): measured", t))]
+    res["llm_concurrency"] = concurrency if concurrency is not None else (picked[0] if picked else None)
+    res["picked_by_ada"] = picked  # one per ada learn process (the first run, the resume)
     res["timeouts"] = sum(bool(re.search(r"APITimeoutError|timed out|LLMRequestTimeout", t)) for _, t in every)
     res["longest_silence_s"] = max(res["first_run"]["longest_silence_s"], res["resume"]["longest_silence_s"])
-    posts = posts_ok(servers[0].log) - posts_before_learn + posts_ok(servers[1].log)
+    # each measurement is PROBE_POSTS requests that are not the run's answers (never cached)
+    posts = posts_ok(servers[0].log) - posts_before_learn + posts_ok(servers[1].log) - PROBE_POSTS * len(picked)
     rows = cache_rows(run_dir)
     res["asked"] = {"posts_200_during_learn": posts, "cache_rows": rows, "asked_twice": posts - rows}
     res["lengths"] = lengths(cassette) if cassette.exists() else None
@@ -322,6 +331,8 @@ def verdicts(res: dict) -> list[tuple[str, bool]]:
     L = res.get("lengths") or {"over_max_tokens": ["no recording"]}
     return [
         ("llm check recommends a concurrency", res["check"]["recommended"] is not None),
+        ("ada learn picked what llm check recommends, by itself", res["picked_by_ada"] == [] and res["llm_concurrency"]
+         is not None or bool(res["picked_by_ada"]) and all(p == res["check"]["recommended"] for p in res["picked_by_ada"])),
         ("server killed mid-run", bool(res.get("server_killed"))),
         ("resume finished the run", res["resume"]["exit"] == 0),
         ("no completion longer than its max_tokens", not L["over_max_tokens"]),
@@ -333,7 +344,9 @@ def verdicts(res: dict) -> list[tuple[str, bool]]:
 
 
 def report(res: dict) -> str:
-    out = [f"llm check: recommended --llm-concurrency {res['check']['recommended']}; ran at {res['llm_concurrency']}"]
+    how = (f"ada learn measured and picked {res['picked_by_ada']} (first run, resume)" if res["picked_by_ada"]
+           else "--llm-concurrency given")
+    out = [f"llm check: recommended --llm-concurrency {res['check']['recommended']}; ran at {res['llm_concurrency']} ({how})"]
     out += [line for line in res["check"]["output"].splitlines() if "served at once" in line or "streamed" in line]
     L = res.get("lengths")
     if L:
@@ -364,7 +377,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="working directory (default: a temporary one)")
     ap.add_argument("--max-tokens", default=DEFAULT_MAX_TOKENS)
     ap.add_argument("--llm-timeout", type=float, default=120.0)
-    ap.add_argument("--llm-concurrency", type=int, default=None, help="default: what `ada llm check` recommends")
+    ap.add_argument("--llm-concurrency", type=int, default=None,
+                    help="default: none given, so ada learn measures the server itself (as `ada llm check` does)")
     ap.add_argument("--limit", type=int, default=3)
     ap.add_argument("--n-ctx", type=int, default=4096)
     ap.add_argument("--json", type=Path, default=None, help="also write the figures here")

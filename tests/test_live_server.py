@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import re
 import sys
 import threading
 import time
@@ -146,3 +147,47 @@ def test_live_server_benchmark(tmp_path):
     res = bench.run(python, model, tmp_path / "live", limit=1, kill_after=1)
     failed = [name for name, ok in bench.verdicts(res) if not ok]
     assert not failed, bench.report(res)
+
+
+def test_measure_concurrency_sets_what_a_one_at_a_time_server_serves():
+    from ada.llm import make_llm, measure_concurrency
+
+    with _Srv(0.25, True) as srv:
+        llm = make_llm(f"openai:m@{srv.url}", api_key=KEY)
+        note = measure_concurrency(llm, f"openai:m@{srv.url}")
+        chosen = make_llm(f"openai:m@{srv.url}?concurrency=3", api_key=KEY)
+        kept = measure_concurrency(chosen, f"openai:m@{srv.url}?concurrency=3")
+        tagged = make_llm(f"openai:m@{srv.url}?send_tag=1", api_key=KEY)
+        untouched = measure_concurrency(tagged, f"openai:m@{srv.url}?send_tag=1")
+    assert llm.concurrency == 1 and note is not None and note.startswith("LLM concurrency 1: measured")
+    assert "answered 1 request(s) at once" in note and "LIVESECRET99" not in note
+    assert kept is None and chosen.concurrency == 3  # the user's choice stands
+    assert untouched is None and tagged.concurrency == 8  # the simulated endpoint (a test double) is not probed
+
+
+def test_measure_concurrency_keeps_the_default_when_the_server_is_down():
+    from ada.llm import make_llm, measure_concurrency
+
+    with _Srv(0.0, True) as srv:
+        url = srv.url
+    llm = make_llm(f"openai:m@{url}?attempts=1", api_key=KEY)
+    note = measure_concurrency(llm, f"openai:m@{url}?attempts=1")
+    assert llm.concurrency == 8 and note is not None and "failed" in note and "(the default)" in note
+
+
+def test_ada_learn_picks_the_measured_concurrency_when_none_is_chosen(tmp_path):
+    from ada.cli import app
+
+    with _Srv(0.12, True) as srv:
+        spec = f"openai:m@{srv.url}"
+        picked = CliRunner().invoke(app, ["learn", "mining", "--llm", spec, "--limit", "1", "--iterations", "1",
+                                          "--out", str(tmp_path / "a")], env={"OPENAI_API_KEY": KEY})
+        chosen = CliRunner().invoke(app, ["learn", "mining", "--llm", spec, "--limit", "1", "--iterations", "1",
+                                          "--out", str(tmp_path / "b"), "--llm-concurrency", "2"],
+                                    env={"OPENAI_API_KEY": KEY})
+    assert picked.exit_code == 0, picked.output
+    assert re.search(r"LLM concurrency \d+: measured http://127\.0\.0\.1:\d+/v1", picked.output), picked.output
+    assert chosen.exit_code == 0, chosen.output
+    assert "LLM concurrency" not in chosen.output
+    # the measurement decides only the wall time: both runs asked the same and stored the same
+    assert (tmp_path / "a" / "llm-cache.sqlite").read_bytes() == (tmp_path / "b" / "llm-cache.sqlite").read_bytes()

@@ -107,12 +107,18 @@ def test_raw_prompts_and_registry(data_root):
 
 
 @pytest.mark.shared_data
-def test_probe_and_usage_are_estimated(data_root):
+def test_usage_is_counted_by_the_models_tokenizer(data_root):
+    from ada.llm.accounting import approx_usage
+    from ada.llm.tokens import count_usage
+
     be = PublishedRunBackend("alfred-dev", data_root=data_root)
     req, k = be.probe_request()
     llm = LLM(be)
     reply = llm.sample_reply(req, k)
-    assert reply.usage.estimated and reply.usage.prompt_tokens > 100
+    assert req.model == "gpt-3.5-turbo-16k"
+    assert not reply.usage.estimated and reply.usage.prompt_tokens > 100  # cl100k_base, ada.llm.tokens
+    assert reply.usage == count_usage(req, reply.completion.text)
+    assert reply.usage != approx_usage(req, reply.completion.text)
     assert not llm.usage().simulated
 
 

@@ -68,7 +68,7 @@ def run(
         station = True if station is None else station
         run_tasks = tasks[:limit] if limit else tasks
         env = environment_for(benchmark, check_station=station)
-        model = make_baseline_llm(spec, run_tasks, check_station=station)
+        model = make_baseline_llm(spec, run_tasks, check_station=station, on_note=lambda m: typer.echo(m, err=True))
 
         def progress(kind, **kw):
             if kw.get("done") == kw.get("total"):

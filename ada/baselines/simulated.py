@@ -63,7 +63,7 @@ import copy
 import hashlib
 import random
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 from ada.baselines.minecraft_code import Call, Program, program_from_plan
 from ada.core import Library, PlanStep, Problem
@@ -440,16 +440,21 @@ def simulated_llm(
 
 def make_baseline_llm(spec: str, tasks: Sequence[Task], *, check_station: bool = True,
                       subgoal_rates: SubgoalErrorRates | None = None, code_rates: CodeErrorRates | None = None,
-                      **kwargs) -> LLM:
+                      on_note: Callable[[str], None] | None = None, **kwargs) -> LLM:
     """``make_llm`` for the baselines: a ``simulated[:SEED][?...]`` spec gets the baseline test double
     around the simulated model (the Mini Minecraft or ALFRED ground truth, by the tasks); any other
-    spec is ``ada.llm.make_llm``."""
-    from ada.llm import make_backend, make_llm, parse_spec
+    spec is ``ada.llm.make_llm``, and without a ``concurrency`` a real server's is measured as for
+    ``ada learn`` (``ada.llm.measure_concurrency``; its line goes to ``on_note``)."""
+    from ada.llm import make_backend, make_llm, measure_concurrency, parse_spec
     from ada.llm.cache import SqliteCache
 
     s = parse_spec(spec)
     if s.kind != "simulated":
-        return make_llm(spec, **kwargs)
+        llm = make_llm(spec, **kwargs)
+        note = measure_concurrency(llm, s) if kwargs.get("concurrency") is None else None
+        if note is not None and on_note is not None:
+            on_note(note)
+        return llm
     cache = kwargs.pop("cache", None)
     run_dir = kwargs.pop("run_dir", None)
     task_oracle, baseline_oracle = _oracles(tasks, check_station)

@@ -230,8 +230,9 @@ def _render(d: DryRun) -> list[str]:
         lines.append(f"  + {len(unknown)} cell(s) unknown, not in the total: {', '.join(unknown)}")
     lines.append("")
     if est:
-        lines.append("~ = the source's len/4 token estimates (the published replay and the in-process test double "
-                     "report no counts); the model's own tokenizer and answers will differ.")
+        lines.append("~ = the source's len/4 token estimates (the in-process test double reports no counts); the "
+                     "others are the source model's counts (the published replay: gpt-3.5-turbo's tokenizer). "
+                     "The model's own tokenizer and answers will differ.")
     if d.network:
         total_s = sum(seconds)
         longest = max(seconds, default=0.0)

@@ -13,8 +13,10 @@ Which recorded cell, when several fit: one that asked the very same LLM spec, th
 then the published GPT-3.5 replay (real answers), then the simulated test double — except where the
 published outputs answer only a part of the tasks (ALFRED: alfred-dev answers 23 of 223, the
 others' completions are empty), where the simulated model's figures come first; then the same
-seed, then the lowest. Token counts of the published replay and of the in-process simulated model
-are the documented len/4 estimates (``ada.llm.accounting.approx_tokens``), flagged ``~``.
+seed, then the lowest. Token counts of the published replay are gpt-3.5-turbo's tokenizer's
+(``ada.llm.tokens``); the in-process simulated model's are the documented len/4 estimates
+(``ada.llm.accounting.approx_tokens``), flagged ``~``. Either way they are the source model's
+tokens: another model's tokenizer counts the same text differently.
 
 Cells that ask no LLM (Ada Compositional's union, ``true-goals``) need no record: 0 requests.
 """
@@ -123,7 +125,7 @@ class Figures:
     prompt_tokens: int
     completion_tokens: int
     tokens_estimated: bool
-    """The source's token counts are len/4 estimates (the published replay, the in-process test double)."""
+    """The source's token counts are len/4 estimates (the in-process test double; module docstring)."""
     compute_seconds: float | None
     """The source cell's wall time (its LLM answered in-process: mostly planning); None if not logged."""
     source: str

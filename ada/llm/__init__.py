@@ -44,7 +44,7 @@ from ada.llm.simulated import (
 )
 from ada.llm.tape import is_tape, read_tape
 from ada.llm.tape_backend import TapeBackend
-from ada.llm.spec import BackendSpec, make_backend, make_llm, parse_spec
+from ada.llm.spec import BackendSpec, make_backend, make_llm, measure_concurrency, parse_spec
 from ada.llm.types import (
     ChatMessage,
     ChatRequest,
@@ -120,6 +120,7 @@ __all__ = [
     "load_prices",
     "make_backend",
     "make_llm",
+    "measure_concurrency",
     "parse_spec",
     "price_table",
     "read_tape",

@@ -51,6 +51,8 @@ log = logging.getLogger("ada.llm")
 
 DEFAULT_CONCURRENCY = 8
 """Backend calls in flight per batch when nothing else is configured (``--llm-concurrency``)."""
+DEFAULT_TIMEOUT_S = 120.0
+"""Seconds per HTTP request to a network backend when nothing else is configured (``--llm-timeout``)."""
 
 
 @dataclass(frozen=True, slots=True)

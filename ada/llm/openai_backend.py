@@ -62,11 +62,13 @@ import openai
 
 from ada.errors import ConfigError, LLMConnectionError, LLMError
 from ada.llm import quirks
-from ada.llm.accounting import approx_prompt_tokens, approx_tokens, approx_usage
+from ada.llm.accounting import approx_prompt_tokens, approx_tokens
 from ada.llm.backend import BaseBackend
+from ada.llm.client import DEFAULT_TIMEOUT_S
 from ada.llm.errors import ContextLengthExceeded, LLMRequestTimeout, describe_call, timeout_advice
 from ada.llm.retry import RetryPolicy, Sleep, default_sleep
 from ada.llm.secrets import known_secrets, scrub
+from ada.llm.tokens import count_usage
 from ada.llm.types import SIMULATED_FINGERPRINT, ChatRequest, Completion, Provenance, SampleReply, Usage
 
 log = logging.getLogger("ada.llm.openai")
@@ -75,6 +77,7 @@ DEFAULT_BASE_URL = "https://api.openai.com/v1"
 DEFAULT_MODEL = "gpt-3.5-turbo-16k"
 PLACEHOLDER_KEY = "sk-no-key-needed"
 RETRY_STATUS = frozenset({408, 409, 429, 500, 502, 503, 504})
+
 
 
 def _first_env(env: Mapping[str, str], *names: str) -> str | None:
@@ -104,7 +107,7 @@ class OpenAIConfig:
     model: str = DEFAULT_MODEL
     base_url: str | None = None
     api_key: str | None = field(default=None, repr=False)
-    timeout_s: float = 120.0
+    timeout_s: float = DEFAULT_TIMEOUT_S
     retry: RetryPolicy = field(default_factory=RetryPolicy)
     send_tag: bool = False
     sample_mode: str = "per_call"
@@ -376,9 +379,9 @@ class OpenAIBackend(BaseBackend):
         usage = getattr(resp, "usage", None)
         usages: list[Usage]
         if usage is None:
-            usages = [approx_usage(request, t) for t in texts]
+            usages = [count_usage(request, t) for t in texts]  # the model's tokenizer if at hand
             if len(ks) > 1:
-                usages = [usages[0]] + [Usage(0, u.completion_tokens, True) for u in usages[1:]]
+                usages = [usages[0]] + [Usage(0, u.completion_tokens, u.estimated) for u in usages[1:]]
         elif len(ks) == 1:
             usages = [Usage(int(usage.prompt_tokens or 0), int(usage.completion_tokens or 0))]
             self._check_truncation(request, usages[0].prompt_tokens)
@@ -541,3 +544,44 @@ def measure_parallelism(backend: "OpenAIBackend", *, model: str | None = None, l
     if stream_probe:
         first, total = _streamed(backend, _parallel_request(backend, model, max_tokens, 0))
     return ParallelismReport(tuple(measured), single, served, recommended, first, total)
+
+
+AUTO_PROBE_LEVELS = (1, 2, 4)
+"""The levels ``ada learn`` measures when the user did not choose ``--llm-concurrency``."""
+
+
+def probes_concurrency(backend: "OpenAIBackend") -> bool:
+    """Whether ``ada learn`` measures this backend's server before choosing how many requests to keep
+    in flight: any OpenAI-compatible server except OpenAI's own API (concurrent by design, and a
+    probe there costs money) and the simulated endpoint (``send_tag``, a test double)."""
+    host = (urlparse(backend.config.endpoint).hostname or "").lower()
+    return not backend.config.send_tag and not (host == "openai.com" or host.endswith(".openai.com"))
+
+
+def pick_concurrency(backend: "OpenAIBackend", default: int) -> tuple[int, str]:
+    """The number of requests to keep in flight against ``backend``'s server, and a line saying why:
+    what :func:`measure_parallelism` recommends (levels :data:`AUTO_PROBE_LEVELS`, short answers, no
+    streamed probe; a few seconds on a small local model), or ``default`` when the probe failed.
+    The measurement decides only the wall time: answers and run directories are the same at any
+    concurrency (``ada.llm.client``)."""
+    where = quirks.safe_url(backend.config.endpoint)
+    key = (backend.config.endpoint, backend.default_model)
+    if key in _PICKED:  # one measurement per server and model in a process (an experiment's many cells)
+        return _PICKED[key]
+    try:
+        report = measure_parallelism(backend, levels=AUTO_PROBE_LEVELS, max_tokens=16, stream_probe=False)
+    except Exception as e:  # the measurement must never be what stops a run: the first real request reports
+        return default, f"LLM concurrency {default} (the default): measuring {where} failed ({type(e).__name__}: " \
+                        f"{backend._scrub(str(e))[:160]}); --llm-concurrency N chooses"
+    errors = [err for lv in report.levels for err in lv.errors]
+    if errors:
+        return default, (f"LLM concurrency {default} (the default): measuring {where} failed ({errors[0]}); "
+                         f"--llm-concurrency N chooses")
+    _PICKED[key] = report.recommended, (
+        f"LLM concurrency {report.recommended}: measured {where}, which answered {report.served_at_once} "
+        f"request(s) at once (one alone {report.single_s:.2f} s; `ada llm check` shows the levels); "
+        f"--llm-concurrency N chooses")
+    return _PICKED[key]
+
+
+_PICKED: dict[tuple[str, str], tuple[int, str]] = {}

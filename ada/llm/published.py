@@ -13,7 +13,9 @@ A published run folder (``<data_root>/ada-reference/generated/<run>/``) has one 
 The prompt text is ignored (the caller's prompts need not equal the authors'). Anything absent is a
 :class:`~ada.errors.PublishedRunMiss` naming run, iteration, kind, key and sample — or, with
 ``on_miss="empty"``, an empty completion with ``finish_reason="no_proposal"`` whose provenance says
-``MISS``. Token counts are the ``len/4`` approximation.
+``MISS``. Token counts (the prompt ada sends, the published completion) are gpt-3.5-turbo's own
+tokenizer's where it is at hand offline (``cl100k_base``, :mod:`ada.llm.tokens`), else the ``len/4``
+approximation, flagged ``estimated``.
 
 Data root: explicit ``data_root``, else ``$ADA_DATA``, else ``../shared/data`` beside the project
 (see :func:`ada.paths.data_root`). The raw published prompts are exposed by :class:`PublishedRun`.
@@ -29,7 +31,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ada.errors import ConfigError, DataNotFound, PublishedRunMiss
-from ada.llm.accounting import approx_usage
+from ada.llm.tokens import count_usage
 from ada.llm.backend import BaseBackend
 from ada.llm.types import ChatMessage, ChatRequest, Completion, Provenance, RequestTag, SampleReply
 from ada.paths import data_root as _data_root
@@ -234,7 +236,7 @@ class PublishedRunBackend(BaseBackend):
                 raise
             return SampleReply(
                 completion=Completion("", k, "no_proposal"),
-                usage=approx_usage(request, ""),
+                usage=count_usage(request, ""),
                 provenance=Provenance("published", f"MISS, recorded as no proposal: {miss}", False),
             )
         e = self.run.entry(tag.kind, used, tag.key)
@@ -242,7 +244,7 @@ class PublishedRunBackend(BaseBackend):
         src = f"{self.run.name} iteration {used}{moved} {tag.kind}:{tag.key}#{k} ({e.file if e else '?'})"
         return SampleReply(
             completion=Completion(text, k, "stop"),
-            usage=approx_usage(request, text),
+            usage=count_usage(request, text),
             provenance=Provenance("published", src, False),
         )
 

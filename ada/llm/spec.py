@@ -318,3 +318,24 @@ def make_llm(
     conc = _number(s, "concurrency", int, concurrency)
     return LLM(backend, cache=cache, budget=budget, accountant=acct,
                concurrency=conc if conc is not None else DEFAULT_CONCURRENCY, recorder=recorder)
+
+
+def measure_concurrency(llm: LLM, spec: str | BackendSpec) -> str | None:
+    """For a run whose user chose no concurrency (neither ``--llm-concurrency`` nor ``?concurrency=``):
+    when ``llm`` talks to an OpenAI-compatible server worth measuring
+    (:func:`~ada.llm.openai_backend.probes_concurrency`: not OpenAI's API, not the simulated endpoint),
+    set ``llm.concurrency`` to what the server answers at once
+    (:func:`~ada.llm.openai_backend.pick_concurrency`) and return the line that says so; else None.
+    A server that answers one request at a time (llama.cpp's default) then gets one, so no request's
+    timeout counts a queue; results never depend on it (``ada.llm.client``)."""
+    from ada.llm.openai_backend import OpenAIBackend, pick_concurrency, probes_concurrency
+
+    s = parse_spec(spec) if isinstance(spec, str) else spec
+    backend = llm.backend
+    if (s.kind != "openai" or s.option("concurrency") is not None or not isinstance(backend, OpenAIBackend)
+            or not probes_concurrency(backend)):
+        return None
+    n, note = pick_concurrency(backend, llm.concurrency)
+    llm.concurrency = n
+    return note
+

@@ -32,6 +32,7 @@ from ada.core.problem import PlanStep, Problem
 from ada.envs.base import TaskOracle
 from ada.io import read_json, write_json
 from ada.llm.types import sha256_hex
+from ada.pddl.parser import parse_plan
 from ada.planning.budget import PlanningBudget
 
 STORE_FORMAT = 1
@@ -103,7 +104,6 @@ def read_plan_store(path: str | Path) -> dict[str, tuple[PlanStep, ...] | None]:
     budget"; a missing file is empty. A damaged or foreign file is a ``FileFormatError`` naming it
     (the run's other files are untouched; delete it and the plans are found again)."""
     from ada.errors import FileFormatError, ParseError
-    from ada.pddl.parser import parse_plan
 
     p = Path(path)
     if not p.exists():
@@ -112,13 +112,13 @@ def read_plan_store(path: str | Path) -> dict[str, tuple[PlanStep, ...] | None]:
     try:
         if data.get("format") != STORE_FORMAT:
             raise ValueError(f"format {data.get('format')!r}, this ada reads format {STORE_FORMAT}")
-        return {k: (None if v is None else tuple(_step(x, parse_plan) for x in v)) for k, v in data["plans"].items()}
+        return {k: (None if v is None else tuple(_step(x) for x in v)) for k, v in data["plans"].items()}
     except (AttributeError, KeyError, TypeError, ValueError, ParseError) as e:
         raise FileFormatError(p, f"is not an oracle plan store ({e}); delete it and the simulated model's "
                                  f"plans are found again") from None
 
 
-def _step(text: str, parse_plan) -> PlanStep:
+def _step(text: str) -> PlanStep:
     """One stored step (``PlanStep.to_pddl``), read by the plan parser: exactly one step per entry."""
     steps = parse_plan(text).steps if isinstance(text, str) else ()
     if len(steps) != 1:
@@ -133,18 +133,6 @@ def write_plan_store(path: str | Path, plans: dict[str, tuple[PlanStep, ...] | N
                       "plans": {k: None if v is None else [s.to_pddl() for s in v] for k, v in sorted(plans.items())}})
 
 
-def plan_with_ground_truth(domain: Domain, problem: Problem, *, distinct: bool,
-                           budget: PlanningBudget | None = None, planner: str | None = None,
-                           ) -> tuple[PlanStep, ...] | None:
-    """One plan for ``problem`` over ``domain``'s own actions (None: none within ``budget``, default
-    ``PlanningBudget()``; ``planner`` default lifted; also None when the call ended on the planner's
-    safety net or an error, which is not cached); the same cache as the oracle's."""
-    try:
-        return _plan(domain, problem, distinct, budget if budget is not None else PlanningBudget(), planner or "lifted")
-    except NotReproducible:
-        return None
-
-
 @lru_cache(maxsize=4096)
 def _plan(domain: Domain, problem: Problem, distinct: bool, budget: PlanningBudget,
           planner: str) -> tuple[PlanStep, ...] | None:
@@ -156,7 +144,7 @@ def _plan(domain: Domain, problem: Problem, distinct: bool, budget: PlanningBudg
 
     r = make_world_planner(planner, distinct, budget).plan(domain, problem, None)
     if r.status in (PlanStatus.TIMEOUT, PlanStatus.ERROR):
-        raise NotReproducible(f"{r.status.value}: {r.message}" if getattr(r, "message", "") else r.status.value)
+        raise NotReproducible(f"{r.status.value}: {r.message}" if r.message else r.status.value)
     return tuple(r.plan.steps) if r.solved and r.plan is not None else None
 
 
@@ -181,5 +169,5 @@ def pddl_oracle(world, tasks: Sequence[Task], *, planner: str | None = None, sto
     )
 
 
-__all__ = ["NotReproducible", "ground_truth_plans", "pddl_oracle", "plan_with_ground_truth", "read_plan_store", "stored_plans",
+__all__ = ["NotReproducible", "ground_truth_plans", "pddl_oracle", "read_plan_store", "stored_plans",
            "write_plan_store"]
