@@ -11,6 +11,7 @@ import typer
 
 from ada import __version__
 from ada.errors import AdaError
+from ada.llm.client import DEFAULT_CONCURRENCY, DEFAULT_TIMEOUT_S
 from ada.planning.budget import DEFAULT_MAX_EVALUATIONS, DEFAULT_MAX_GROUNDING, DEFAULT_SAFETY_SECONDS
 
 app = typer.Typer(
@@ -139,7 +140,18 @@ def plan_cmd(
         raise typer.Exit(1)
 
 
-LEARN_DEFAULTS = {"benchmark": "mining", "iterations": 2, "seed": 0, "source": "generated", "strict_replay": False}
+def _ada_defaults():
+    from ada.config import AdaConfig
+
+    return AdaConfig()
+
+
+_ADA_DEFAULTS = _ada_defaults()
+"""The configuration's own defaults (each defined once, on its field, ``ada.config``): what help
+texts and ``LEARN_DEFAULTS`` show."""
+
+LEARN_DEFAULTS = {"benchmark": "mining", "iterations": _ADA_DEFAULTS.iterations, "seed": _ADA_DEFAULTS.seed,
+                  "source": "generated", "strict_replay": False}
 """What ``ada learn`` uses for an option not given (a resumed run uses its stored settings instead)."""
 
 
@@ -153,8 +165,8 @@ def _completion_defaults() -> str:
 def learn_cmd(
     benchmark: Optional[str] = typer.Argument(None, help="mining (default) | crafting | crafting-exists | compositional | alfred (= alfred-223) | alfred-clean | alfred-cot-250 | any registered benchmark (ada learn --list)."),
     llm: Optional[str] = typer.Option(None, "--llm", help="LLM source: published | simulated[:SEED] | openai:MODEL[@URL] | cassette:PATH. Default: the project's cassette (simulated model)."),
-    iterations: Optional[int] = typer.Option(None, "--iterations", "-m", min=1, help="Learning iterations (default 2; with --resume: the run's own, or more to extend it)."),
-    seed: Optional[int] = typer.Option(None, "--seed", "-s", min=0, help="Seed (default 0)."),
+    iterations: Optional[int] = typer.Option(None, "--iterations", "-m", min=1, help=f"Learning iterations (default {_ADA_DEFAULTS.iterations}; with --resume: the run's own, or more to extend it)."),
+    seed: Optional[int] = typer.Option(None, "--seed", "-s", min=0, help=f"Seed (default {_ADA_DEFAULTS.seed})."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Run directory (default runs/BENCHMARK-LLM-SOURCE-sSEED)."),
     resume: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory with its stored settings; re-asks nothing."),
     source: Optional[str] = typer.Option(None, "--source", help="Tasks: generated (ours, no data needed; default) | reference (the authors' datasets)."),
@@ -168,8 +180,8 @@ def learn_cmd(
     max_evaluations: Optional[int] = typer.Option(None, "--max-evaluations", min=1, help=f"Work budget: states the lifted planner may evaluate per call (default {DEFAULT_MAX_EVALUATIONS:,})."),
     max_grounding: Optional[int] = typer.Option(None, "--max-grounding", min=1, help=f"Work budget: lifted grounding steps per call (default {DEFAULT_MAX_GROUNDING:,})."),
     safety_seconds: Optional[float] = typer.Option(None, "--safety-seconds", min=0.001, help=f"Wall-clock safety net per planner call (default {DEFAULT_SAFETY_SECONDS:g} s); a hit is recorded as non-reproducible, never as unsolved."),
-    llm_concurrency: Optional[int] = typer.Option(None, "--llm-concurrency", min=1, help="LLM requests in flight per step (default 8; results are identical at any value)."),
-    llm_timeout: Optional[float] = typer.Option(None, "--llm-timeout", min=0.001, help="Seconds per HTTP request to the LLM (default 120); a timeout is retried, then fails the step."),
+    llm_concurrency: Optional[int] = typer.Option(None, "--llm-concurrency", min=1, help=f"LLM requests in flight per step (default: what a real server is measured to answer at once, else {DEFAULT_CONCURRENCY}; results are identical at any value)."),
+    llm_timeout: Optional[float] = typer.Option(None, "--llm-timeout", min=0.001, help=f"Seconds per HTTP request to the LLM (default {DEFAULT_TIMEOUT_S:g}); a timeout is retried, then fails the step."),
     max_tokens: Optional[str] = typer.Option(None, "--max-tokens", help=f"Completion limits per LLM step, per item asked (goal, plan, definition): STEP=N,... or none (default {_completion_defaults()}); a cut completion is recorded as cut."),
     record: Optional[Path] = typer.Option(None, "--record", help="Record every answer to this ada cassette (replay it later with --llm cassette:PATH)."),
     workers: Optional[int] = typer.Option(None, "--workers", "-w", min=1, help="Processes that plan independent tasks at once (default: $ADA_WORKERS or the cores available; results are identical at any value)."),
@@ -209,7 +221,7 @@ def evaluate_cmd(
     limit: Optional[int] = typer.Option(None, "--limit"),
     data: Optional[Path] = typer.Option(None, "--data"),
     as_json: bool = typer.Option(False, "--json"),
-    retries: int = typer.Option(6, "--retries", help="Per task, plan again without a learned operator whose step failed, this many times."),
+    retries: int = typer.Option(_ADA_DEFAULTS.operator_retries, "--retries", help="Per task, plan again without a learned operator whose step failed, this many times."),
     distinct: Optional[bool] = typer.Option(None, "--distinct-parameters/--plain-parameters", help="Plan with pairwise different objects for an operator's parameters, or with plain PDDL semantics (default: the benchmark's: pairwise different for Mini Minecraft and the built-in worlds; your --domain's is decided from its own plans)."),
     task: Optional[list[str]] = typer.Option(None, "--task", help="Evaluate only this task id (repeatable), e.g. --task train_17."),
     max_evaluations: Optional[int] = typer.Option(None, "--max-evaluations", min=1, help=f"Work budget: states the lifted planner may evaluate per call (default: the benchmark's; {DEFAULT_MAX_EVALUATIONS:,} for most)."),

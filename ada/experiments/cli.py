@@ -19,6 +19,7 @@ import typer
 from ada.errors import AdaError
 from ada.experiments.dry_run import DEFAULT_LATENCY_SECONDS
 from ada.io import read_text
+from ada.llm.client import DEFAULT_CONCURRENCY
 
 experiment_app = typer.Typer(name="experiment", help="Declarative experiments (Table 1) with a cached, parallel runner.",
                              no_args_is_help=True, add_completion=False)
@@ -42,7 +43,8 @@ def run_command(
                                                           "whose [[cell]] tables name their own llm. Default --out: "
                                                           "runs/experiments/NAME-<spec slug>."),
     llm_concurrency: Optional[int] = typer.Option(None, "--llm-concurrency", min=1, help="LLM requests in flight per "
-                                                  "batch in every cell (default 8; the results are the same at any value)."),
+                                                  "batch in every cell (default: what a real server is measured to answer "
+                                                  f"at once, else {DEFAULT_CONCURRENCY}; the results are the same at any value)."),
     dry_run: bool = typer.Option(False, "--dry-run", help="Print the cells, each one's expected LLM requests, tokens, "
                                                           "dollars and wall time, and stop: no request, nothing written."),
     assume_latency: float = typer.Option(DEFAULT_LATENCY_SECONDS, "--assume-latency", min=0.0,

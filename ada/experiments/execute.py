@@ -166,7 +166,7 @@ def _run_true_goals(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, st
     library, policy = load_runs([d / "run"])
     station = cell.check_station if cell.check_station is not None else r.check_station is not False
     res = evaluate_library(library, cell.dataset, source=cell.source, check_station=station, limit=cell.limit,
-                           policy=policy, config=AdaConfig(operator_retries=6, planning=cell.planning))
+                           policy=policy, config=AdaConfig(planning=cell.planning))
     label = f"no LLM calls: the library learned in {dep_id} [{r.llm_label}], evaluated with the true goals"
     return _base(
         cell, key, status="ok", llm_kind="true-goals", llm_label=label, simulated=r.simulated,
@@ -189,7 +189,7 @@ def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | o
         station = all(r.check_station is not False for _, _, r in sources)
     res = evaluate_library(library, cell.dataset, source=cell.source, splits=("train",), check_station=station,
                            limit=cell.limit, policy=policy,
-                           config=AdaConfig(operator_retries=6, planning=cell.planning))
+                           config=AdaConfig(planning=cell.planning))
     lib_file = cell_dir / "library.pddl"
     lib_file.write_text("\n\n".join(o.to_pddl() for o in library) + "\n")
     kinds = sorted({r.llm_kind for _, _, r in sources})

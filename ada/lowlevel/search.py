@@ -31,6 +31,8 @@ from ada.lowlevel.subgoal import as_subgoal, subgoal_holds
 S = TypeVar("S", bound=Hashable)
 
 DEFAULT_BUDGET = 1000
+"""Low-level search nodes per step when nothing else is configured (evaluation, the baselines, Mini
+Minecraft and the PDDL worlds; ALFRED and learning use their own budgets)."""
 
 
 class FailureReason(str, Enum):

@@ -19,6 +19,7 @@ from ada.envs.registry import BenchmarkSpec, register
 from ada.envs.minecraft.solver import UnsolvableTask
 from ada.envs.minecraft.rules import HYPOTHETICAL
 from ada.errors import ConfigError
+from ada.lowlevel.search import DEFAULT_BUDGET as LOWLEVEL_NODES
 from ada.planning.base import Planner
 from ada.planning.budget import PlanningBudget
 from ada.prompts.render import MINECRAFT_STATE
@@ -58,7 +59,7 @@ def minecraft_environment(
     *,
     check_station: bool = True,
     planner: str = "lifted",
-    budget: int = 1000,
+    budget: int = LOWLEVEL_NODES,
     max_arity: int | None = None,
     distinct_parameters: bool = True,
     learning_budget: int | None = MINECRAFT_LEARNING_BUDGET,
@@ -144,7 +145,7 @@ def minecraft_oracle(tasks: Sequence[Task], check_station: bool = True) -> TaskO
 
 
 def _environment(benchmark: str):
-    def build(*, check_station: bool = True, planner: str | None = None, budget: int = 1000,
+    def build(*, check_station: bool = True, planner: str | None = None, budget: int = LOWLEVEL_NODES,
               max_arity: int | None = None, distinct_parameters: bool = True,
               learning_budget: int | None = MINECRAFT_LEARNING_BUDGET,
               learning_execution: str = MINECRAFT_LEARNING_EXECUTION, data_root=None) -> LearningEnvironment:

@@ -43,11 +43,12 @@ from ada.envs.base import LearningEnvironment
 from ada.envs.pddl.simulator import PDDLSimulator, static_predicates
 from ada.envs.pddl.verbalise import Language, Verbaliser
 from ada.errors import ConfigError
+from ada.lowlevel.search import DEFAULT_BUDGET
 from ada.planning.base import Planner
 from ada.planning.budget import PlanningBudget
 from ada.prompts.render import StateSpec
 
-LOW_LEVEL_BUDGET = 1000
+LOW_LEVEL_BUDGET = DEFAULT_BUDGET
 """Low-level search nodes per step in evaluation and the baselines (Mini Minecraft's)."""
 
 LEARNING_BUDGET = 1
