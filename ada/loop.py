@@ -61,7 +61,7 @@ def run_iteration(
     config: AdaConfig = AdaConfig(), on_event: Event = _noop, workers: int | None = 1,
 ) -> tuple[LearnerState, IterationReport]:
     """One iteration of Ada over ``tasks`` (the training pool). Returns the new state and a report.
-    ``workers``: processes for planning tasks that are independent (``ada.steps.solve``; None: the
+    ``workers``: processes for planning tasks that are independent (``ada.steps.best_of``; None: the
     cores available) — the result is the same at any count."""
     it, usage0, model = state.iteration, llm.usage(), llm.model
     pending = unsolved(state, tasks)

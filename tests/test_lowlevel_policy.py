@@ -84,6 +84,15 @@ def test_updates_are_pure():
         p1.table[next(iter(p1.table))] = ()  # type: ignore[index]
 
 
+def test_policies_are_hashable_values():
+    w = world_a()
+    _, p1 = search_subgoal(w, w.initial_state(), [agent_at("c6")], 1000, Policy.empty())
+    _, p2 = search_subgoal(w, w.initial_state(), [holding("k1")], 1000, p1)
+    same = Policy.from_json(p2.to_json())
+    assert same == p2 and hash(same) == hash(p2)  # equal values hash alike, so a LearnerState can be hashed
+    assert len({Policy.empty(), p1, p2, same}) == 3
+
+
 def test_success_counts_grow_with_each_success():
     w = world_a()
     p = Policy.empty()

@@ -19,6 +19,7 @@ from ada.planning.lifted import LiftedPlanner
 from ada.prompts.render import MINECRAFT_STATE
 from ada.state import Candidate, LearnerState, SolvedTask, initial_state
 from ada.steps import (
+    check_replay,
     decompose,
     decompose_requests,
     define_operators,
@@ -31,7 +32,7 @@ from ada.steps import (
     score,
     solve,
 )
-from ada.steps.plan import GoalPlan
+from ada.steps.goal_planning import GoalPlan
 
 WORLD = corridor(7, 0, keys={"k1": 1}, doors={"d1": 3}, opens={"k1": "d1"})  # one move from the key
 INITIAL = Library((LIBRARY.get("go-to"),))
@@ -175,16 +176,25 @@ def test_plan_retries_without_a_failing_candidate_and_execute_judges_the_hidden_
     gp, _ = plan(TASKS[0], TASKS[0].problem.goal, lib, e, e.planner(), initial_state(e).policy, CONFIG, budget=1)
     tried = [o for a in gp.attempts for o in a.outcomes]
     assert len(gp.attempts) >= 2 and gp.attempts[1].excluded  # the failing definition was left out
-    assert gp.result.success and execute(TASKS[0], gp, e).success
+    assert gp.result.success and execute(TASKS[0], gp).success and check_replay(TASKS[0], gp, e).success
     assert all(ok for name, ok in tried if name == "pick-up_1")
     forged = GoalPlan(gp.goal, gp.attempts, type(gp.result)(**{**{f: getattr(gp.result, f) for f in
                                                                   gp.result.__dataclass_fields__}, "actions": ()}))
     with pytest.raises(SimulatorError):
-        execute(TASKS[0], forged, e)
+        check_replay(TASKS[0], forged, e)
+
+
+def test_the_one_run_and_a_replay_agree_on_every_task_and_goal():
+    e = env()
+    lib = INITIAL.with_operators([parse_operator(PICK).renamed("pick-up_1")])
+    for task in TASKS:
+        for goal in (task.problem.goal, TASKS[0].problem.goal):  # its own goal, and another task's
+            gp, _ = plan(task, goal, lib, e, e.planner(), initial_state(e).policy, CONFIG, budget=1)
+            assert check_replay(task, gp, e).success == execute(task, gp).success == gp.result.success
 
 
 def test_solve_is_best_of_over_the_candidate_goals():
-    from ada.steps.decompose import Sketches
+    from ada.steps.decomposition import Sketches
     from ada.steps.goals import CandidateGoals
 
     e = env()
@@ -200,7 +210,7 @@ def test_solve_is_best_of_over_the_candidate_goals():
 
 
 def test_score_keeps_candidates_by_b_and_s():
-    from ada.steps.solve import Solving
+    from ada.steps.best_of import Solving
 
     state = initial_state(env())
     good = Candidate("pick-up_0", "pick-up", 0, parse_operator(PICK).renamed("pick-up_0"), "proposed", "")

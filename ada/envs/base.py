@@ -17,6 +17,10 @@ from ada.planning.budget import PlanningBudget
 from ada.prompts.render import StateSpec
 
 
+DirectAction = Callable[[Operator, tuple[str, ...]], PlanStep]
+"""The one primitive action a high-level step names, bound as the step binds it (direct execution)."""
+
+
 @dataclass(frozen=True)
 class LearningEnvironment:
     name: str
@@ -41,7 +45,7 @@ class LearningEnvironment:
     learning_budget: int | None = None
     """Low-level node budget per step while learning by search (``AdaConfig.learning_budget``
     overrides it); None: ``low_level_budget``."""
-    direct_action: Callable[[Operator, tuple[str, ...]], PlanStep] | None = None
+    direct_action: DirectAction | None = None
     """The one primitive action a high-level step names — the operator's name and its arguments as
     the step binds them (Mini Minecraft: the rule the name stands for, the argument roles from the
     parameter names). Raises ``SimulatorError`` for a step that names no primitive action. What

@@ -82,7 +82,11 @@ class Policy:
             object.__setattr__(self, "table", _freeze(self.table))
         object.__setattr__(self, "constants", frozenset(self.constants))
 
-    __hash__ = None  # type: ignore[assignment]  # a value, but not hashable (mapping inside)
+    def __hash__(self) -> int:  # a value: equal policies hash alike (computed once, the table is frozen)
+        h = self._cache.get("__hash__")
+        if h is None:
+            h = self._cache["__hash__"] = hash((frozenset(self.table.items()), self.constants))
+        return h
 
     @staticmethod
     def empty(constants: Iterable[str] = ()) -> "Policy":

@@ -5,12 +5,15 @@ from __future__ import annotations
 
 import hashlib
 import random
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 from ada.core.env import Task
 from ada.prompts import supervised_goal_examples
 from ada.prompts.text import END_MARKER
 from ada.state import LearnerState
+
+if TYPE_CHECKING:  # annotations only (no import cycle at run time)
+    from ada.config import AdaConfig
 
 STOP: tuple[str, ...] = (END_MARKER,)
 """Every LLM step's stop sequence: the prompts end each few-shot answer with ``<END>``, so a model
@@ -32,7 +35,7 @@ def unsolved(state: LearnerState, tasks: Sequence[Task]) -> tuple[Task, ...]:
     return tuple(t for t in tasks if t.id not in done)
 
 
-def supervised_tasks(tasks: Sequence[Task], config) -> tuple[Task, ...]:
+def supervised_tasks(tasks: Sequence[Task], config: AdaConfig) -> tuple[Task, ...]:
     """The goal-supervised tasks: ``config.supervised_ids``, else a seeded ``goal_supervision``
     fraction of ``tasks`` (their true goals are prompt examples and their planning goal)."""
     if config.supervised_ids is not None:

@@ -10,7 +10,7 @@ records every rejected proposal with its reason. All pure.
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 from ada.core.domain import Operator
 from ada.llm.types import ChatRequest, ChatResponse, RequestTag
@@ -19,14 +19,19 @@ from ada.repair import repair_operator
 from ada.state import Candidate, LearnerState
 from ada.steps.common import CUT_NOTE, STOP
 
+if TYPE_CHECKING:  # annotations only (no import cycle at run time)
+    from ada.config import AdaConfig
+    from ada.envs.base import LearningEnvironment
 
-def example_operators(state: LearnerState, env) -> tuple[Operator, ...]:
+
+def example_operators(state: LearnerState, env: LearningEnvironment) -> tuple[Operator, ...]:
     """The definitions shown as examples: the initial library, then the learned operators."""
     lib = state.library
     return tuple(env.initial_library) + tuple(o for o in lib if o.name not in env.initial_library)
 
 
-def operator_requests(uses: Mapping[str, Sequence[tuple[str, ...]]], state: LearnerState, env, config,
+def operator_requests(uses: Mapping[str, Sequence[tuple[str, ...]]], state: LearnerState, env: LearningEnvironment,
+                      config: AdaConfig,
                       model: str) -> tuple[ChatRequest, ...]:
     """One request per new action name (in the order the sketches first used them)."""
     examples = example_operators(state, env)
@@ -52,7 +57,7 @@ def next_names(base: str, taken: set[str], k: int) -> list[str]:
 
 
 def define_operators(uses: Mapping[str, Sequence[tuple[str, ...]]], responses: Sequence[ChatResponse],
-                     state: LearnerState, env, config) -> tuple[Candidate, ...]:
+                     state: LearnerState, env: LearningEnvironment, config: AdaConfig) -> tuple[Candidate, ...]:
     """Every proposal of this iteration: candidates (``status="proposed"``, an operator) and the
     proposals parsing or repair rejected (``operator=None``, with the reason)."""
     taken = {c.name for c in state.candidates} | set(state.library.names())
@@ -65,7 +70,8 @@ def define_operators(uses: Mapping[str, Sequence[tuple[str, ...]]], responses: S
     return tuple(out)
 
 
-def define_one(name: str, texts: list[str], env, config, it: int, taken: set[str], source: str,
+def define_one(name: str, texts: list[str], env: LearningEnvironment, config: AdaConfig, it: int, taken: set[str],
+               source: str,
                cut: frozenset[int] = frozenset()) -> list[Candidate]:
     """Parse, repair and de-duplicate the definitions of ``name``; rejected ones are kept as records.
     ``cut``: the indices of the texts that ended at their ``max_tokens`` (their unreadable blocks
@@ -88,7 +94,8 @@ def define_one(name: str, texts: list[str], env, config, it: int, taken: set[str
         notes = tuple(str(d) for d in r.drops) + tuple(str(f) for f in r.fixes)
         if r.operator is None:
             out.append(Candidate(f"{name}#it{it}.def{k}", name, it, None, "rejected",
-                                 f"repair: {r.rejected_reason} {r.rejected_detail}".strip(), repairs=notes, source=source))
+                                 f"repair: {r.rejected_reason} {r.rejected_detail}".strip(), repairs=notes,
+               source=source))
         else:
             repaired.append((r.operator, notes))
     distinct = distinct_definitions([op for op, _ in repaired])[: config.n_definitions]

@@ -11,7 +11,7 @@ and keeps the first ``n_goals`` distinct goals, recording every dropped output w
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 from ada.core.env import Task
 from ada.core.formula import Formula
@@ -20,6 +20,10 @@ from ada.prompts import GoalExample, build_goal_messages, formula_key, parse_goa
 from ada.repair import repair_goal
 from ada.state import LearnerState
 from ada.steps.common import CUT_NOTE, STOP, rng_for, supervised_tasks
+
+if TYPE_CHECKING:  # annotations only (no import cycle at run time)
+    from ada.config import AdaConfig
+    from ada.envs.base import LearningEnvironment
 
 
 @dataclass(frozen=True, slots=True)
@@ -35,7 +39,8 @@ class CandidateGoals:
         return next((r for t, _, r in self.by_task if t == task_id), ())
 
 
-def goal_examples(tasks: Sequence[Task], solved: Sequence[GoalExample], config, iteration: int) -> tuple[GoalExample, ...]:
+def goal_examples(tasks: Sequence[Task], solved: Sequence[GoalExample], config: AdaConfig,
+                  iteration: int) -> tuple[GoalExample, ...]:
     """The goal prompt's examples: the supervised tasks' true goals, then solved ones (sampled)."""
     supervised = [GoalExample(t.language, t.problem.goal) for t in supervised_tasks(tasks, config)]
     rng = rng_for(config.seed, iteration, "goal-examples")
@@ -44,13 +49,14 @@ def goal_examples(tasks: Sequence[Task], solved: Sequence[GoalExample], config, 
     return tuple(supervised) + tuple(picked)
 
 
-def asked(pending: Sequence[Task], tasks: Sequence[Task], config) -> tuple[Task, ...]:
+def asked(pending: Sequence[Task], tasks: Sequence[Task], config: AdaConfig) -> tuple[Task, ...]:
     """The pending tasks whose goals are asked of the LLM (all but the goal-supervised ones)."""
     supervised = {t.id for t in supervised_tasks(tasks, config)}
     return tuple(t for t in pending if t.id not in supervised)
 
 
-def goal_request(task: Task, env, examples: Sequence[GoalExample], config, model: str, iteration: int,
+def goal_request(task: Task, env: LearningEnvironment, examples: Sequence[GoalExample], config: AdaConfig,
+                 model: str, iteration: int,
                  n: int) -> ChatRequest:
     msgs = build_goal_messages(task.language, task.problem, env.vocabulary, examples, n_goals=config.n_goals,
                                spec=env.state_spec)
@@ -59,7 +65,8 @@ def goal_request(task: Task, env, examples: Sequence[GoalExample], config, model
                        tag=RequestTag("goal", task.id, iteration))
 
 
-def goal_requests(pending: Sequence[Task], tasks: Sequence[Task], state: LearnerState, env, config,
+def goal_requests(pending: Sequence[Task], tasks: Sequence[Task], state: LearnerState, env: LearningEnvironment,
+                  config: AdaConfig,
                   model: str) -> tuple[ChatRequest, ...]:
     """One request per asked task (see :func:`asked`)."""
     examples = goal_examples(tasks, [GoalExample(s.language, s.goal) for s in state.solved], config, state.iteration)
@@ -67,7 +74,7 @@ def goal_requests(pending: Sequence[Task], tasks: Sequence[Task], state: Learner
                  for t in asked(pending, tasks, config))
 
 
-def repaired_goals(texts: Sequence[str], task: Task, env, n_goals: int,
+def repaired_goals(texts: Sequence[str], task: Task, env: LearningEnvironment, n_goals: int,
                    cut: frozenset[int] = frozenset()) -> tuple[tuple[Formula, ...], tuple[str, ...]]:
     """(distinct repaired goals, rejection reasons) from the completions' texts (``cut``: the indices
     of those that ended at their ``max_tokens``; a cut one holding no goal says so)."""
@@ -91,8 +98,9 @@ def repaired_goals(texts: Sequence[str], task: Task, env, n_goals: int,
     return tuple(seen.values())[:n_goals], tuple(rejections)
 
 
-def propose_goals(pending: Sequence[Task], tasks: Sequence[Task], responses: Sequence[ChatResponse], env,
-                  config) -> CandidateGoals:
+def propose_goals(pending: Sequence[Task], tasks: Sequence[Task], responses: Sequence[ChatResponse],
+                  env: LearningEnvironment,
+                  config: AdaConfig) -> CandidateGoals:
     """Candidate goals per pending task: a supervised task's true goal, else the repaired answers."""
     answers = dict(zip((t.id for t in asked(pending, tasks, config)), responses, strict=True))
     out = []
@@ -102,7 +110,8 @@ def propose_goals(pending: Sequence[Task], tasks: Sequence[Task], responses: Seq
             continue
         completions = answers[t.id].completions
         goals, rejections = repaired_goals([c.text for c in completions], t, env, config.n_goals,
-                                           frozenset(i for i, c in enumerate(completions) if c.finish_reason == "length"))
+                                           frozenset(i for i,
+                  c in enumerate(completions) if c.finish_reason == "length"))
         out.append((t.id, goals, rejections))
     return CandidateGoals(tuple(out))
 

@@ -16,6 +16,7 @@ call that hits the wall-clock safety net ends the goal as non-reproducible (``ad
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ada.bilevel import TaskFailure, TaskResult, solve_task
 from ada.core.domain import Library
@@ -25,6 +26,11 @@ from ada.core.problem import PlanStep
 from ada.core.work import Work, total_work
 from ada.lowlevel.policy import Policy
 from ada.state import Attempt
+
+if TYPE_CHECKING:  # annotations only (no import cycle at run time)
+    from ada.config import AdaConfig
+    from ada.envs.base import DirectAction, LearningEnvironment
+    from ada.planning.base import Planner
 
 
 @dataclass(frozen=True, slots=True)
@@ -54,8 +60,9 @@ class GoalPlan:
         return total_work(a.work for a in self.attempts)
 
 
-def plan(task: Task, goal: Formula, library: Library, env, planner, policy: Policy, config,
-         budget: int | None = None, direct=None) -> tuple[GoalPlan, Policy]:
+def plan(task: Task, goal: Formula, library: Library, env: LearningEnvironment, planner: Planner, policy: Policy,
+         config: AdaConfig,
+         budget: int | None = None, direct: DirectAction | None = None) -> tuple[GoalPlan, Policy]:
     """Bi-level planning for ``goal`` with operator retries. ``budget``: low-level nodes per step
     (None: ``env.low_level_budget``); ``direct``: execute each step directly instead (the action it
     names, ``env.direct_action``). Returns the plan and the updated low-level policy."""
@@ -93,8 +100,10 @@ def attempt_record(r: TaskResult, excluded: tuple[str, ...] = ()) -> Attempt:
     )
 
 
-def attempt_goal(task: Task, goal: Formula, library: Library, env, planner, policy: Policy, config,
-                 budget: int | None = None, direct=None) -> tuple[TaskResult, Policy, list[Attempt]]:
+def attempt_goal(task: Task, goal: Formula, library: Library, env: LearningEnvironment, planner: Planner,
+                 policy: Policy, config: AdaConfig,
+                 budget: int | None = None, direct: DirectAction | None = None) -> tuple[TaskResult, Policy,
+                 list[Attempt]]:
     """:func:`plan` as (last result, policy, attempts) — the shape evaluation and the tests use."""
     gp, policy = plan(task, goal, library, env, planner, policy, config, budget, direct)
     return gp.result, policy, list(gp.attempts)

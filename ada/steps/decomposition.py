@@ -10,7 +10,7 @@ the library does not define, with their argument tuples (what the next step defi
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 from ada.core.domain import Library
 from ada.core.env import Task
@@ -28,6 +28,10 @@ from ada.prompts import (
 from ada.state import LearnerState, base_name
 from ada.steps.common import STOP, rng_for
 
+if TYPE_CHECKING:  # annotations only (no import cycle at run time)
+    from ada.config import AdaConfig
+    from ada.envs.base import LearningEnvironment
+
 
 @dataclass(frozen=True, slots=True)
 class Sketches:
@@ -42,7 +46,7 @@ class Sketches:
         return tuple(s for _, sks in self.by_task for s in sks)
 
 
-def constructed(env, config) -> tuple[DecompositionExample, ...]:
+def constructed(env: LearningEnvironment, config: AdaConfig) -> tuple[DecompositionExample, ...]:
     """Decomposition examples constructed from the environment's example problems (never benchmark tasks)."""
     if not env.example_problems or config.n_constructed_examples <= 0:
         return ()
@@ -52,7 +56,8 @@ def constructed(env, config) -> tuple[DecompositionExample, ...]:
     )
 
 
-def decompose_requests(pending: Sequence[Task], state: LearnerState, env, config, model: str) -> tuple[ChatRequest, ...]:
+def decompose_requests(pending: Sequence[Task], state: LearnerState, env: LearningEnvironment, config: AdaConfig,
+                       model: str) -> tuple[ChatRequest, ...]:
     """One request per pending task: its language goal and initial state, with few-shot examples."""
     it = state.iteration
     made = constructed(env, config)
@@ -78,7 +83,7 @@ def known_names(library: Library) -> set[str]:
     return names | {base_name(n) for n in names}
 
 
-def new_operator_uses(sketches: Sketches, library: Library, config) -> Mapping[str, list[tuple[str, ...]]]:
+def new_operator_uses(sketches: Sketches, library: Library, config: AdaConfig) -> Mapping[str, list[tuple[str, ...]]]:
     """Action names in the sketches that the library does not define -> their uses (argument tuples)."""
     return new_operator_usages(sketches.all(), known_names(library), max_examples=config.max_usages)
 

@@ -10,16 +10,20 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import replace
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 from ada.core.env import Task
 from ada.core.work import total_work
 from ada.scoring import count_uses, verdict
 from ada.state import Candidate, IterationReport, IterationSummary, LearnerState
-from ada.steps.solve import Solving
+from ada.steps.best_of import Solving
+
+if TYPE_CHECKING:  # annotations only (no import cycle at run time)
+    from ada.config import AdaConfig
 
 
-def scored_candidates(proposals: Sequence[Candidate], outcomes, config) -> tuple[Candidate, ...]:
+def scored_candidates(proposals: Sequence[Candidate], outcomes: Sequence[tuple[str, bool]],
+                      config: AdaConfig) -> tuple[Candidate, ...]:
     """Each proposal with its verdict (records that repair rejected stay as they are)."""
     counts = count_uses(outcomes, (c.name for c in proposals if c.operator is not None))
     out = []
@@ -33,7 +37,8 @@ def scored_candidates(proposals: Sequence[Candidate], outcomes, config) -> tuple
 
 
 def score(state: LearnerState, tasks: Sequence[Task], names: Sequence[str], proposals: Sequence[Candidate],
-          solving: Solving, config, usage: tuple[int, int, int] = (0, 0, 0)) -> tuple[LearnerState, IterationReport]:
+          solving: Solving, config: AdaConfig, usage: tuple[int, int, int] = (0, 0, 0)) -> tuple[LearnerState,
+          IterationReport]:
     """The next state and this iteration's report. ``usage``: (LLM calls, prompt tokens, completion
     tokens) of the iteration."""
     scored = scored_candidates(proposals, solving.outcomes, config)

@@ -10,16 +10,21 @@ through the tasks in order, so the result is a pure function of its inputs.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import TYPE_CHECKING, Callable, Sequence
 
 from ada.core.domain import Library
 from ada.core.env import Task
 from ada.lowlevel.policy import Policy
 from ada.state import SolvedTask, TaskRecord
-from ada.steps.decompose import Sketches
-from ada.steps.execute import execute
+from ada.steps.decomposition import Sketches
+from ada.steps.execution import execute
 from ada.steps.goals import CandidateGoals
-from ada.steps.plan import plan
+from ada.steps.goal_planning import plan
+
+if TYPE_CHECKING:  # annotations only (no import cycle at run time)
+    from ada.config import AdaConfig
+    from ada.envs.base import DirectAction, LearningEnvironment
+    from ada.planning.base import Planner
 
 
 @dataclass(frozen=True, slots=True)
@@ -33,8 +38,10 @@ class Solving:
     policy: Policy
 
 
-def solve(pending: Sequence[Task], goals: CandidateGoals, sketches: Sketches, library: Library, env, policy: Policy,
-          config, iteration: int, on_task: Callable[[int, int, int], None] = lambda done, total, solved: None,
+def solve(pending: Sequence[Task], goals: CandidateGoals, sketches: Sketches, library: Library,
+          env: LearningEnvironment, policy: Policy,
+          config: AdaConfig, iteration: int, on_task: Callable[[int, int, int], None] = lambda done, total,
+          solved: None,
           workers: int | None = 1) -> Solving:
     """Best-of over each pending task's candidate goals with the library (learned + candidates).
 
@@ -81,15 +88,17 @@ class TaskSolving:
     outcomes: tuple[tuple[str, bool], ...]
 
 
-def solve_one(t: Task, goals: CandidateGoals, sketches: Sketches, library: Library, env, planner, policy: Policy,
-              config, iteration: int, budget, direct) -> tuple[TaskSolving, Policy]:
+def solve_one(t: Task, goals: CandidateGoals, sketches: Sketches, library: Library, env: LearningEnvironment,
+              planner: Planner, policy: Policy,
+              config: AdaConfig, iteration: int, budget: int | None,
+              direct: DirectAction | None) -> tuple[TaskSolving, Policy]:
     """Plan and execute ``t``'s candidate goals in order until one passes the hidden goal."""
     attempts, outcomes, solved = [], [], None
     for g in goals.goals(t.id):
         gp, policy = plan(t, g, library, env, planner, policy, config, budget, direct)
         attempts.extend(gp.attempts)
         outcomes.extend(gp.outcomes)
-        if execute(t, gp, env).success:
+        if execute(t, gp).success:
             solved = SolvedTask(t.id, iteration, t.language, g, gp.steps)
             break
     record = TaskRecord(
@@ -98,7 +107,7 @@ def solve_one(t: Task, goals: CandidateGoals, sketches: Sketches, library: Libra
     return TaskSolving(record, solved, tuple(outcomes)), policy
 
 
-def learning_direct_action(env, config):
+def learning_direct_action(env: LearningEnvironment, config: AdaConfig) -> DirectAction | None:
     """The direct-execution hook while learning, or None to learn by search (``learning_execution``)."""
     mode = config.learning_execution or env.learning_execution
     if mode != "direct":
