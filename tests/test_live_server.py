@@ -191,3 +191,42 @@ def test_ada_learn_picks_the_measured_concurrency_when_none_is_chosen(tmp_path):
     assert "LLM concurrency" not in chosen.output
     # the measurement decides only the wall time: both runs asked the same and stored the same
     assert (tmp_path / "a" / "llm-cache.sqlite").read_bytes() == (tmp_path / "b" / "llm-cache.sqlite").read_bytes()
+
+
+def test_a_timed_out_request_is_abandoned_by_closing_its_connection():
+    """What a server can cancel on: when ``--llm-timeout`` expires, the client closes the request's
+    connection (servers that watch for it, such as vLLM, then stop generating)."""
+    import select
+    import socket
+
+    seen: dict[str, float] = {}
+
+    class Slow(BaseHTTPRequestHandler):
+        def log_message(self, *args):
+            pass
+
+        def do_POST(self):  # noqa: N802
+            self.rfile.read(int(self.headers.get("content-length") or 0))
+            t0 = time.perf_counter()
+            while time.perf_counter() - t0 < 5.0:  # "generating" while watching the client's socket
+                ready, _, _ = select.select([self.connection], [], [], 0.05)
+                if ready and self.connection.recv(1, socket.MSG_PEEK) == b"":
+                    seen["closed_after_s"] = time.perf_counter() - t0
+                    return
+            seen["never_closed"] = 1.0
+
+    httpd = ThreadingHTTPServer(("127.0.0.1", 0), Slow)
+    httpd.daemon_threads = True
+    threading.Thread(target=httpd.serve_forever, daemon=True).start()
+    try:
+        b = _backend(f"http://127.0.0.1:{httpd.server_address[1]}/v1", timeout_s=0.3)
+        with pytest.raises(LLMRequestTimeout):
+            b.sample(ChatRequest.from_prompt("m", "q", tag=RequestTag("goal", "t", 0)), 0)
+        deadline = time.perf_counter() + 5.0
+        while not seen and time.perf_counter() < deadline:
+            time.sleep(0.05)
+    finally:
+        httpd.shutdown()
+        httpd.server_close()
+    assert "closed_after_s" in seen, seen  # the server saw the client go away, well before it finished
+    assert seen["closed_after_s"] < 3.0
