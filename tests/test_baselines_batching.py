@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 import ada.baselines.code_policy as code_policy
+import ada.baselines.rounds as rounds
 import ada.baselines.subgoals as subgoals
 from ada.baselines import BaselineConfig, BaselineSimulatedBackend, make_baseline_llm, run_baseline, simulated_llm
 from ada.baselines.results import answered
@@ -26,7 +27,6 @@ from ada.llm.simulated.server import SimulatedServer
 
 MINING = generate_benchmark("mining", seed=41)[:4]
 ENV = environment_for("mining")
-MODULES = {"subgoals": subgoals, "code-policy": code_policy}
 PREFIX = {"lowlevel-only": "", "subgoals": "subgoals:", "code-policy": "code:"}
 
 
@@ -120,7 +120,7 @@ def test_independent_requests_are_one_batch_per_round_and_give_the_one_at_a_time
     def one_at_a_time(llm_, tasks, request_for, *, batch):
         return answered(llm_, tasks, request_for, batch=False)
 
-    monkeypatch.setattr(MODULES[name], "answered", one_at_a_time)
+    monkeypatch.setattr(rounds, "answered", one_at_a_time)  # the baselines' one loop (ada.baselines.rounds)
     seq = _counting()
     sequential = run_baseline(name, MINING, ENV, seq, config)
     assert all(len(b) == 1 for b in seq.batches) and seq.prompts == llm.prompts

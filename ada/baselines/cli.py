@@ -15,7 +15,11 @@ from typing import Optional
 
 import typer
 
+from ada.baselines.config import BaselineConfig
 from ada.errors import AdaError
+
+_DEFAULTS = BaselineConfig()
+"""The settings' own defaults (each defined once, on its field): what the options default to."""
 
 baseline_app = typer.Typer(name="baseline", help="Run the paper's comparison systems.", no_args_is_help=True,
                            add_completion=False)
@@ -31,10 +35,10 @@ def run(
     name: str = typer.Argument(..., help="lowlevel-only | subgoals | code-policy (or llm+p, saycan, voyager)"),
     benchmark: Optional[str] = typer.Argument(None, help="mining, crafting, crafting-exists, compositional, compositional-23, alfred, any registered benchmark; omit with --domain."),
     llm: str = typer.Option("simulated:0", "--llm", help="LLM spec; 'published' = the benchmark's published run with its replay settings."),
-    iterations: int = typer.Option(2, "--iterations"),
+    iterations: int = typer.Option(_DEFAULTS.iterations, "--iterations", help="Rounds over the tasks still unsolved."),
     limit: Optional[int] = typer.Option(None, "--limit", help="Only the first N tasks."),
     check_station: Optional[bool] = typer.Option(None, "--check-station/--no-check-station"),
-    seed: int = typer.Option(0, "--seed", help="Seeds the system's own sampling (prompt examples, goal samples); the simulated test double's seed is --llm simulated:N."),
+    seed: int = typer.Option(_DEFAULTS.seed, "--seed", help="Seeds the system's own sampling (prompt examples, goal samples); the simulated test double's seed is --llm simulated:N."),
     out: Optional[Path] = typer.Option(None, "--out", help="Write the full result as JSON."),
     domain: Optional[Path] = typer.Option(None, "--domain", help="Your own PDDL domain (its actions are the primitive actions); with --problems."),
     problems: Optional[str] = typer.Option(None, "--problems", help="With --domain: a folder or glob of problem files."),

@@ -2,7 +2,7 @@
 imperative API of the environment and the calls for each task; skills that run are kept in a
 library shown to later prompts. No planner, no operator library.
 
-Per round, for every task not yet solved:
+Per round (the baselines' one loop, ``ada.baselines.rounds``), for every task not yet solved:
 
 1. **write** — prompt (``ada.prompts.baseline_code``): the environment's API (``code_api.api_doc``:
    queries such as ``objects_of_type(t)``, ``agent_location()``, ``inventory()`` and the primitive
@@ -46,16 +46,14 @@ from typing import Callable, Sequence
 
 from ada.baselines.code_api import WORLDS, api_doc, world_spec_for
 from ada.baselines.config import BaselineConfig
-from ada.baselines.results import (
-    BaselineIteration, BaselineResult, Skill, SolvedRecord, answered, baseline_result, iteration_record, pending_tasks,
-    summary,
-)
+from ada.baselines.results import BaselineResult, Skill, SolvedRecord
+from ada.baselines.rounds import RoundSystem, TaskOutcome, run_rounds
 from ada.baselines.sandbox import SandboxResult, run_program
 from ada.baselines.search import goal_holds
 from ada.core.env import Task
 from ada.core.work import NON_REPRODUCIBLE
 from ada.environments import LearningEnvironment
-from ada.llm import LLM, ChatRequest, RequestTag
+from ada.llm import LLM, ChatRequest, ChatResponse, RequestTag
 from ada.loop import Attempt, TaskRecord
 from ada.baselines.subgoals import constructed_plan_examples
 from ada.prompts.baseline_code import CodeExample, CodeParse, SkillSource, build_code_messages, parse_code_completion
@@ -112,90 +110,94 @@ def code_request(llm: LLM, task: Task, env: LearningEnvironment, doc: str, libra
                        temperature=config.temperature)
 
 
+class CodePolicy(RoundSystem):
+    """Programs from the LLM, run in the sandbox against the environment's API; skills that pass
+    join the library (module docstring)."""
+
+    name = NAME
+
+    def __init__(self, tasks: Sequence[Task], env: LearningEnvironment, llm: LLM, config: BaselineConfig):
+        self.env, self.llm, self.config = env, llm, config
+        # a task's prompt shows the library as the tasks before it (also in this round) left it: the
+        # requests can be one batch only when it shows no skill (max_prompt_skills=0); else one
+        # task at a time
+        self.batch = config.max_prompt_skills == 0
+        self.library: dict[str, Skill] = {}
+        if tasks:
+            self.api = world_spec_for(env.simulator(tasks[0])).api
+            self.doc = api_doc(self.api)
+            self.api_names = WORLDS[self.api].api_names()
+            self.examples = constructed_code_examples(env, config, self.api)
+
+    def begin(self, iteration: int) -> None:
+        self.proposed: list[str] = []
+        self.accepted: list[str] = []
+        self.skill_rejections: list[str] = []
+
+    def request(self, task: Task, iteration: int) -> ChatRequest:
+        return code_request(self.llm, task, self.env, self.doc, self.library, self.examples, self.config, iteration)
+
+    def solve(self, task: Task, answer: ChatResponse | None, iteration: int) -> TaskOutcome:
+        env, library, config = self.env, self.library, self.config
+        attempts: list[Attempt] = []
+        rejections: list[str] = []
+        programs: list[str] = []
+        solved = None
+        seen: set[str] = set()
+        for text in (c.text for c in answer.completions):
+            if not text.strip():
+                rejections.append("no-proposal: empty completion")
+                continue
+            parsed = parse_code_completion(text)
+            if parsed.empty:
+                rejections.append("parse-error: " + ("; ".join(str(x) for x in parsed.issues) or "no code")[:200])
+                continue
+            if parsed.source in seen:
+                continue
+            seen.add(parsed.source)
+            programs.append(parsed.source)
+            sim = env.simulator(task)
+            result = run_program(world_spec_for(sim), "\n\n".join(s.source for s in parsed.skills), parsed.main,
+                                 tuple(SkillSource(s.name, s.source) for s in library.values()), config.limits,
+                                 api_names=self.api_names)
+            replayed, final, why = _replay(sim, result.actions)
+            # a trace cut by a clock is not judged: its length depends on the machine
+            success = result.reproducible and replayed and goal_holds(sim, final, task.problem.goal, env.vocabulary)
+            attempts.append(_attempt(parsed, result, replayed, why, success))
+            new_skills = [s for s in parsed.skills if s.name not in library or library[s.name].source != s.source]
+            self.proposed.extend(s.name for s in new_skills)
+            for s in new_skills:
+                verdict = _keep(s, result, replayed, success, config.keep_rule)
+                if verdict is None:
+                    library.pop(s.name, None)  # re-insert: most recently verified last
+                    library[s.name] = Skill(s.name, s.source, iteration, task.id, s.doc)
+                    self.accepted.append(s.name)
+                else:
+                    self.skill_rejections.append(verdict)
+            if success:
+                solved = SolvedRecord(task.id, iteration, parsed.source, result.actions)
+                break
+        record = TaskRecord(task.id, iteration, solved is not None, tuple(programs), tuple(rejections), (),
+                            tuple(attempts))
+        return TaskOutcome(record, solved, tuple(rejections))
+
+    def round_fields(self) -> dict:
+        return {"n_candidates": len(self.proposed), "names_proposed": tuple(dict.fromkeys(self.proposed)),
+                "accepted": tuple(dict.fromkeys(self.accepted)), "rejected": self.skill_rejections,
+                "library_size": len(self.library)}
+
+    def event_fields(self) -> dict:
+        return {"library": len(self.library)}
+
+    def skills(self) -> tuple[Skill, ...]:
+        return tuple(self.library.values())
+
+
 def run_code_policy(
     tasks: Sequence[Task], env: LearningEnvironment, llm: LLM, config: BaselineConfig = BaselineConfig(),
     on_event: Callable[..., None] | None = None,
 ) -> BaselineResult:
-    if not tasks:
-        return baseline_result(NAME, tasks, (), (), config, llm)
-    api = world_spec_for(env.simulator(tasks[0])).api
-    doc = api_doc(api)
-    api_names = WORLDS[api].api_names()
-    examples = constructed_code_examples(env, config, api)
-    library: dict[str, Skill] = {}
-    solved: list[SolvedRecord] = []
-    iterations: list[BaselineIteration] = []
-    for it in range(config.iterations):
-        done, unsolved = pending_tasks(tasks, solved)
-        if not unsolved:
-            break
-        usage0 = llm.usage()
-        records: list[TaskRecord] = []
-        rejections_all: list[str] = []
-        proposed: list[str] = []
-        accepted: list[str] = []
-        skill_rejections: list[str] = []
-        n_programs = 0
-
-        def request_for(t: Task):
-            return code_request(llm, t, env, doc, library, examples, config, it)
-
-        # a task's prompt shows the library as the tasks before it (also in this round) left it: the
-        # requests can be one batch only when it shows no skill (max_prompt_skills=0); else one
-        # task at a time
-        batch = config.max_prompt_skills == 0
-        for i, (t, answer) in enumerate(answered(llm, unsolved, request_for, batch=batch)):
-            texts = [c.text for c in answer.completions]
-            attempts: list[Attempt] = []
-            rejections: list[str] = []
-            programs: list[str] = []
-            ok = False
-            seen: set[str] = set()
-            for text in texts:
-                if not text.strip():
-                    rejections.append("no-proposal: empty completion")
-                    continue
-                parsed = parse_code_completion(text)
-                if parsed.empty:
-                    rejections.append("parse-error: " + ("; ".join(str(x) for x in parsed.issues) or "no code")[:200])
-                    continue
-                if parsed.source in seen:
-                    continue
-                seen.add(parsed.source)
-                programs.append(parsed.source)
-                n_programs += 1
-                sim = env.simulator(t)
-                result = run_program(world_spec_for(sim), "\n\n".join(s.source for s in parsed.skills), parsed.main,
-                                     tuple(SkillSource(s.name, s.source) for s in library.values()), config.limits,
-                                     api_names=api_names)
-                replayed, final, why = _replay(sim, result.actions)
-                # a trace cut by a clock is not judged: its length depends on the machine
-                success = result.reproducible and replayed and goal_holds(sim, final, t.problem.goal, env.vocabulary)
-                attempts.append(_attempt(parsed, result, replayed, why, success))
-                new_skills = [s for s in parsed.skills if s.name not in library or library[s.name].source != s.source]
-                proposed.extend(s.name for s in new_skills)
-                for s in new_skills:
-                    verdict = _keep(s, result, replayed, success, config.keep_rule)
-                    if verdict is None:
-                        library.pop(s.name, None)  # re-insert: most recently verified last
-                        library[s.name] = Skill(s.name, s.source, it, t.id, s.doc)
-                        accepted.append(s.name)
-                    else:
-                        skill_rejections.append(verdict)
-                if success:
-                    ok = True
-                    solved.append(SolvedRecord(t.id, it, parsed.source, result.actions))
-                    break
-            rejections_all.extend(rejections)
-            records.append(TaskRecord(t.id, it, ok, tuple(programs), tuple(rejections), (), tuple(attempts)))
-            if on_event is not None:
-                on_event("task", baseline=NAME, iteration=it, done=i + 1, total=len(unsolved), solved=len(solved),
-                         library=len(library))
-        s = summary(it, len(tasks), len(done), len(solved), usage0, llm.usage(), n_candidates=len(proposed),
-                    output_rejections=rejections_all, names_proposed=tuple(dict.fromkeys(proposed)),
-                    accepted=tuple(dict.fromkeys(accepted)), rejected=skill_rejections, library_size=len(library))
-        iterations.append(iteration_record(s, records))
-    return baseline_result(NAME, tasks, iterations, solved, config, llm, tuple(library.values()))
+    return run_rounds(CodePolicy(tasks, env, llm, config), tasks, llm, config, on_event)
 
 
 def _attempt(parsed: CodeParse, result: SandboxResult, replayed: bool, why: str, success: bool) -> Attempt:
@@ -231,4 +233,4 @@ def _keep(skill: SkillSource, result: SandboxResult, replayed: bool, success: bo
     return None
 
 
-__all__ = ["KEY_PREFIX", "NAME", "code_request", "constructed_code_examples", "run_code_policy", "state_text"]
+__all__ = ["KEY_PREFIX", "NAME", "CodePolicy", "code_request", "constructed_code_examples", "run_code_policy", "state_text"]

@@ -1,7 +1,7 @@
 """Baseline 2 — Subgoal Prediction (SayCan-like): the LLM predicts a sequence of subgoals; the
 low-level search reaches them in order. No operator library, no goal translation.
 
-Per round, for every task not yet solved:
+Per round (the baselines' one loop, ``ada.baselines.rounds``), for every task not yet solved:
 
 1. **predict** — prompt (``ada.prompts.baseline_subgoals``): the predicates P, the goal in language,
    the initial state as PDDL facts (static map facts left out); few-shot examples built from the
@@ -33,14 +33,13 @@ from functools import lru_cache
 from typing import Callable, Sequence
 
 from ada.baselines.config import BaselineConfig
-from ada.baselines.results import (
-    BaselineIteration, BaselineResult, SolvedRecord, answered, baseline_result, iteration_record, pending_tasks, summary,
-)
+from ada.baselines.results import BaselineResult, SolvedRecord
+from ada.baselines.rounds import RoundSystem, TaskOutcome, run_rounds
 from ada.baselines.search import achieve, goal_holds
 from ada.core import Formula, conjuncts
 from ada.core.env import Task
 from ada.environments import LearningEnvironment
-from ada.llm import LLM, ChatRequest, RequestTag
+from ada.llm import LLM, ChatRequest, ChatResponse, RequestTag
 from ada.loop import Attempt, TaskRecord, rng_for
 from ada.lowlevel import Policy, simulate
 from ada.prompts import constructed_examples
@@ -139,55 +138,49 @@ def subgoal_request(llm: LLM, task: Task, env: LearningEnvironment, constructed:
                        temperature=config.temperature)
 
 
+class SubgoalPrediction(RoundSystem):
+    """Subgoal sequences from the LLM, each reached in order by the low-level search (module docstring)."""
+
+    name = NAME
+    batch = True  # the examples are the earlier rounds' solved tasks, fixed at the round's start
+
+    def __init__(self, tasks: Sequence[Task], env: LearningEnvironment, llm: LLM, config: BaselineConfig):
+        self.env, self.llm, self.config = env, llm, config
+        self.budget = config.budget if config.budget is not None else env.low_level_budget
+        self.policy = Policy.empty(c.name for c in env.vocabulary.constants)
+        self.constructed = constructed_subgoal_examples(env, config)
+        self.solved_examples: list[SubgoalExample] = []
+        self.round_examples: tuple[SubgoalExample, ...] = ()
+
+    def begin(self, iteration: int) -> None:
+        self.round_examples = tuple(self.solved_examples)
+
+    def request(self, task: Task, iteration: int) -> ChatRequest:
+        return subgoal_request(self.llm, task, self.env, self.constructed, self.round_examples, self.config, iteration)
+
+    def solve(self, task: Task, answer: ChatResponse | None, iteration: int) -> TaskOutcome:
+        texts = [c.text for c in answer.completions]
+        sequences, rejections = repaired_sequences(texts, task, self.env, self.config.max_subgoals)
+        attempts: list[Attempt] = []
+        solved = None
+        for seq in sequences:
+            attempt, self.policy, actions = _run_sequence(task, seq, self.env, self.budget, self.policy,
+                                                          self.config.use_policy)
+            attempts.append(attempt)
+            if attempt.success:
+                solved = SolvedRecord(task.id, iteration, attempt.goal, actions)
+                self.solved_examples.append(SubgoalExample(task.language, seq, state_text(task, self.env)))
+                break
+        record = TaskRecord(task.id, iteration, solved is not None, tuple(render_sequence(q) for q in sequences),
+                            tuple(rejections), (), tuple(attempts))
+        return TaskOutcome(record, solved, tuple(rejections), len(sequences))
+
+
 def run_subgoal_prediction(
     tasks: Sequence[Task], env: LearningEnvironment, llm: LLM, config: BaselineConfig = BaselineConfig(),
     on_event: Callable[..., None] | None = None,
 ) -> BaselineResult:
-    budget = config.budget if config.budget is not None else env.low_level_budget
-    vocab = env.vocabulary
-    policy = Policy.empty(c.name for c in vocab.constants)
-    constructed = constructed_subgoal_examples(env, config)
-    solved: list[SolvedRecord] = []
-    solved_examples: list[SubgoalExample] = []
-    iterations: list[BaselineIteration] = []
-    for it in range(config.iterations):
-        done, unsolved = pending_tasks(tasks, solved)
-        if not unsolved:
-            break
-        usage0 = llm.usage()
-        records: list[TaskRecord] = []
-        rejections_all: list[str] = []
-        n_candidates = 0
-
-        # the examples are the earlier rounds' solved tasks, fixed at the round's start: one batch
-        round_examples = tuple(solved_examples)
-
-        def request_for(t: Task):
-            return subgoal_request(llm, t, env, constructed, round_examples, config, it)
-
-        for i, (t, answer) in enumerate(answered(llm, unsolved, request_for, batch=True)):
-            texts = [c.text for c in answer.completions]
-            sequences, rejections = repaired_sequences(texts, t, env, config.max_subgoals)
-            rejections_all.extend(rejections)
-            n_candidates += len(sequences)
-            attempts: list[Attempt] = []
-            ok = False
-            for seq in sequences:
-                attempt, policy, actions = _run_sequence(t, seq, env, budget, policy, config.use_policy)
-                attempts.append(attempt)
-                if attempt.success:
-                    ok = True
-                    solved.append(SolvedRecord(t.id, it, attempt.goal, actions))
-                    solved_examples.append(SubgoalExample(t.language, seq, state_text(t, env)))
-                    break
-            records.append(TaskRecord(t.id, it, ok, tuple(render_sequence(s) for s in sequences), tuple(rejections),
-                                      (), tuple(attempts)))
-            if on_event is not None:
-                on_event("task", baseline=NAME, iteration=it, done=i + 1, total=len(unsolved), solved=len(solved))
-        s = summary(it, len(tasks), len(done), len(solved), usage0, llm.usage(), n_candidates=n_candidates,
-                    output_rejections=rejections_all)
-        iterations.append(iteration_record(s, records))
-    return baseline_result(NAME, tasks, iterations, solved, config, llm)
+    return run_rounds(SubgoalPrediction(tasks, env, llm, config), tasks, llm, config, on_event)
 
 
 def _run_sequence(task: Task, seq: Sequence[Formula], env: LearningEnvironment, budget: int, policy: Policy,
@@ -216,5 +209,5 @@ def _run_sequence(task: Task, seq: Sequence[Formula], env: LearningEnvironment, 
                     tuple(a.to_pddl() for a in actions), None, nodes), policy, tuple(actions))
 
 
-__all__ = ["KEY_PREFIX", "NAME", "constructed_plan_examples", "constructed_subgoal_examples", "repaired_sequences",
+__all__ = ["KEY_PREFIX", "NAME", "SubgoalPrediction", "constructed_plan_examples", "constructed_subgoal_examples", "repaired_sequences",
            "run_subgoal_prediction", "subgoal_request"]
