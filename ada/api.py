@@ -37,7 +37,7 @@ def learn(benchmark: str, out: PathLike, *, llm: str | None = None, iterations: 
     (``source`` — default ``generated``, as the command —, ``limit``, ``config``, ``planner``, budgets, ...).
     ``workers``: processes that plan independent tasks at once (None: ``ADA_WORKERS`` or the cores
     available); the results are the same at any count."""
-    from ada.cli_learn import new_run_setup
+    from ada.cli.learn import new_run_setup
     from ada.learning import learn_benchmark
 
     if resume:

@@ -79,7 +79,7 @@ def test_a_run_started_before_completions_were_bounded_resumes_unbounded(tmp_pat
     # its answers were asked without max_tokens/stop; a resume must ask (and find in its cache) the same requests
     from pathlib import Path
 
-    from ada.cli_learn import new_run_setup, resumed_setup
+    from ada.cli.learn import new_run_setup, resumed_setup
 
     assert new_run_setup({})["max_tokens"] is None  # a new run: the defaults (stored as given)
     old = {k: v for k, v in new_run_setup({}).items() if k != "max_tokens"}
@@ -95,7 +95,7 @@ def test_a_slow_llm_batch_is_never_silent_and_a_fast_one_prints_nothing():
 
     from rich.console import Console
 
-    from ada.cli_learn import Progress
+    from ada.cli.learn import Progress
 
     buf = io.StringIO()
     progress = Progress(Console(file=buf, soft_wrap=True, markup=False, emoji=False, highlight=False), terminal=False)

@@ -131,7 +131,7 @@ def test_resume_with_a_lost_cache_asks_nothing_again(tmp_path, damage):
 
 
 def test_default_run_folder_names_the_task_source():
-    from ada.cli_learn import new_run_setup, run_dir_name
+    from ada.cli.learn import new_run_setup, run_dir_name
 
     a = run_dir_name(new_run_setup({"llm": "simulated"}), "mining")
     b = run_dir_name(new_run_setup({"llm": "simulated", "source": "reference"}), "mining")
@@ -369,7 +369,7 @@ def test_a_damaged_run_file_gets_a_hint_that_works(tmp_path, damaged):
 
 
 def test_damaged_file_hint_only_for_the_run_directorys_own_files(tmp_path):
-    from ada.cli_learn import damaged_file_hint
+    from ada.cli.learn import damaged_file_hint
     from ada.errors import FileFormatError
 
     run = tmp_path / "r"
@@ -542,10 +542,10 @@ def test_the_entry_point_turns_ctrl_c_into_exit_130_without_a_traceback(monkeypa
 
 def test_user_text_is_printed_verbatim_not_as_markup_or_emoji(tmp_path):
     # issue #33 item 8 and #31: "pddl:satellite:" became an emoji; "[batch of N requests: ...]" a style tag
-    from ada.cli_learn import LearnRequest, run_learn
+    from ada.cli.learn import LearnRequest, run_learn
     from ada.errors import ConfigError
 
-    import ada.cli_learn as cl
+    import ada.cli.learn as cl
 
     r = ada("learn", "pddl:satellite:", "--llm", "simulated", "--out", str(tmp_path / "r"))
     assert "pddl:satellite:" in r.output and "\N{SATELLITE ANTENNA}" not in r.output and "🛰" not in r.output, r.output

@@ -23,7 +23,7 @@ from typing import Any
 
 import pytest
 
-from ada.cli_learn import new_run_setup
+from ada.cli.learn import new_run_setup
 from ada.environments import oracle_for
 from ada.learning import LLMOptions, learn_benchmark, resolve_setup
 from ada.llm import SimulatedBackend

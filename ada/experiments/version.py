@@ -10,7 +10,7 @@ from ada import __version__
 from ada.sources import PACKAGE_ROOT, sources_digest
 
 PRESENTATION_ONLY = frozenset({
-    "cli.py", "cli_learn.py", "experiments/cli.py", "experiments/report.py", "experiments/plots.py", "experiments/render.py",
+    "cli/__init__.py", "cli/learn.py", "experiments/cli.py", "experiments/report.py", "experiments/plots.py", "experiments/render.py",
     "experiments/paper.py", "experiments/engines.py", "experiments/runner.py", "experiments/store.py",
     "experiments/estimate.py", "experiments/dry_run.py", "experiments/override.py",
 })

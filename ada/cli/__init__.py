@@ -192,7 +192,7 @@ def learn_cmd(
     distinct_parameters: Optional[bool] = typer.Option(None, "--distinct-parameters/--plain-parameters", help="With --domain: plan with pairwise different objects for an action's parameters, or with plain PDDL semantics (default: decided from the domain's own plans: plain when some problem is solved only with coinciding parameters)."),
 ) -> None:
     """Learn an operator library for BENCHMARK from natural-language tasks (Ada)."""
-    from ada.cli_learn import LearnRequest, run_learn
+    from ada.cli.learn import LearnRequest, run_learn
 
     asked = {k: v for k, v in dict(
         benchmark=benchmark, llm=llm, iterations=iterations, seed=seed, source=source, check_station=check_station,
