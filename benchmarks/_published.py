@@ -23,7 +23,7 @@ def published_runs(work: Path, env: dict[str, str] | None = None) -> list[Path]:
     for bench, iterations in PUBLISHED_RUNS:
         d = Path(work) / f"{bench}-published"
         if not (d / "library.pddl").exists():
-            cmd = [sys.executable, "-m", "ada.cli", "learn", bench, "--llm", "published", "--iterations",
+            cmd = [sys.executable, "-m", "ada", "learn", bench, "--llm", "published", "--iterations",
                    str(iterations), "--out", str(d)]
             proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
             if proc.returncode != 0:

@@ -30,7 +30,7 @@ from pathlib import Path
 from _published import published_runs
 
 ROOT = Path(__file__).resolve().parents[1]
-ADA = [sys.executable, "-m", "ada.cli"]
+ADA = [sys.executable, "-m", "ada"]
 
 
 def burn(stop) -> None:  # pragma: no cover - runs in a child process

@@ -75,8 +75,14 @@ def run_cell(cell: CellSpec, key: str, cell_dir: str | os.PathLike,
 
 
 def _estimated(kind: str) -> bool:
-    # the published replay and the in-process simulated model report no token counts (len/4)
-    return kind in ("published", "simulated")
+    """Whether a cell's token counts are the len/4 estimate: the in-process simulated model's are;
+    the published replay's are gpt-3.5-turbo's tokenizer's where it is at hand (``ada.llm.tokens``)."""
+    if kind == "published":
+        from ada.llm.published import PublishedRunBackend
+        from ada.llm.tokens import tokenizer_for
+
+        return tokenizer_for(PublishedRunBackend.default_model) is None
+    return kind == "simulated"
 
 
 def _run_ada(cell: CellSpec, key: str, cell_dir: Path, llm_concurrency: int | None = None) -> CellResult:

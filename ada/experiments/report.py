@@ -524,8 +524,10 @@ def build_report(exp_dir: str | os.PathLike, out: str | os.PathLike, *, plots: b
         tuple(drows), ("l", "l", "l", "l", "r", "r", "l", "r", "r", "l", "r", "r", "r", "r", "l", "l", "r", "r")))
     doc.add(Bullets((
         "Per-iteration values carry a replication that stopped early (every task solved) at its last value.",
-        "Tokens marked ~ are estimates (len/4 per text, +4 per message): the published replay and the in-process "
-        f"simulated model report no counts. $ = those tokens at the {REFERENCE_MODEL} 2023 list price "
+        "Tokens marked ~ are estimates (len/4 per text, +4 per message): the in-process simulated model reports "
+        "no counts. The published replay's are counted by gpt-3.5-turbo's tokenizer (cl100k_base, ada.llm.tokens): "
+        "the prompt this code sends and the published completion; the other sources report their own. "
+        f"$ = those tokens at the {REFERENCE_MODEL} 2023 list price "
         "($0.003 / $0.004 per 1k prompt / completion tokens) — what the calls would cost, not what this run paid "
         "(a replay or a test double costs nothing).",
         "Library size: Ada — operators in the library (the initial ones included); Code Policy Prediction — "
