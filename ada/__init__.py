@@ -18,9 +18,9 @@ _EXPORTS = {
     # values
     "Domain": "ada.core.domain", "Library": "ada.core.domain", "Operator": "ada.core.domain",
     "Vocabulary": "ada.core.domain", "Problem": "ada.core.problem", "Plan": "ada.core.problem",
-    "Task": "ada.core.env", "AdaConfig": "ada.config", "PlanningBudget": "ada.planning.budget",
-    "PlanResult": "ada.planning.base", "PlanStatus": "ada.planning.base", "LearnerState": "ada.state",
-    "EvaluationResult": "ada.learning", "LearnSetup": "ada.learning", "LibraryAudit": "ada.audit.report",
+    "Task": "ada.core.env", "AdaConfig": "ada.learner.config", "PlanningBudget": "ada.planning.budget",
+    "PlanResult": "ada.planning.base", "PlanStatus": "ada.planning.base", "LearnerState": "ada.learner.state",
+    "EvaluationResult": "ada.runs.learning", "LearnSetup": "ada.runs.learning", "LibraryAudit": "ada.audit.report",
     "LearningEnvironment": "ada.envs.base",
     # errors
     "AdaError": "ada.errors", "ConfigError": "ada.errors", "ParseError": "ada.errors",

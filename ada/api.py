@@ -1,8 +1,8 @@
 """The public Python API: what ``import ada`` gives a user (``docs/api.md``).
 
-Thin, typed entry points over the library's parts — learning (``ada.learning``), evaluation with a
+Thin, typed entry points over the library's parts — learning (``ada.runs.learning``), evaluation with a
 fixed library, planning one problem (``ada.planning``), environments and task sets by name
-(``ada.environments``). ``ada/__init__.py`` adds the operator audit (``ada.audit.api.audit_run``)
+(``ada.envs.registry``). ``ada/__init__.py`` adds the operator audit (``ada.audit.api.audit_run``)
 and LLM backends by spec (``ada.llm.make_llm``) under their own names: ``ada.audit`` and
 ``ada.llm`` are packages.
 Each does what the ``ada`` command of the same name does, with the same defaults (the commands call
@@ -20,10 +20,10 @@ if TYPE_CHECKING:  # the types named in the signatures, imported only for checke
     from ada.core.env import Task
     from ada.core.problem import Problem
     from ada.envs.base import LearningEnvironment
-    from ada.learning import EvaluationResult, LearnSetup
+    from ada.runs.learning import EvaluationResult, LearnSetup
     from ada.planning.base import PlanResult
     from ada.planning.budget import PlanningBudget
-    from ada.state import LearnerState
+    from ada.learner.state import LearnerState
 
 PathLike = str | os.PathLike
 
@@ -33,12 +33,12 @@ def learn(benchmark: str, out: PathLike, *, llm: str | None = None, iterations: 
     """Run (or ``resume``) Ada on ``benchmark``'s training tasks, writing the run directory ``out``
     (``ada learn``). ``llm``: a spec (``published``, ``simulated[:SEED]``, ``openai:MODEL@URL``,
     ``cassette:PATH``); None: the project's cassette of the benchmark's default run (the simulated
-    model, a TEST DOUBLE). ``options``: the rest of ``ada.learning.learn_benchmark``'s settings
+    model, a TEST DOUBLE). ``options``: the rest of ``ada.runs.learning.learn_benchmark``'s settings
     (``source`` — default ``generated``, as the command —, ``limit``, ``config``, ``planner``, budgets, ...).
     ``workers``: processes that plan independent tasks at once (None: ``ADA_WORKERS`` or the cores
     available); the results are the same at any count."""
     from ada.cli.learn import new_run_setup
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     if resume:
         return learn_benchmark(benchmark, out, resume=True, workers=workers, **options)
@@ -51,11 +51,11 @@ def evaluate(benchmark: str, *, library: "Library | PathLike | Sequence[PathLike
              runs: Sequence[PathLike] = (), **options) -> "EvaluationResult":
     """Solve ``benchmark``'s tasks with their true goals and a fixed library (``ada evaluate``): the
     operators of ``library`` (a ``Library``, or PDDL file(s)) and/or of the run directories ``runs``
-    (their learned low-level policies too). ``options``: ``ada.learning.evaluate_library``'s
+    (their learned low-level policies too). ``options``: ``ada.runs.learning.evaluate_library``'s
     (``source``, ``splits``, ``check_station``, ``limit``, ``config``, ...)."""
     from ada.core.domain import Library as _Library
     from ada.errors import ConfigError
-    from ada.learning import evaluate_library, load_libraries, load_runs
+    from ada.runs.learning import evaluate_library, load_libraries, load_runs
 
     lib, policy = load_runs(list(runs)) if runs else (None, None)
     if library is not None:
@@ -75,7 +75,7 @@ def evaluate(benchmark: str, *, library: "Library | PathLike | Sequence[PathLike
 def _text(value: str | PathLike) -> str:
     p = Path(value)
     if not str(value).lstrip().startswith("(") and p.exists():
-        from ada.io import read_text
+        from ada.io.files import read_text
 
         return read_text(p, "PDDL file")
     return str(value)
@@ -106,14 +106,14 @@ def plan(domain: "Domain | str | PathLike", problem: "Problem | str | PathLike",
 def environment(benchmark: str, **options) -> "LearningEnvironment":
     """The learning environment of a benchmark by name (``mining``, ``alfred``, ``blocksworld``, a
     registered ``pddl:NAME`` world, ...)."""
-    from ada.environments import environment_for
+    from ada.envs.registry import environment_for
 
     return environment_for(benchmark, **options)
 
 
 def tasks(benchmark: str, **options) -> "tuple[Task, ...]":
     """A benchmark's tasks (``source="reference"`` or ``"generated"``, ``splits``, ``seed``)."""
-    from ada.environments import load_tasks
+    from ada.envs.registry import load_tasks
 
     return load_tasks(benchmark, **options)
 

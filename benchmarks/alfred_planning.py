@@ -4,7 +4,7 @@
         [--planner fd|lifted] [--no-prune] [--macros] [--limit N] [--every K] [--budget 50] [--timeout 60]
         [--json out.json]
 
-For every task: bi-level planning + execution (``ada.envs.alfred.solve``) with the chosen library
+For every task: bi-level planning + execution (``ada.envs.alfred.bilevel``) with the chosen library
 and the hidden goal as the planning goal (the oracle setting). Prints one line per task, then
 success per task type, median / p95 high-level planning time per task, and peak memory (this
 process's RSS, and the largest planner subprocess's RSS).
@@ -28,7 +28,7 @@ import psutil  # noqa: E402
 
 from ada.envs.alfred.operators import ground_truth_library, initial_library, reference_skill_library  # noqa: E402
 from ada.envs.alfred.pruning import PrunedPlanner  # noqa: E402
-from ada.envs.alfred.solve import ALFRED_BUDGET, solve  # noqa: E402
+from ada.envs.alfred.bilevel import ALFRED_BUDGET, solve  # noqa: E402
 from ada.envs.alfred.tasks import load_benchmark  # noqa: E402
 
 LIBRARIES = {"gt": ground_truth_library, "initial": initial_library, "reference": reference_skill_library}

@@ -102,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.pop("ADA_OPENAI_API_KEY", None)
     from ada.baselines import BaselineSimulatedBackend
     from ada.baselines.simulated import minecraft_baseline_oracle
-    from ada.environments import environment_for, load_tasks, oracle_for
+    from ada.envs.registry import environment_for, load_tasks, oracle_for
     from ada.llm import SimulatedBackend
 
     tasks = load_tasks("mining", source="generated")[:limit]

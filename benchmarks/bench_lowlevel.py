@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from ada.bilevel import solve_task
+from ada.steps.bilevel import solve_task
 from ada.envs.minecraft import MinecraftSimulator, ground_truth_domain, load_benchmark
 from ada.envs.minecraft.paths import has_reference_data, shared_data_root
 from ada.lowlevel import Policy, PolicyConfig, as_subgoal, bfs, search_subgoal

@@ -7,7 +7,7 @@ prints the number of completions and their length in characters: median, 99th pe
 per step, the ``max_tokens`` those lengths call for: the longest completion's characters divided by
 ``CHARS_PER_TOKEN`` (2: a cautious figure; GPT tokenizers give about 3-4 characters per token on
 PDDL, the SmolLM2 tokenizer about 1.9 on ada's prompts, docs/llm.md), times ``MARGIN`` (1.5), rounded
-up to a multiple of 128, and the value ada uses per item (``ada.config.CompletionLimits``) beside it. The
+up to a multiple of 128, and the value ada uses per item (``ada.learner.config.CompletionLimits``) beside it. The
 default must be at least the called-for value, so that no published completion would have been cut.
 """
 
@@ -36,7 +36,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data-root", default=None)
     args = ap.parse_args(argv)
-    from ada.config import CompletionLimits
+    from ada.learner.config import CompletionLimits
     from ada.errors import DataNotFound
     from ada.llm.published import RUNS, STEP_KINDS, PublishedRun
 

@@ -7,7 +7,7 @@ Entry points (library functions and ``ada`` commands, in-process through typer's
   (``ada.steps.define.define_one``: parse, repair, de-duplicate), goal proposals
   (``ada.steps.goals.repaired_goals``), plan sketches (``parse_decomposition`` +
   ``new_operator_usages``), and the baselines' subgoal and code completions;
-- experiment TOML (``parse_config_text``), ada cassettes (``read_tape``), run directories
+- experiment TOML (``parse_config_text``), ada cassettes (``read_cassette``), run directories
   (``RunDirectory.check`` / ``last_state`` / the LLM cache and its receipt journal — the files
   ``ada learn --resume`` reads);
 - commands: ``ada plan DOMAIN PROBLEM``, ``ada experiment cells FILE.toml``, ``ada audit LIBRARY``,
@@ -391,10 +391,10 @@ def invoke(*args: str):
 
 
 def build_context(work: Path) -> Context:
-    from ada.config import AdaConfig
+    from ada.learner.config import AdaConfig
     from ada.core.domain import Domain
-    from ada.environments import environment_for, load_tasks
-    from ada.llm.tape import read_tape
+    from ada.envs.registry import environment_for, load_tasks
+    from ada.llm.cassettes.format import read_cassette
 
     ctx = Context(work)
     if work.exists():
@@ -423,7 +423,7 @@ def build_context(work: Path) -> Context:
     # a receipt journal as a killed run leaves one: the cache's last rows, not yet committed
     _add_journal(ctx.run)
     by_kind: dict[str, list[str]] = {}
-    for a in read_tape(ctx.tape).answers:
+    for a in read_cassette(ctx.tape).answers:
         by_kind.setdefault(a.tag.kind if a.tag else "other", []).append(a.text)
     ctx.completions = by_kind
     ctx.plans = [t for t in by_kind.get("decompose", [])]
@@ -626,14 +626,14 @@ def t_toml(ctx: Context, rng: random.Random) -> tuple[str, str]:
 
 
 def t_tape(ctx: Context, rng: random.Random) -> tuple[str, str]:
-    from ada.llm.tape import read_tape
-    from ada.llm.tape_backend import TapeBackend
+    from ada.llm.cassettes.format import read_cassette
+    from ada.llm.cassettes.replay import CassetteBackend
 
     d = ctx.fresh("tape")
     f = d / "tape.json"
     f.write_bytes(mutate_json_bytes(rng, ctx.tape.read_bytes()))
     try:
-        return typed(lambda: (read_tape(f), TapeBackend(f)))
+        return typed(lambda: (read_cassette(f), CassetteBackend(f)))
     finally:
         shutil.rmtree(d, ignore_errors=True)
 
@@ -671,7 +671,7 @@ def mutate_json_lines(rng: random.Random, data: bytes) -> bytes:
 def t_rundir(ctx: Context, rng: random.Random) -> tuple[str, str]:
     """What ``--resume`` reads, in-process: every file validated, the last state, the cache and its journal."""
     from ada.llm.cache import SqliteCache
-    from ada.runs import RunDirectory
+    from ada.runs.directory import RunDirectory
 
     d, _ = _mutated_run(ctx, rng)
     before = tree(d)
@@ -858,7 +858,7 @@ TARGETS: list[Target] = [
     Target("plan sketches (parse_decomposition)", t_sketch),
     Target("baseline completions (subgoals, code)", t_baseline_completions),
     Target("experiment TOML (parse_config_text)", t_toml),
-    Target("cassette (read_tape)", t_tape, 3),
+    Target("cassette (read_cassette)", t_tape, 3),
     Target("run directory (RunDirectory, cache, journal)", t_rundir, 5),
     Target("ada plan", t_cli_plan, 10),
     Target("ada experiment cells", t_cli_cells, 10),

@@ -44,8 +44,8 @@ def main(argv: list[str] | None = None) -> int:
     if a.quick:
         a.tasks, a.portfolios, a.max_evaluations = ["train_0"], ["h012", "h0"], 300
 
-    from ada.config import AdaConfig
-    from ada.learning import evaluate_library, load_runs
+    from ada.learner.config import AdaConfig
+    from ada.runs.learning import evaluate_library, load_runs
     from ada.planning.budget import PlanningBudget
 
     with tempfile.TemporaryDirectory() as tmp:

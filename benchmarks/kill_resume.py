@@ -187,12 +187,12 @@ class Scenario:
     model_seed: int = 0
 
     def tasks(self):
-        from ada.environments import load_tasks
+        from ada.envs.registry import load_tasks
 
         return load_tasks(self.benchmark, source="generated", seed=self.seed)[:self.limit]
 
     def server(self) -> KillSwitchServer:
-        from ada.environments import oracle_for
+        from ada.envs.registry import oracle_for
         from ada.llm import SimulatedBackend
 
         return KillSwitchServer(SimulatedBackend(oracle_for(self.benchmark, self.tasks()), seed=self.model_seed))
@@ -231,7 +231,7 @@ _CHILD_ENV: dict[str, str] = {}
 def freeze_code(work: Path) -> Path:
     """Copy ``ada/`` into ``work/src`` and make every child import that copy, so that edits to the
     working tree during a long campaign cannot make the reference and the killed runs differ."""
-    from ada.paths import data_root
+    from ada.io.paths import data_root
 
     src = work / "src"
     if src.exists():

@@ -24,7 +24,7 @@ RUNS = {"mining": 2, "crafting": 3}
 
 
 def one(benchmark: str, iterations: int, limit: int | None, keep: Path | None = None) -> dict:
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     with tempfile.TemporaryDirectory() as tmp:
         out = (keep / benchmark) if keep else Path(tmp) / "run"
@@ -49,7 +49,7 @@ def main() -> None:
     if args.one:
         print(json.dumps(one(args.one, RUNS[args.one], args.limit, args.keep)))
         return
-    from ada.replay import PUBLISHED_COUNTS
+    from ada.runs.replay import PUBLISHED_COUNTS
 
     print(f"{'run':10} {'tasks':>5} {'solved per iteration':>22} {'published':>14} {'wall s':>7} {'cpu s':>7} "
           f"{'evaluations':>11} {'ll nodes':>8} {'peak RSS MB':>11}")

@@ -42,7 +42,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from ada.bilevel import TaskFailure  # noqa: E402
+from ada.steps.bilevel import TaskFailure  # noqa: E402
 from ada.planning.base import PlanStatus  # noqa: E402
 
 KINDS = ("solved", "failed in execution", "proved unsolvable", "budget exhausted", "planner error", "safety net")
@@ -53,7 +53,7 @@ EXECUTION_FAILURES = {f.value for f in (TaskFailure.SUBGOAL_FAILED, TaskFailure.
 
 def kind_of(attempt: dict) -> str:
     """The class of one recorded attempt (see the module docstring). A planner call without a plan
-    is recorded as ``plan-not-found`` with the message ``planner NAME: STATUS ...`` (``ada.bilevel``)."""
+    is recorded as ``plan-not-found`` with the message ``planner NAME: STATUS ...`` (``ada.steps.bilevel``)."""
     if attempt.get("success"):
         return "solved"
     failure = attempt.get("failure", "")

@@ -239,8 +239,8 @@ def main(argv: list[str] | None = None) -> int:
     levels = [int(x) for x in args.levels.split(",")]
     main_level = 8 if 8 in levels else levels[-1]
 
-    from ada.environments import oracle_for
-    from ada.learning import resolve_setup
+    from ada.envs.registry import oracle_for
+    from ada.runs.learning import resolve_setup
 
     setup = resolve_setup("mining", llm="simulated", source="generated", limit=limit)
     n_tasks = len(setup.tasks)

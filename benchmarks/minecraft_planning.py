@@ -138,7 +138,7 @@ def _slowest(rows, k: int) -> str:
 
 def union_sets(runs: list[Path], seeds: list[int], data: Path, limit: int | None, slowest: int = 0) -> bool:
     """Evaluate the union of the run directories' libraries on compositional sets (see --union)."""
-    from ada.learning import evaluate_library, load_runs
+    from ada.runs.learning import evaluate_library, load_runs
     from ada.planning.lifted.planner import LiftedPlanner
 
     lib, policy = load_runs(runs)
@@ -208,7 +208,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="also print, per set, the K slowest tasks with their CPU seconds and evaluations")
     ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
-    from ada.paths import data_root
+    from ada.io.paths import data_root
 
     data = args.data if args.data is not None else data_root()
     if args.worker:

@@ -37,12 +37,12 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from ada.audit import audit_run  # noqa: E402
-from ada.bilevel import solve_task  # noqa: E402
+from ada.steps.bilevel import solve_task  # noqa: E402
 from ada.core.domain import Domain  # noqa: E402
 from ada.envs.pddl.domains import BUILTIN_DOMAINS  # noqa: E402
-from ada.environments import environment_for, load_tasks  # noqa: E402
-from ada.learning import evaluate_library, learn_benchmark  # noqa: E402
-from ada.loop import AdaConfig  # noqa: E402
+from ada.envs.registry import environment_for, load_tasks  # noqa: E402
+from ada.runs.learning import evaluate_library, learn_benchmark  # noqa: E402
+from ada.learner.config import AdaConfig  # noqa: E402
 
 LABEL = "SIMULATED model (a test double, not an LLM)"
 

@@ -96,7 +96,7 @@ def summarise(name: str, rows: list[dict], budget: int = DEFAULT_MAX_EVALUATIONS
 
 def plan_tasks(benchmark: str, tasks, limit: int | None) -> None:
     from ada.core.domain import Domain
-    from ada.environments import environment_for
+    from ada.envs.registry import environment_for
 
     from ada.envs.registry import default_budget
 
@@ -108,7 +108,7 @@ def plan_tasks(benchmark: str, tasks, limit: int | None) -> None:
 
 
 def source_reference(args) -> list[tuple[str, list[dict]]]:
-    from ada.environments import load_tasks
+    from ada.envs.registry import load_tasks
 
     out = []
     for b in MINECRAFT:
@@ -120,7 +120,7 @@ def source_reference(args) -> list[tuple[str, list[dict]]]:
 
 
 def source_generated(args) -> list[tuple[str, list[dict]]]:
-    from ada.environments import load_tasks
+    from ada.envs.registry import load_tasks
 
     out = []
     for seed in args.seeds:
@@ -133,7 +133,7 @@ def source_generated(args) -> list[tuple[str, list[dict]]]:
 
 
 def _learn(benchmark: str, work: Path, **kw) -> None:
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     learn_benchmark(benchmark, work, **kw)
 
@@ -149,7 +149,7 @@ def source_replay(args) -> list[tuple[str, list[dict]]]:
 
 
 def source_union(args) -> list[tuple[str, list[dict]]]:
-    from ada.learning import evaluate_library, load_runs
+    from ada.runs.learning import evaluate_library, load_runs
 
     runs = [args.work / "mining-published", args.work / "crafting-published"]
     if not all((r / "library.pddl").exists() for r in runs):
@@ -162,7 +162,7 @@ def source_union(args) -> list[tuple[str, list[dict]]]:
 
 
 def source_alfred(args) -> list[tuple[str, list[dict]]]:
-    from ada.environments import load_tasks
+    from ada.envs.registry import load_tasks
 
     from ada.envs.registry import default_budget
 

@@ -4,6 +4,8 @@
     .venv/bin/python benchmarks/planners.py --per-set 0         # every task of every set (hours)
     .venv/bin/python benchmarks/planners.py --quick             # CI smoke: ada only, 3 tasks
     .venv/bin/python benchmarks/planners.py --planners lifted,powerlifted --per-set 6   # ada vs Powerlifted
+    .venv/bin/python benchmarks/planners.py --whole-process --planners lifted,powerlifted --per-set 12   # whole processes, interleaved
+    .venv/bin/python benchmarks/planners.py --whole-process --quick   # smoke: 2 tasks (ada alone without Powerlifted's build)
     .venv/bin/python benchmarks/planners.py --growth            # cost vs library size, map size, plan length
     .venv/bin/python benchmarks/planners.py --growth-call 70 train_11 --seed 1 --timeout 900   # one growth call
 
@@ -33,6 +35,23 @@ wall clock — expansions (median), peak RSS of the process (median / max, inter
 the ratios of median time and median peak RSS to ada's lifted planner on the same set. A call that
 hits a cap counts as unsolved; after ``--give-up`` consecutive cap hits a planner's remaining tasks of
 that set are not run (and count as unsolved: the "skip" column).
+
+**Whole process** (``--whole-process``, the Mini Minecraft sets, ada against Powerlifted): per task, ada
+is run as a user runs it — a fresh ``python -m ada plan DOMAIN PROBLEM --planner lifted --timeout T``
+on the PDDL written for the peers (``_write_pddl``; the plan read from its printed answer) — and each
+Powerlifted configuration as its driver's whole process tree (translator and search, the goal
+compiled as above), task by task interleaved: ada and the configurations in an order rotated by one
+per task. Every call gets the same caps (``--timeout``: the process group killed 5 s after it, and a
+call over it counts as capped; ``RLIMIT_AS`` of ``--memory-mb``) and is timed from before its start
+to its exit: wall clock, CPU seconds of the process and its children (``os.wait4``), its planner's
+own reported time (ada's ``time:``; Powerlifted's translation plus search ``Total time``); plans are
+validated by ``ada.planning.validate``. The processes read bytecode from a ``.pyc`` cache of the run
+(``PYTHONPYCACHEPREFIX``; one untimed warm-up call per planner fills it) and find this interpreter
+first on ``PATH`` (Powerlifted's translator starts with ``#!/usr/bin/env python3``). Per set and
+configuration the script prints solved counts, the median over tasks both solved of the per-task
+ratios Powerlifted ÷ ada of wall clock and CPU, and both sides' medians; a "per-task best" row takes,
+per task, the fastest configuration that solved it. ``--extra-tasks SET=ID,...`` adds named tasks to
+a set's evenly spread ones (both modes); ``--give-up 0`` runs every call.
 
 **Growth** (``--growth``, ada's lifted planner only, one process per point): time and evaluations
 against (a) library size — the ground truth plus 0, 70 and 270 distractor operators of the kind an
@@ -299,28 +318,75 @@ def _unsupported_by_powerlifted(domain) -> str | None:
     return None
 
 
-def run_powerlifted(domain, problem, timeout, memory_mb, config="lazy-po-ff"):
-    """Powerlifted's driver (translator in Python, search in C++) on the PDDL written for the other
-    peers, goal compiled by :func:`powerlifted_task`; its own process group, killed at ``timeout``."""
-    import math
-    import re
-    import signal
-
-    driver = powerlifted_driver()
-    search, evaluator, generator = POWERLIFTED_CONFIGS[config]
+def powerlifted_input(domain, problem, tmp: Path) -> tuple[Path, Path, str | None]:
+    """Powerlifted's domain and problem files in ``tmp`` (the PDDL written for the other peers, goal
+    compiled by :func:`powerlifted_task`) and the goal action's name (or None). ValueError
+    ``unsupported: ...`` for a domain Powerlifted cannot read."""
     why = _unsupported_by_powerlifted(domain)
     if why:
-        return "error", None, None, None, f"unsupported: {why}"
+        raise ValueError(f"unsupported: {why}")
     try:
         pl_domain, pl_problem, goal_action = powerlifted_task(domain, problem)
     except ValueError as e:
-        return "error", None, None, None, f"unsupported: {e}"
+        raise ValueError(f"unsupported: {e}") from None
+    dp, pp = _write_pddl(pl_domain, pl_problem, tmp)
+    return dp, pp, goal_action
+
+
+def powerlifted_command(dp: Path, pp: Path, config: str, timeout: float, out_dir: Path) -> tuple[list[str], Path]:
+    """(the driver's command line for ``config``, its plan file); its files go into ``out_dir``."""
+    import math
+
+    search, evaluator, generator = POWERLIFTED_CONFIGS[config]
+    plan_file = out_dir / "plan"
+    cmd = [sys.executable, str(powerlifted_driver()), "-d", str(dp), "-i", str(pp), "-s", search, "-e", evaluator,
+           "-g", generator, "--time-limit", str(max(1, math.ceil(timeout))), "--plan-file", str(plan_file),
+           "--translator-output-file", str(out_dir / "output.lifted")]
+    return cmd, plan_file
+
+
+def powerlifted_outcome(out: str, code: int, plan_file: Path, goal_action, domain, problem):
+    """(status, plan, expanded, evaluated, message) from the driver's output, exit code and plan file."""
+    import re
+
+    found = re.findall(r"^Expanded (\d+) state", out, re.M)
+    expanded = int(found[-1]) if found else None
+    found = re.findall(r"^Evaluated (\d+) state", out, re.M)
+    evaluated = int(found[-1]) if found else None
+    tail = " | ".join(line for line in out.strip().splitlines()[-3:])[:300]
+    if code != 0 or not plan_file.exists():
+        if "out of time" in out or code == 23:
+            return "timeout", None, expanded, evaluated, tail
+        if code == 22 or "MemoryError" in out or "bad_alloc" in out:
+            return "memory", None, expanded, evaluated, tail
+        if code in (11, 12):
+            return "unsolvable", None, expanded, evaluated, tail
+        return "error", None, expanded, evaluated, f"exit {code}: {tail}"
+    steps = []
+    for line in plan_file.read_text().splitlines():
+        m = re.match(r"\s*\d+:\s*\((\S+)([^)]*)\)", line)
+        if m:
+            steps.append((m.group(1), m.group(2).split()))
+    if goal_action is not None:
+        if not steps or steps[-1][0].lower() != goal_action.lower():
+            return "error", None, expanded, evaluated, "powerlifted: plan does not end with the goal action"
+        steps = steps[:-1]
+    arity = {o.name.lower(): len(o.parameters) for o in domain.library}
+    steps = [(n, args[: arity.get(n.lower(), len(args))]) for n, args in steps]
+    return "solved", _plan_from(steps, domain, problem), expanded, evaluated, ""
+
+
+def run_powerlifted(domain, problem, timeout, memory_mb, config="lazy-po-ff"):
+    """Powerlifted's driver (translator in Python, search in C++) on the PDDL written for the other
+    peers, goal compiled by :func:`powerlifted_task`; its own process group, killed at ``timeout``."""
+    import signal
+
     with tempfile.TemporaryDirectory() as tmp:
-        dp, pp = _write_pddl(pl_domain, pl_problem, Path(tmp))
-        plan_file = Path(tmp) / "plan"
-        cmd = [sys.executable, str(driver), "-d", str(dp), "-i", str(pp), "-s", search, "-e", evaluator,
-               "-g", generator, "--time-limit", str(max(1, math.ceil(timeout))), "--plan-file", str(plan_file),
-               "--translator-output-file", str(Path(tmp) / "output.lifted")]
+        try:
+            dp, pp, goal_action = powerlifted_input(domain, problem, Path(tmp))
+        except ValueError as e:
+            return "error", None, None, None, str(e)
+        cmd, plan_file = powerlifted_command(dp, pp, config, timeout, Path(tmp))
         proc = subprocess.Popen(cmd, cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                 start_new_session=True)
         try:
@@ -334,32 +400,7 @@ def run_powerlifted(domain, problem, timeout, memory_mb, config="lazy-po-ff"):
                 os.killpg(proc.pid, signal.SIGKILL)  # the search, if the driver left it behind
             except ProcessLookupError:
                 pass
-        found = re.findall(r"^Expanded (\d+) state", out, re.M)
-        expanded = int(found[-1]) if found else None
-        found = re.findall(r"^Evaluated (\d+) state", out, re.M)
-        evaluated = int(found[-1]) if found else None
-        tail = " | ".join(line for line in out.strip().splitlines()[-3:])[:300]
-        code = proc.returncode
-        if code != 0 or not plan_file.exists():
-            if "out of time" in out or code == 23:
-                return "timeout", None, expanded, evaluated, tail
-            if code == 22 or "MemoryError" in out or "bad_alloc" in out:
-                return "memory", None, expanded, evaluated, tail
-            if code in (11, 12):
-                return "unsolvable", None, expanded, evaluated, tail
-            return "error", None, expanded, evaluated, f"exit {code}: {tail}"
-        steps = []
-        for line in plan_file.read_text().splitlines():
-            m = re.match(r"\s*\d+:\s*\((\S+)([^)]*)\)", line)
-            if m:
-                steps.append((m.group(1), m.group(2).split()))
-    if goal_action is not None:
-        if not steps or steps[-1][0].lower() != goal_action.lower():
-            return "error", None, expanded, evaluated, "powerlifted: plan does not end with the goal action"
-        steps = steps[:-1]
-    arity = {o.name.lower(): len(o.parameters) for o in domain.library}
-    steps = [(n, args[: arity.get(n.lower(), len(args))]) for n, args in steps]
-    return "solved", _plan_from(steps, domain, problem), expanded, evaluated, ""
+        return powerlifted_outcome(out, proc.returncode, plan_file, goal_action, domain, problem)
 
 
 RUNNERS = {"lifted": run_lifted, "fd": run_fd, "pymimir": run_pymimir, "pyperplan": run_pyperplan,
@@ -453,21 +494,41 @@ def spread(items: list, k: int) -> list:
     return [items[(i * len(items)) // k] for i in range(k)]
 
 
-def minecraft_jobs(bench: str, per_set: int, data) -> list[tuple[str, object, object]]:
+def minecraft_jobs(bench: str, per_set: int, data, extra: tuple[str, ...] = ()) -> list[tuple[str, object, object]]:
+    """``per_set`` tasks evenly spread over the reference set, then the tasks ``extra`` names that are
+    not among them (in the set's order), with the ground-truth library."""
     from ada.core.domain import Domain
-    from ada.environments import environment_for, load_tasks
+    from ada.envs.registry import environment_for, load_tasks
 
     env = environment_for(bench)
     domain = Domain(env.vocabulary, env.ground_truth_library)
-    tasks = spread(list(load_tasks(bench, source="reference", splits=None, data_root=data)), per_set)
+    every = list(load_tasks(bench, source="reference", splits=None, data_root=data))
+    tasks = spread(every, per_set)
+    unknown = sorted(set(extra) - {t.id for t in every})
+    if unknown:
+        raise SystemExit(f"error: --extra-tasks: no task {', '.join(unknown)} in {bench}")
+    chosen = {t.id for t in tasks}
+    tasks += [t for t in every if t.id in set(extra) and t.id not in chosen]
     return [(t.id, domain, t.problem) for t in tasks]
+
+
+def extra_tasks(args, set_name: str) -> tuple[str, ...]:
+    """The task ids ``--extra-tasks SET=ID,...`` adds to ``set_name``."""
+    return tuple(getattr(args, "extra_tasks", {}).get(set_name, ()))
+
+
+def _extra_tasks_arg(text: str) -> tuple[str, tuple[str, ...]]:
+    name, sep, ids = text.partition("=")
+    if not sep or name not in MINECRAFT or not ids:
+        raise argparse.ArgumentTypeError(f"expected SET=ID[,ID...] with SET one of {', '.join(MINECRAFT)}: {text!r}")
+    return name, tuple(i for i in ids.split(",") if i)
 
 
 def union_jobs(per_set: int, data, runs: list[Path]) -> list[tuple[str, object, object]]:
     """The first lifted-planner call of ``ada evaluate compositional`` with the union, per task."""
-    from ada.config import AdaConfig
-    from ada.environments import load_tasks
-    from ada.learning import evaluate_library, load_runs
+    from ada.learner.config import AdaConfig
+    from ada.envs.registry import load_tasks
+    from ada.runs.learning import evaluate_library, load_runs
     from ada.planning.budget import PlanningBudget
     from ada.planning.lifted.planner import LiftedPlanner
 
@@ -496,7 +557,7 @@ def union_jobs(per_set: int, data, runs: list[Path]) -> list[tuple[str, object, 
 def alfred_jobs(per_set: int, data) -> list[tuple[str, object, object]]:
     from ada.core.domain import Domain
     from ada.envs.alfred.pruning import prune_problem
-    from ada.environments import environment_for, load_tasks
+    from ada.envs.registry import environment_for, load_tasks
 
     env = environment_for("alfred")
     domain = Domain(env.vocabulary, env.ground_truth_library)
@@ -574,7 +635,7 @@ def side_by_side(args, tmp: Path) -> int:
     for set_name in args.sets:
         t0 = time.perf_counter()
         if set_name in MINECRAFT:
-            jobs = minecraft_jobs(set_name, args.per_set, args.data)
+            jobs = minecraft_jobs(set_name, args.per_set, args.data, extra_tasks(args, set_name))
         elif set_name == "union":
             jobs = union_jobs(args.per_set, args.data, args.union_runs)
         else:
@@ -587,7 +648,7 @@ def side_by_side(args, tmp: Path) -> int:
             skipped = 0
             note = ""
             for tid, domain, problem in jobs:
-                if streak >= args.give_up:
+                if args.give_up and streak >= args.give_up:
                     skipped += 1
                     continue
                 if planner == "pyperplan":
@@ -634,6 +695,304 @@ def side_by_side(args, tmp: Path) -> int:
     if args.json:
         Path(args.json).write_text(json.dumps({"summaries": summaries, "rows": all_rows}, indent=1))
     bad = [s for s in summaries if s["invalid"]]
+    return 1 if bad else 0
+
+
+# ----------------------------------------------------------------------------- whole process
+
+
+def load_average() -> str:
+    try:
+        one, five, fifteen = os.getloadavg()
+        return f"load average {one:.2f} {five:.2f} {fifteen:.2f} on {os.cpu_count()} CPUs"
+    except OSError:
+        return f"{os.cpu_count()} CPUs"
+
+
+def whole_process_env(tmp: Path) -> dict[str, str]:
+    """The environment of every timed process: bytecode cached as an installed program has it (a
+    ``.pyc`` cache of this run, ``PYTHONPYCACHEPREFIX``, filled by the untimed warm-up, so nothing is
+    written beside the sources), and this interpreter's folder first on ``PATH``, so that
+    Powerlifted's translator (``#!/usr/bin/env python3``) runs on this interpreter, not through a
+    version manager's shim (pyenv's costs 60-160 ms a start here)."""
+    env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    env["PYTHONPYCACHEPREFIX"] = str(tmp / "pycache")
+    env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", "")
+    return env
+
+
+def whole_call(cmd: list[str], cwd: Path, env: dict[str, str], timeout: float, memory_mb: int) -> dict:
+    """Run ``cmd`` as one fresh process (its own session, ``RLIMIT_AS`` of ``memory_mb``, its process
+    group killed ``timeout`` + 5 s after the start); wall clock from before the start to the exit,
+    CPU and peak RSS from ``os.wait4`` (the process and its waited-for children)."""
+    import signal
+    import threading
+
+    cwd.mkdir(parents=True, exist_ok=True)
+    out_path = cwd / "output.txt"
+    killed = threading.Event()
+    with open(out_path, "wb") as out_f:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdin=subprocess.DEVNULL, stdout=out_f,
+                                stderr=subprocess.STDOUT, start_new_session=True,
+                                preexec_fn=_limit_memory(memory_mb))
+
+        def kill():
+            killed.set()
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+        timer = threading.Timer(timeout + 5, kill)
+        timer.start()
+        _, status, ru = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+        timer.cancel()
+        timer.join()  # no thread left when the next call forks (preexec_fn)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)  # anything the process left behind
+    except ProcessLookupError:
+        pass
+    return {"code": proc.returncode, "out": out_path.read_text(errors="replace"), "wall": wall,
+            "cpu": ru.ru_utime + ru.ru_stime, "peak_mb": ru.ru_maxrss / 1024,
+            "killed": killed.is_set() or wall > timeout}
+
+
+def ada_command(dp: Path, pp: Path, timeout: float) -> list[str]:
+    """``ada plan DOMAIN PROBLEM --planner lifted`` as a user runs it (``python -m ada`` is what the
+    ``ada`` script runs), the cap as its wall-clock safety net."""
+    return [sys.executable, "-m", "ada", "plan", str(dp), str(pp), "--planner", "lifted", "--timeout", f"{timeout:g}"]
+
+
+def ada_outcome(out: str, code: int, domain, problem):
+    """(status, plan, expanded, evaluated, own seconds, message) from ``ada plan``'s printed answer:
+    ``;; planner: NAME  status: S  time: Ts``, ``;; work: E evaluations, X expansions, ...``, the
+    plan's lines ``(action arg ...)``."""
+    import re
+
+    head = re.search(r"^;; planner: \S+\s+status: (\S+)\s+time: ([\d.]+)s", out, re.MULTILINE)
+    work = re.search(r"^;; work: ([\d,]+) evaluations, ([\d,]+) expansions", out, re.MULTILINE)
+    evaluated, expanded = (int(work.group(1).replace(",", "")), int(work.group(2).replace(",", ""))) if work else (None, None)
+    tail = " | ".join(out.strip().splitlines()[-2:])[:300]
+    if head is None:
+        status = "memory" if "MemoryError" in out else "error"
+        return status, None, expanded, evaluated, None, f"exit {code}: {tail}"
+    status, own = head.group(1), float(head.group(2))
+    if status != "solved":
+        return status, None, expanded, evaluated, own, tail
+    steps = [(parts[0], parts[1:]) for line in out.splitlines() if line.startswith("(")
+             for parts in [line.strip().strip("()").split()]]
+    return "solved", _plan_from(steps, domain, problem), expanded, evaluated, own, ""
+
+
+def powerlifted_own_time(out: str) -> float | None:
+    """Powerlifted's own reported time: the translator's ``Total translation time`` plus the search's
+    ``Total time`` (seconds), or None when either is missing."""
+    import re
+
+    tr = re.findall(r"^Total translation time: ([\d.]+)s", out, re.MULTILINE)
+    se = re.findall(r"^Total time: ([\d.]+)", out, re.MULTILINE)
+    return float(tr[-1]) + float(se[-1]) if tr and se else None
+
+
+def whole_process_call(planner: str, task: dict, timeout: float, memory_mb: int, env: dict, call_dir: Path) -> dict:
+    """One timed whole-process call of ``planner`` (``lifted`` or ``powerlifted:CONFIG``) on ``task``
+    (its PDDL files written beforehand), its plan validated against the original task."""
+    from ada.planning.validate import validate_plan
+
+    domain, problem = task["domain"], task["problem"]
+    base, _, config = planner.partition(":")
+    row = {"id": task["id"], "set": task["set"], "planner": planner, "status": "error", "valid": None, "wall": None,
+           "cpu": None, "peak_mb": None, "own": None, "expanded": None, "evaluated": None, "length": None,
+           "message": ""}
+    if base == "lifted":
+        r = whole_call(ada_command(task["ada_files"][0], task["ada_files"][1], timeout), call_dir, env, timeout,
+                       memory_mb)
+        status, plan, expanded, evaluated, own, message = ada_outcome(r["out"], r["code"], domain, problem)
+    else:
+        if isinstance(task["pl_files"], str):  # why Powerlifted cannot read it
+            row["message"] = task["pl_files"]
+            return row
+        dp, pp, goal_action = task["pl_files"]
+        cmd, plan_file = powerlifted_command(dp, pp, config, timeout, call_dir)
+        r = whole_call(cmd, call_dir, env, timeout, memory_mb)
+        status, plan, expanded, evaluated, message = powerlifted_outcome(r["out"], r["code"], plan_file, goal_action,
+                                                                         domain, problem)
+        own = powerlifted_own_time(r["out"])
+    if r["killed"]:
+        status, plan = "timeout", None
+        message = message or f"killed after {timeout:g} s"
+    valid = validate_plan(domain, problem, plan).valid if plan is not None else None
+    row.update(status=status, valid=valid, wall=round(r["wall"], 4), cpu=round(r["cpu"], 4),
+               peak_mb=round(r["peak_mb"], 1), own=own, expanded=expanded, evaluated=evaluated,
+               length=len(plan) if plan is not None else None, message=message[:200])
+    return row
+
+
+def whole_process_tasks(set_name: str, args, tmp: Path) -> list[dict]:
+    """The set's tasks with their files: ada's input (the PDDL written for the peers, ``_write_pddl``)
+    and Powerlifted's (goal compiled, :func:`powerlifted_input`; a string where it cannot read it)."""
+    tasks = []
+    for tid, domain, problem in minecraft_jobs(set_name, args.per_set, args.data, extra_tasks(args, set_name)):
+        d = tmp / "tasks" / set_name / tid
+        (d / "ada").mkdir(parents=True)
+        (d / "pl").mkdir()
+        try:
+            pl_files = powerlifted_input(domain, problem, d / "pl")
+        except ValueError as e:
+            pl_files = str(e)
+        tasks.append({"id": tid, "set": set_name, "domain": domain, "problem": problem,
+                      "ada_files": _write_pddl(domain, problem, d / "ada"), "pl_files": pl_files})
+    return tasks
+
+
+def _med(xs):
+    xs = [x for x in xs if x is not None]
+    return statistics.median(xs) if xs else None
+
+
+def compare(ada_rows: dict, pl_rows: dict) -> dict:
+    """ada against one Powerlifted configuration (rows by task id): solved counts, and over the tasks
+    both solved the median of the per-task ratios PL ÷ ada (wall, CPU) and each side's medians."""
+    def ok(r) -> bool:
+        return r is not None and r["status"] == "solved" and bool(r["valid"])
+
+    ids = list(ada_rows)
+    both = [i for i in ids if ok(ada_rows[i]) and ok(pl_rows.get(i))]
+    a, p = [ada_rows[i] for i in both], [pl_rows[i] for i in both]
+    return {
+        "tasks": len(ids), "ada_solved": sum(ok(ada_rows[i]) for i in ids),
+        "pl_solved": sum(ok(pl_rows.get(i)) for i in ids), "both": len(both),
+        "wall_ratio": _med([y["wall"] / x["wall"] for x, y in zip(a, p)]),
+        "cpu_ratio": _med([y["cpu"] / x["cpu"] for x, y in zip(a, p) if x["cpu"] > 0]),
+        "pl_faster": sum(y["wall"] < x["wall"] for x, y in zip(a, p)),
+        "ada_wall": _med([x["wall"] for x in a]), "pl_wall": _med([y["wall"] for y in p]),
+        "ada_cpu": _med([x["cpu"] for x in a]), "pl_cpu": _med([y["cpu"] for y in p]),
+        "ada_own": _med([x["own"] for x in a]), "pl_own": _med([y["own"] for y in p]),
+        "ada_invalid": sum(r["status"] == "solved" and not r["valid"] for r in ada_rows.values()),
+        "pl_invalid": sum(r["status"] == "solved" and not r["valid"] for r in pl_rows.values()),
+        "pl_unsolved": [f"{i} ({pl_rows[i]['status']})" if i in pl_rows else f"{i} (not run)"
+                        for i in ids if not ok(pl_rows.get(i))],
+        "ada_unsolved": [f"{i} ({ada_rows[i]['status']})" for i in ids if not ok(ada_rows[i])],
+    }
+
+
+def best_of(pl: dict[str, dict], ids: list[str]) -> dict:
+    """The per-task best Powerlifted configuration: per task, the solved call with the least wall
+    clock among the configurations (rows by configuration, then task id)."""
+    best = {}
+    for i in ids:
+        cands = [rows[i] for rows in pl.values() if i in rows and rows[i]["status"] == "solved" and rows[i]["valid"]]
+        best[i] = min(cands, key=lambda r: r["wall"]) if cands else {"status": "unsolved", "valid": None}
+    return best
+
+
+def whole_process(args, tmp: Path) -> int:
+    """ada and each Powerlifted configuration as whole processes, task by task interleaved."""
+    t_start = time.perf_counter()
+    planners = ["lifted"] if "lifted" in args.planners else []
+    if "powerlifted" in args.planners:
+        planners += [f"powerlifted:{c}" for c in args.powerlifted_configs]
+    notes = []
+    ignored = [p for p in args.planners if p not in ("lifted", "powerlifted")]
+    if ignored and args.planners != list(PLANNERS):
+        notes.append(f"not run: {', '.join(ignored)} (--whole-process compares ada with Powerlifted)")
+    for p in list(planners):
+        why = available(p)
+        if why:
+            notes.append(f"skipped {p}: {why}")
+            planners.remove(p)
+    if "lifted" not in planners:
+        print("--whole-process compares against ada's lifted planner: add lifted to --planners", file=sys.stderr)
+        return 2
+    env = whole_process_env(tmp)
+    sampling = "all tasks" if args.per_set == 0 else f"{args.per_set} tasks per set (evenly spread)"
+    extras = "; ".join(f"{s}: + {', '.join(ids)}" for s, ids in sorted(args.extra_tasks.items()))
+    print(f"whole process per call (ada: python -m ada plan DOMAIN PROBLEM --planner lifted; Powerlifted: its "
+          f"driver, translator and search); caps per call: {args.timeout:g} s wall clock, {args.memory_mb} MB "
+          f"address space; {sampling}{'; ' + extras if extras else ''}", flush=True)
+    print(f"start: {load_average()}", flush=True)
+    for n in notes:
+        print(n)
+    all_rows: list[dict] = []
+    rows: dict[tuple[str, str], dict[str, dict]] = {}
+    set_tasks: dict[str, list[dict]] = {}
+    k = 0  # tasks so far, over all sets: the rotation of the call order
+    for set_name in args.sets:
+        t0 = time.perf_counter()
+        tasks = whole_process_tasks(set_name, args, tmp)
+        set_tasks[set_name] = tasks
+        print(f"{set_name}: {len(tasks)} tasks ({', '.join(t['id'] for t in tasks)}), files written in "
+              f"{time.perf_counter() - t0:.1f} s", flush=True)
+        if k == 0:  # untimed warm-up: page cache and the run's .pyc cache, once per planner
+            for p in planners:
+                whole_process_call(p, tasks[0], args.timeout, args.memory_mb, env,
+                                   tmp / "calls" / "warm-up" / p.replace(":", "-"))
+        streak = {p: 0 for p in planners}
+        for task in tasks:
+            order = planners[k % len(planners):] + planners[:k % len(planners)]
+            k += 1
+            for p in order:
+                if args.give_up and streak[p] >= args.give_up:
+                    r = {"id": task["id"], "set": set_name, "planner": p, "status": "skipped", "valid": None,
+                         "wall": None, "cpu": None, "peak_mb": None, "own": None, "expanded": None,
+                         "evaluated": None, "length": None, "message": f"not run after {args.give_up} cap hits"}
+                else:
+                    r = whole_process_call(p, task, args.timeout, args.memory_mb, env,
+                                           tmp / "calls" / set_name / task["id"] / p.replace(":", "-"))
+                    streak[p] = streak[p] + 1 if r["status"] in CAPPED else 0
+                rows.setdefault((set_name, p), {})[task["id"]] = r
+                all_rows.append(r)
+                mark = "ok" if r["status"] == "solved" and r["valid"] else ("INVALID" if r["status"] == "solved" else r["status"])
+                print(f"  {set_name:15} {task['id']:9} {p:25} {mark:8} wall {fmt(r['wall'], '.3f'):>7} "
+                      f"cpu {fmt(r['cpu'], '.3f'):>7} own {fmt(r['own'], '.3f'):>7}"
+                      + (f"  {r['message'][:120]}" if r["message"] and mark != "ok" else ""), flush=True)
+        print(f"  ({set_name} done, {load_average()})", flush=True)
+
+    summaries = []
+    print()
+    print(f"end: {load_average()}; {time.perf_counter() - t_start:.0f} s in all")
+    pw = max([12] + [len(p) for p in planners])
+    print(f"{'set':16} {'Powerlifted':{pw}} {'ada':>7} {'PL':>7} {'wall PL/ada':>11} {'CPU PL/ada':>10} "
+          f"{'PL faster':>9} {'ada wall':>8} {'PL wall':>8} {'ada CPU':>8} {'PL CPU':>8} {'ada own':>8} {'PL own':>8}  "
+          "PL unsolved")
+    for set_name in args.sets:
+        ids = [t["id"] for t in set_tasks[set_name]]
+        ada_rows = rows[(set_name, "lifted")]
+        pl = {p: rows[(set_name, p)] for p in planners if p != "lifted"}
+        entries = [(p.partition(":")[2], pl[p]) for p in pl]
+        if len(pl) > 1:
+            entries.append(("per-task best", best_of(pl, ids)))
+        if not entries:
+            a = compare(ada_rows, {})
+            print(f"{set_name:16} {'-':{pw}} {str(a['ada_solved']) + '/' + str(a['tasks']):>7} (ada alone: wall median "
+                  f"{fmt(_med([r['wall'] for r in ada_rows.values() if r['status'] == 'solved']), '.3f')} s)")
+            summaries.append({"set": set_name, "powerlifted": None, **a})
+        for name, pl_rows in entries:
+            c = compare(ada_rows, pl_rows)
+            c.update(set=set_name, powerlifted=name)
+            summaries.append(c)
+            unsolved = ", ".join(c["pl_unsolved"])
+            print(f"{set_name:16} {name:{pw}} {str(c['ada_solved']) + '/' + str(c['tasks']):>7} "
+                  f"{str(c['pl_solved']) + '/' + str(c['tasks']):>7} "
+                  f"{fmt(c['wall_ratio']):>11} {fmt(c['cpu_ratio']):>10} {str(c['pl_faster']) + '/' + str(c['both']):>9} "
+                  f"{fmt(c['ada_wall'], '.3f'):>8} {fmt(c['pl_wall'], '.3f'):>8} {fmt(c['ada_cpu'], '.3f'):>8} "
+                  f"{fmt(c['pl_cpu'], '.3f'):>8} {fmt(c['ada_own'], '.3f'):>8} {fmt(c['pl_own'], '.3f'):>8}  "
+                  f"{unsolved}", flush=True)
+        if compare(ada_rows, {})["ada_unsolved"]:
+            print(f"{'':16} ada unsolved: {', '.join(compare(ada_rows, {})['ada_unsolved'])}")
+    print("ada, PL = tasks solved (plan valid by ada.planning.validate); wall / CPU PL/ada = median over the tasks "
+          "both solved of the per-task ratio Powerlifted ÷ ada of the whole process's wall clock / CPU seconds "
+          "(the process and its children, os.wait4); PL faster = tasks (of those) where Powerlifted's wall clock "
+          "was less; medians of wall, CPU and own time (the planner's reported time: ada's 'time:', Powerlifted's "
+          "translation + search 'Total time') over the tasks both solved; per-task best = the fastest solved "
+          "configuration per task.")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"summaries": summaries, "rows": all_rows}, indent=1))
+    bad = any(r["status"] == "solved" and not r["valid"] for r in all_rows)
     return 1 if bad else 0
 
 
@@ -693,7 +1052,7 @@ def distractors(library, vocabulary, n: int, seed: int = 0) -> tuple:
 
 def growth(args, tmp: Path) -> int:
     from ada.core.domain import Domain, Library
-    from ada.environments import environment_for, load_tasks
+    from ada.envs.registry import environment_for, load_tasks
     from ada.envs.minecraft.datasets import records_to_tasks
     from ada.envs.minecraft.generator import scaled_records
 
@@ -772,7 +1131,7 @@ def growth_call(args) -> int:
     TASK``: the ground truth plus EXTRA distractors of ``--seed``, on compositional reference task
     TASK; ``--timeout`` is the safety net): status, work counts and the pipeline's timings."""
     from ada.core.domain import Domain, Library
-    from ada.environments import environment_for, load_tasks, select_tasks
+    from ada.envs.registry import environment_for, load_tasks, select_tasks
     from ada.planning.lifted import LiftedPlanner
 
     extra, task_id = int(args.growth_call[0]), args.growth_call[1]
@@ -852,9 +1211,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--powerlifted-configs", nargs="+", choices=sorted(POWERLIFTED_CONFIGS),
                     default=list(POWERLIFTED_DEFAULT), help="Powerlifted configurations (one table row each)")
     ap.add_argument("--per-set", type=int, default=10, help="tasks per set, evenly spread (0: all)")
+    ap.add_argument("--extra-tasks", type=_extra_tasks_arg, action="append", default=[], metavar="SET=ID,...",
+                    help="also plan these tasks of a Mini Minecraft set (beside the evenly spread ones); repeatable")
+    ap.add_argument("--whole-process", action="store_true",
+                    help="ada (python -m ada plan ... --planner lifted) and each Powerlifted configuration as whole "
+                         "processes, task by task interleaved (Mini Minecraft sets)")
     ap.add_argument("--timeout", type=float, default=60.0, help="wall-clock cap per planner call (s)")
     ap.add_argument("--memory-mb", type=int, default=4096, help="address-space cap per planner process (MB)")
-    ap.add_argument("--give-up", type=int, default=3, help="stop a planner on a set after N cap hits in a row")
+    ap.add_argument("--give-up", type=int, default=3, help="stop a planner on a set after N cap hits in a row (0: never)")
     ap.add_argument("--pyperplan-max", type=int, default=50_000, help="pyperplan only up to this many ground actions")
     ap.add_argument("--union-runs", nargs=2, type=Path, metavar=("MINING_RUN", "CRAFTING_RUN"), default=None,
                     help="published-run directories (ada learn mining|crafting --llm published); default: learn them")
@@ -872,23 +1236,37 @@ def main(argv: list[str] | None = None) -> int:
     if args.worker:
         worker(args.worker)
         return 0
+    extras: dict[str, tuple[str, ...]] = {}
+    for name, ids in args.extra_tasks:
+        extras[name] = extras.get(name, ()) + tuple(i for i in ids if i not in extras.get(name, ()))
+    args.extra_tasks = extras
     args.planners = [p for item in args.planners for p in item.split(",") if p]
     bad = [p for p in args.planners if p not in PLANNERS]
     if bad:
         ap.error(f"unknown planner(s) {', '.join(bad)}: choose from {', '.join(PLANNERS)}")
-    from ada.paths import data_root
+    from ada.io.paths import data_root
 
     args.data = str(data_root(args.data))
     with tempfile.TemporaryDirectory(prefix="ada-planners-") as tmp_name:
         tmp = Path(tmp_name)
-        if args.quick:
+        if args.quick and args.whole_process:  # smoke: one Mining and one Crafting-exists task (its goal compiled)
+            args.sets, args.per_set, args.extra_tasks = ["mining", "crafting-exists"], 1, {}
+            args.planners = ["lifted", "powerlifted"]  # Powerlifted skipped with a note where it is not built
+        elif args.quick:
             args.sets, args.planners, args.per_set = ["mining", "compositional"], ["lifted"], 2
+        if args.whole_process:
+            if args.sets == list(SETS):
+                args.sets = list(MINECRAFT)
+            others = [s for s in args.sets if s not in MINECRAFT]
+            if others:
+                ap.error(f"--whole-process runs the Mini Minecraft sets ({', '.join(MINECRAFT)}), not {', '.join(others)}")
+            return whole_process(args, tmp)
         if args.growth_call:
             return growth_call(args)
         if args.growth:
             return growth(args, tmp)
         if "union" in args.sets and args.union_runs is None:
-            from ada.learning import learn_benchmark
+            from ada.runs.learning import learn_benchmark
 
             runs = [tmp / "mining-published", tmp / "crafting-published"]
             print("learning the published-run libraries for the union (ada learn ... --llm published) ...", flush=True)

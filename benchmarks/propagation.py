@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from minecraft_planning import _paths
 
-    from ada.paths import data_root
+    from ada.io.paths import data_root
     from ada.pddl import parse_domain, parse_problem
     from ada.planning.lifted import LiftedPlanner
     from ada.planning.lifted import heuristic as H

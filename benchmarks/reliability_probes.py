@@ -106,8 +106,8 @@ def p2_out(w: Path) -> Probe:
 
 
 def _endpoint():
-    from ada.environments import oracle_for
-    from ada.learning import resolve_setup
+    from ada.envs.registry import oracle_for
+    from ada.runs.learning import resolve_setup
     from ada.llm import SimulatedBackend, SimulatedServer
 
     setup = resolve_setup("mining", llm="simulated", source="generated", limit=3)

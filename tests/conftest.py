@@ -12,7 +12,7 @@ import os
 
 import pytest
 
-from ada.paths import data_root
+from ada.io.paths import data_root
 
 # what the data-dependent tests read; each must be present when the data is required
 REQUIRED = ("ada-reference/data/dataset", "ada-reference/data/domains", "ada-reference/generated",

@@ -58,9 +58,9 @@ def test_example_problems_are_the_toy_kitchen_and_render_categories_only():
 
 
 def test_environment_registry_knows_alfred():
-    from ada.environments import KNOWN_BENCHMARKS, environment_for
+    from ada.envs.registry import environment_for, names
 
-    assert "alfred" in KNOWN_BENCHMARKS
+    assert "alfred" in names()
     assert environment_for("alfred", check_station=True, distinct_parameters=True).name == "alfred:alfred"
     assert environment_for("alfred", macros=False).notes[1].startswith("primitive actions only")
 
@@ -108,7 +108,7 @@ def test_ground_truth_programs_solve_toy_tasks():
 
 @pytest.fixture(scope="module")
 def tasks(shared_data):
-    from ada.environments import load_tasks
+    from ada.envs.registry import load_tasks
 
     if not (shared_data / "alfred" / "json_2.1.1").exists():
         pytest.skip(f"shared ALFRED scenes not found at {shared_data / 'alfred'}")
@@ -133,7 +133,7 @@ def test_load_tasks_alfred_is_the_papers_223(tasks):
 
 
 def test_oracle_has_true_goals_sketches_over_ground_truth_and_definitions(tasks):
-    from ada.environments import alfred_oracle
+    from ada.envs.alfred.learning import alfred_oracle
 
     sample = _sample(tasks)
     orc = alfred_oracle(sample)
@@ -147,12 +147,12 @@ def test_oracle_has_true_goals_sketches_over_ground_truth_and_definitions(tasks)
 
 def test_simulated_model_learns_and_the_loop_solves_a_handful(tasks, tmp_path):
     """One task of each type; the simulated model (a TEST DOUBLE) at its default error rates."""
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     sample = _sample(tasks)
     wanted = {t.id for t in sample}
     subset = tuple(t for t in tasks if t.id in wanted)
-    import ada.learning as learning
+    import ada.runs.learning as learning
 
     orig = learning.load_tasks
     learning.load_tasks = lambda *a, **k: subset  # the run's task pool: the sample
@@ -169,9 +169,10 @@ def test_simulated_model_learns_and_the_loop_solves_a_handful(tasks, tmp_path):
 
 
 def test_published_replay_labels_coverage_and_counts_missing_tasks_unsolved(tasks):
-    from ada.learning import make_setup_llm, resolve_setup
-    from ada.loop import initial_state, run_iteration
-    from ada.replay import alfred_dev_coverage
+    from ada.runs.learning import make_setup_llm, resolve_setup
+    from ada.learner.loop import run_iteration
+    from ada.learner.state import initial_state
+    from ada.runs.replay import alfred_dev_coverage
 
     setup = resolve_setup("alfred", llm="published", iterations=1)
     assert "ONE development iteration" in setup.llm_label and "23 of 223" in setup.llm_label
@@ -196,7 +197,7 @@ def test_published_replay_labels_coverage_and_counts_missing_tasks_unsolved(task
 @pytest.mark.parametrize("name", ["lowlevel-only", "subgoals", "code-policy"])
 def test_baselines_run_on_alfred_with_the_simulated_model(tasks, name):
     from ada.baselines import BaselineConfig, CodeErrorRates, SubgoalErrorRates, run_baseline, simulated_llm
-    from ada.environments import environment_for
+    from ada.envs.registry import environment_for
     from ada.llm.simulated.rates import ErrorRates
 
     sample = _sample(tasks, types={"pick_and_place_simple", "pick_heat_then_place_in_recep"})

@@ -6,14 +6,14 @@ from collections import Counter
 
 import pytest
 
-from ada.bilevel import solve_task
+from ada.steps.bilevel import solve_task
 from ada.core.env import Task
 from ada.envs.alfred.goals import hidden_goal
 from ada.envs.alfred.operators import alfred_domain, ground_truth_library, initial_library
 from ada.envs.alfred.problem import scene_problem
 from ada.envs.alfred.pruning import PrunedPlanner
 from ada.envs.alfred.simulator import AlfredSimulator
-from ada.envs.alfred.solve import ALFRED_BUDGET, default_planner, solve
+from ada.envs.alfred.bilevel import ALFRED_BUDGET, default_planner, solve
 from ada.envs.alfred.toy import toy_scene
 from ada.envs.alfred.traj import PddlParams
 from ada.planning.fast_downward import FastDownwardPlanner

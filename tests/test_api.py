@@ -9,7 +9,7 @@ import sys
 import pytest
 
 import ada
-from ada.paths import PROJECT_ROOT
+from ada.io.paths import PROJECT_ROOT
 
 
 def test_every_exported_name_resolves():

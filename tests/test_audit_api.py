@@ -10,8 +10,8 @@ from ada.audit import AUDIT_FILE, LibraryAudit, audit_library, audit_operator, a
 from ada.audit.api import read_iteration_audits
 from ada.audit.truth import ground_truth, reference_domain
 from ada.core import Library
-from ada.environments import environment_for
-from ada.loop import Candidate, initial_state
+from ada.envs.registry import environment_for
+from ada.learner.state import Candidate, initial_state
 
 
 @pytest.mark.parametrize("benchmark", ["mining", "alfred"])
@@ -110,7 +110,7 @@ def test_against_a_bare_library():
 
 
 def test_read_iteration_audits_computes_missing_files(tmp_path):
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     learn_benchmark("mining", tmp_path / "r", llm="simulated:0", limit=3, iterations=1, source="generated")
     stored = tmp_path / "r" / "iterations" / "0" / AUDIT_FILE

@@ -15,7 +15,7 @@ runner = CliRunner()
 
 @pytest.fixture(scope="module")
 def sim_run(tmp_path_factory):
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     out = tmp_path_factory.mktemp("audit-cli") / "run"
     learn_benchmark("mining", out, llm="simulated:0", limit=6, iterations=2, source="generated")

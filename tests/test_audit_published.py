@@ -25,9 +25,9 @@ def test_every_completion_is_audited_or_listed(published):
 
 
 def test_consistent_with_the_type_signature_check(shared_data):
-    """``ada.replay.audit_published_operators`` says which rules no definition names exactly the
+    """``ada.runs.replay.audit_published_operators`` says which rules no definition names exactly the
     right types for; an exact definition has the right types, so none of those rules has one."""
-    from ada.replay import audit_published_operators
+    from ada.runs.replay import audit_published_operators
 
     for run in ("mining", "crafting"):
         audit = audit_published(run)

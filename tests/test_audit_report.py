@@ -24,7 +24,7 @@ def test_text_and_markdown_of_the_ground_truth():
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     out = tmp_path_factory.mktemp("audit-report") / "run"
     learn_benchmark("mining", out, llm="simulated:0", limit=4, iterations=1, source="generated")

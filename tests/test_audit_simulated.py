@@ -12,14 +12,15 @@ import pytest
 from ada.audit.normal import conjuncts
 from ada.audit import audit_operator, audit_run
 from ada.audit.truth import ground_truth
-from ada.environments import environment_for, minecraft_oracle
+from ada.envs.minecraft.learning import minecraft_oracle
+from ada.envs.registry import environment_for
 from ada.envs.minecraft import generate_benchmark, ground_truth_library
 from ada.llm.simulated.model import SimulatedBackend
 from ada.llm.simulated.rates import ErrorRates
 from ada.llm.types import RequestTag
 from ada.prompts import parse_operator_completions
 from ada.prompts.canonical import definition_key
-from ada.repair import repair_operator
+from ada.learner.repair import repair_operator
 
 EXPECTED = {
     "missing_precondition": {"missing-precondition", "missing-required-argument", "missing-affected-argument"},
@@ -108,7 +109,7 @@ def test_default_rates_every_applied_mode_is_found(oracle):
 def test_audit_of_a_simulated_run_matches_its_injected_modes(tmp_path, oracle):
     """A learning run with the double (live): each audited candidate is traced back to the sample
     it came from, and that sample's injected modes are found in the candidate's audit."""
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     out = tmp_path / "sim"
     learn_benchmark("mining", out, llm="simulated:0", limit=12, iterations=1, source="generated")
@@ -116,7 +117,7 @@ def test_audit_of_a_simulated_run_matches_its_injected_modes(tmp_path, oracle):
     env = environment_for("mining")
     backend = SimulatedBackend(oracle, seed=0, rates=ErrorRates())
     traced = 0
-    from ada.runs import RunDirectory
+    from ada.runs.directory import RunDirectory
 
     by_name = {c.name: c for c in RunDirectory(out).last_state().candidates}
     for a in audit.candidates:

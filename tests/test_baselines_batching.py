@@ -19,7 +19,7 @@ import ada.baselines.subgoals as subgoals
 from ada.baselines import BaselineConfig, BaselineSimulatedBackend, make_baseline_llm, run_baseline, simulated_llm
 from ada.baselines.results import answered
 from ada.baselines.simulated import minecraft_baseline_oracle
-from ada.environments import environment_for, oracle_for
+from ada.envs.registry import environment_for, oracle_for
 from ada.envs.minecraft import generate_benchmark
 from ada.llm import LLM, RequestTag, SimulatedBackend
 from ada.llm.cache import SqliteCache

@@ -7,7 +7,7 @@ import pytest
 from ada.baselines import BaselineConfig, CodeErrorRates, SandboxLimits, run_baseline, simulated_llm
 from ada.baselines.simulated import code_answer, minecraft_baseline_oracle
 from ada.core.work import NON_REPRODUCIBLE
-from ada.environments import environment_for
+from ada.envs.registry import environment_for
 from ada.envs.minecraft import generate_benchmark
 from ada.llm import LLM
 from ada.llm.backend import BaseBackend

@@ -4,9 +4,9 @@ import pytest
 
 from ada.baselines import BaselineConfig, run_baseline, simulated_llm
 from ada.baselines.goals import repaired_goals
-from ada.environments import environment_for, load_tasks
+from ada.envs.registry import environment_for, load_tasks
 from ada.llm import RequestTag, make_llm
-from ada.loop import AdaConfig
+from ada.learner.config import AdaConfig
 from ada.steps.goals import repaired_goals as ada_repaired_goals
 from ada.envs.minecraft import generate_benchmark
 
@@ -57,7 +57,7 @@ def mining_published(shared_data):
 
 
 def test_published_goals_replay_as_for_ada(mining_published):
-    from ada.replay import replay_setting
+    from ada.runs.replay import replay_setting
 
     tasks, llm = mining_published
     rs = replay_setting("mining", tasks)
@@ -77,7 +77,7 @@ def test_published_goals_replay_as_for_ada(mining_published):
 
 
 def test_published_crafting_goals_with_existential_goals(shared_data):
-    from ada.replay import replay_setting
+    from ada.runs.replay import replay_setting
 
     tasks = load_tasks("crafting-exists")
     rs = replay_setting("crafting", tasks)
@@ -95,7 +95,7 @@ def test_all_published_mining_tasks_with_a_right_two_action_goal_are_solved(mini
     """Plain BFS, budget 1000: every task whose published candidates include the hidden goal and
     whose resource needs no tool (move, mine: two actions) must be solved."""
     from ada.envs.minecraft.rules import MINING_RULES
-    from ada.replay import replay_setting
+    from ada.runs.replay import replay_setting
 
     tasks, llm = mining_published
     rs = replay_setting("mining", tasks)

@@ -9,7 +9,7 @@ from ada.baselines.results import (
 from ada.core import PlanStep
 from ada.envs.minecraft import generate_benchmark
 from ada.llm.accounting import UsageSummary
-from ada.loop import Attempt, TaskRecord
+from ada.learner.state import Attempt, TaskRecord
 
 TASKS = generate_benchmark("mining", seed=3)[:5]
 

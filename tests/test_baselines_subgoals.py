@@ -2,7 +2,7 @@ from __future__ import annotations
 
 from ada.baselines import BaselineConfig, SubgoalErrorRates, run_baseline, simulated_llm
 from ada.baselines.subgoals import constructed_subgoal_examples, repaired_sequences
-from ada.environments import environment_for
+from ada.envs.registry import environment_for
 from ada.envs.minecraft import generate_benchmark
 from ada.llm import LLM
 from ada.llm.backend import BaseBackend
@@ -86,7 +86,7 @@ def test_examples_are_built_from_the_initial_library_only():
 
 
 def test_published_backend_has_no_subgoal_answers_and_the_run_records_it(shared_data):
-    from ada.environments import load_tasks
+    from ada.envs.registry import load_tasks
     from ada.llm import make_llm
 
     tasks = load_tasks("mining")[3:5]

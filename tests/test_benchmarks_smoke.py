@@ -16,6 +16,11 @@ ROOT = Path(__file__).resolve().parents[1]
 N = r"[\d.]+"
 SMOKES = [
     # (script, arguments, needs ../shared/data, lines the output must contain (regular expressions))
+    # whole-process start-up of the cheap commands (printed, never asserted)
+    ("startup.py", ["--quick"], True,
+     [rf"^{re.escape(c)}\s+1\s+{N}\s+{N}$" for c in ("ada --version", "ada --help", "ada plan --help",
+                                                      "ada plan <Mining train_0> (lifted)", "ada experiment --help")]
+     + [r"^target: ada plan <Mining train_0> \(lifted\) median [\d.]+ s <= 0\.5 s: (met|not met)$"]),
     ("minecraft_planning.py", ["--limit", "2", "--phases", "--slowest", "1"], True,
      [rf"^{b}\s+2\s+2\s+{N}" for b in ("mining", "crafting", "crafting-exists", "compositional")]
      + [rf"^    phases, s summed over tasks: prune {N}  ground {N}  heuristic {N}  search {N}; evaluations \d+",
@@ -100,7 +105,7 @@ def test_growth_distractors_are_llm_style_variants_of_the_library():
     finally:
         sys.path.remove(str(ROOT / "benchmarks"))
     from ada.core.domain import Domain, Library
-    from ada.environments import environment_for
+    from ada.envs.registry import environment_for
     from ada.pddl import parse_domain
 
     env = environment_for("compositional")

@@ -7,7 +7,7 @@ from collections import deque
 
 import pytest
 
-from ada.bilevel import OperatorOutcome, TaskFailure, ground_effects, operator_counts, solve_task
+from ada.steps.bilevel import OperatorOutcome, TaskFailure, ground_effects, operator_counts, solve_task
 from ada.core.domain import Domain
 from ada.core.env import Task
 from ada.core.evaluate import holds

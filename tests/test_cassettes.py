@@ -18,10 +18,10 @@ from pathlib import Path
 
 import pytest
 
-from ada.cassettes import SHIPPED, expected_path, outcome_mismatch, run_outcome
-from ada.learning import default_cassette
+from ada.runs.cassettes import SHIPPED, expected_path, outcome_mismatch, run_outcome
+from ada.runs.learning import default_cassette
 from ada.llm.types import SIMULATED_MODEL
-from ada.llm.tape import read_tape
+from ada.llm.cassettes.format import read_cassette
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -56,7 +56,7 @@ def _cassette(bench: str) -> Path:
 def test_each_shipped_benchmark_has_a_small_labelled_cassette(bench):
     path = _cassette(bench)
     assert expected_path(path).exists()
-    tape = read_tape(path)
+    tape = read_cassette(path)
     assert tape.simulated, path
     models = {r.get("model") for r in tape.requests.values()}
     assert models == {SIMULATED_MODEL}, (path, models)

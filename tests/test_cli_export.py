@@ -6,7 +6,7 @@ import json
 from typer.testing import CliRunner
 
 from ada.cli import app, export_file_names
-from ada.environments import environment_for, load_tasks
+from ada.envs.registry import environment_for, load_tasks
 from ada.pddl import parse_domain, parse_problem
 
 runner = CliRunner()
@@ -78,7 +78,7 @@ def test_alfred_task_exported_and_planned_by_the_planner_that_fits(shared_data, 
 
 def test_evaluate_seed_picks_the_generated_task_set(tmp_path, monkeypatch):
     """``ada evaluate --source generated --seed S`` evaluates seed S's task set (default: seed 0)."""
-    import ada.learning as learning
+    import ada.runs.learning as learning
     from ada.envs.minecraft import ground_truth_library
 
     lib = tmp_path / "lib.pddl"

@@ -35,7 +35,7 @@ def no_traceback(r) -> None:
 
 
 def test_resume_keeps_the_stored_iterations(tmp_path):
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     class Stop(Exception):
         pass
@@ -167,7 +167,7 @@ def test_truncated_run_files_are_named(tmp_path, finished_run, name):
 
 
 def test_truncated_and_empty_cassettes_are_named(tmp_path):
-    from ada.llm.tape import FORMAT
+    from ada.llm.cassettes.format import FORMAT
 
     cut = tmp_path / "cut.json"
     cut.write_text('{"format": "' + FORMAT + '", "requests": {')
@@ -256,7 +256,8 @@ def test_plan_on_a_file_that_is_not_utf8(tmp_path):
 
 
 def test_endpoint_and_recorded_cassette_runs_are_labelled_simulated(tmp_path):
-    from ada.environments import load_tasks, minecraft_oracle
+    from ada.envs.minecraft.learning import minecraft_oracle
+    from ada.envs.registry import load_tasks
     from ada.llm import SimulatedBackend, SimulatedServer
 
     tasks = load_tasks("mining", source="generated")[:2]
@@ -283,7 +284,7 @@ def test_progress_lines_when_output_is_not_a_terminal(tmp_path):
 
 
 def test_readme_usage_names_the_venv_binary():
-    from ada.paths import PROJECT_ROOT
+    from ada.io.paths import PROJECT_ROOT
 
     readme = (PROJECT_ROOT / "README.md").read_text()
     assert ".venv/bin/ada" in readme
@@ -295,9 +296,9 @@ def test_readme_usage_names_the_venv_binary():
 
 def _interrupt_at(monkeypatch, when):
     """``ada learn`` gets a KeyboardInterrupt (Ctrl-C) at the first progress event ``when`` accepts."""
-    import ada.learning
+    import ada.runs.learning
 
-    real = ada.learning.learn_benchmark
+    real = ada.runs.learning.learn_benchmark
 
     def learn(*a, on_event=None, **k):
         def event(kind, **info):
@@ -308,7 +309,7 @@ def _interrupt_at(monkeypatch, when):
 
         return real(*a, on_event=event, **k)
 
-    monkeypatch.setattr(ada.learning, "learn_benchmark", learn)
+    monkeypatch.setattr(ada.runs.learning, "learn_benchmark", learn)
 
 
 def test_ctrl_c_prints_the_resume_hint_and_the_resumed_run_equals_an_uninterrupted_one(tmp_path, monkeypatch):
@@ -458,7 +459,7 @@ def test_two_runs_started_into_one_folder_at_once_do_not_share_it(tmp_path, monk
     from pathlib import Path
 
     from ada.errors import ConfigError
-    from ada.runs import RunDirectory
+    from ada.runs.directory import RunDirectory
 
     real_mkdir = Path.mkdir
 
@@ -476,7 +477,7 @@ def test_two_runs_started_into_one_folder_at_once_do_not_share_it(tmp_path, monk
 def test_atomic_writes_use_a_temporary_name_of_their_own(tmp_path, monkeypatch):
     import os
 
-    from ada.io import atomic_write_bytes
+    from ada.io.files import atomic_write_bytes
 
     seen = []
     real = os.replace

@@ -1,4 +1,4 @@
-"""The configuration tree (ada.config, ada.settings): validated, keyed errors, defaults defined once,
+"""The configuration tree (ada.learner.config, ada.core.settings): validated, keyed errors, defaults defined once,
 and Ada and the baselines given the same sampling settings (like-for-like cells)."""
 
 from __future__ import annotations
@@ -8,9 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ada.baselines import BaselineConfig
-from ada.config import SHARED_FIELDS, AdaConfig, SamplingConfig
+from ada.learner.config import SHARED_FIELDS, AdaConfig, SamplingConfig
 from ada.errors import ConfigError
-from ada.lowlevel.guided import PolicyConfig
+from ada.lowlevel.policy import PolicyConfig
 from ada.planning.budget import PlanningBudget
 
 
@@ -83,7 +83,7 @@ def test_every_baseline_cell_is_like_for_like_with_adas_cell_of_the_same_benchma
     set, iterations, budget and station check (``like_for_like_mismatches``)."""
     from ada.experiments.cells import expand_cells, like_for_like_mismatches
     from ada.experiments.config import load_config
-    from ada.paths import PROJECT_ROOT
+    from ada.io.paths import PROJECT_ROOT
 
     path = PROJECT_ROOT / "experiments" / name
     assert path.exists(), f"{name} is shipped"

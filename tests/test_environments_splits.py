@@ -1,11 +1,11 @@
-"""Split selection (``ada.environments.load_tasks``, ``split_suffix``): a filter that leaves no task
+"""Split selection (``ada.envs.registry.load_tasks``, ``split_suffix``): a filter that leaves no task
 is an error naming what exists, never a silent "0/0"."""
 
 from __future__ import annotations
 
 import pytest
 
-from ada.environments import load_tasks, split_suffix
+from ada.envs.registry import load_tasks, split_suffix
 from ada.errors import ConfigError
 
 

@@ -155,7 +155,7 @@ def test_config_round_trips_through_to_dict():
 
 
 def test_the_shipped_offline_config_is_valid():
-    from ada.paths import PROJECT_ROOT
+    from ada.io.paths import PROJECT_ROOT
 
     cfg = load_config(PROJECT_ROOT / "experiments" / "table1-offline.toml")
     cells = expand_cells(cfg)

@@ -22,7 +22,7 @@ from ada.experiments.estimate import DEFAULT_RECORDED, estimate_cell, export_rec
 from ada.experiments.override import check_llm_spec, out_for, with_llm
 from ada.experiments.results import CellResult, IterationPoint
 from ada.experiments.store import ExperimentDir, dump_json
-from ada.paths import PROJECT_ROOT
+from ada.io.paths import PROJECT_ROOT
 
 LIVE = PROJECT_ROOT / "experiments" / "table1-live.toml"
 OFFLINE = PROJECT_ROOT / "experiments" / "table1-offline.toml"
@@ -292,7 +292,7 @@ def test_llm_concurrency_reaches_every_cell_s_llm_and_no_key(tmp_path, monkeypat
         seen["subgoals"] = k.get("concurrency")
         raise RuntimeError("spy: stop before any work")
 
-    monkeypatch.setattr("ada.learning.learn_benchmark", learn)
+    monkeypatch.setattr("ada.runs.learning.learn_benchmark", learn)
     monkeypatch.setattr("ada.baselines.make_baseline_llm", baseline_llm)
     f = tmp_path / "tiny.toml"
     f.write_text('[experiment]\nname = "tiny"\nsystems = ["ada", "subgoals"]\nbenchmarks = ["mining"]\n'

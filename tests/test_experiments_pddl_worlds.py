@@ -8,7 +8,7 @@ import tomllib
 
 from ada.experiments import expand_cells, load_config, parse_config, run_experiment
 from ada.experiments.report import write_report
-from ada.paths import PROJECT_ROOT
+from ada.io.paths import PROJECT_ROOT
 
 TOML = PROJECT_ROOT / "experiments" / "pddl-worlds.toml"
 

@@ -70,7 +70,7 @@ def fake_experiment(tmp_path):
     for s, solved in zip((0, 1, 2), (80, 90, 85)):
         put(f"lowlevel-mining-simulated-s{s}", solved)
     put("subgoals-alfred-simulated-s0", 0, status="not-run",
-        reason="not run (no ALFRED learning environment yet: ada.environments has none for 'alfred')")
+        reason="not run (no ALFRED learning environment yet: ada.envs.registry has none for 'alfred')")
     skills = store.cell_dir("codepolicy-crafting-simulated-s0", keys["codepolicy-crafting-simulated-s0"]) / "skills.py"
     skills.parent.mkdir(parents=True)
     skills.write_text("def craft_stick(x):\n    return x\n")

@@ -63,7 +63,7 @@ test_goal_completions_through_repair = fuzz("goal completions (repaired_goals)",
 test_plan_sketches = fuzz("plan sketches (parse_decomposition)", 100)
 test_baseline_completions = fuzz("baseline completions (subgoals, code)", 60)
 test_experiment_toml = fuzz("experiment TOML (parse_config_text)", 120)
-test_cassettes = fuzz("cassette (read_tape)", 50)
+test_cassettes = fuzz("cassette (read_cassette)", 50)
 test_run_directory_files = fuzz("run directory (RunDirectory, cache, journal)", 50)
 test_cli_plan = fuzz("ada plan", 20)
 test_cli_experiment_cells = fuzz("ada experiment cells", 20)
@@ -107,12 +107,12 @@ def test_a_journal_line_that_is_not_utf8_is_ignored(tmp_path):
 ])
 def test_a_malformed_cassette_is_a_file_format_error(tmp_path, doc, key):
     from ada.errors import FileFormatError
-    from ada.llm.tape import read_tape
+    from ada.llm.cassettes.format import read_cassette
 
     f = tmp_path / "tape.json"
     f.write_text(doc)
     with pytest.raises(FileFormatError) as e:
-        read_tape(f)
+        read_cassette(f)
     assert e.value.key == key and str(f) in str(e.value)
 
 
@@ -151,9 +151,9 @@ def test_a_state_with_two_operators_of_one_name_is_a_file_format_error(tmp_path)
     import json
 
     from ada.errors import FileFormatError
-    from ada.runs import state_from_json, state_to_json
-    from ada.state import LearnerState
-    from ada.environments import environment_for
+    from ada.runs.directory import state_from_json, state_to_json
+    from ada.learner.state import LearnerState
+    from ada.envs.registry import environment_for
 
     env = environment_for("mining")
     d = state_to_json(LearnerState(iteration=1, library=env.initial_library))

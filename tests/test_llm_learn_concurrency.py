@@ -24,8 +24,8 @@ from typing import Any
 import pytest
 
 from ada.cli.learn import new_run_setup
-from ada.environments import oracle_for
-from ada.learning import LLMOptions, learn_benchmark, resolve_setup
+from ada.envs.registry import oracle_for
+from ada.runs.learning import LLMOptions, learn_benchmark, resolve_setup
 from ada.llm import SimulatedBackend
 from ada.llm.simulated.server import HoldingServer
 from _files import file_tree

@@ -17,7 +17,7 @@ from ada.llm import (
     make_llm,
     parse_spec,
 )
-from ada.llm.cassette import CassetteBackend
+from ada.llm.cassettes.vcr import VcrBackend
 from ada.llm.cli import llm_app
 from ada.llm.simulated.toy import toy_oracle
 
@@ -62,7 +62,7 @@ def test_make_llm_cassette_record_and_replay(tmp_path, monkeypatch):
     req = ChatRequest.from_prompt("gpt-3.5-turbo-16k", "g", tag=RequestTag("goal", "t-wood", 0), n=2)
     with SimulatedServer(SimulatedBackend(toy_oracle(), seed=6)) as srv:
         rec = make_llm(f"cassette:{path}?mode=record&send_tag=1&url={srv.base_url}")
-        assert isinstance(rec.backend, CassetteBackend)
+        assert isinstance(rec.backend, VcrBackend)
         texts = rec.complete(req).texts
     assert make_llm(f"cassette:{path}").complete(req).texts == texts
 

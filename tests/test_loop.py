@@ -6,11 +6,14 @@ import json
 
 import pytest
 
-from ada.environments import environment_for, load_tasks, minecraft_oracle
-from ada.learning import learn_benchmark
+from ada.envs.minecraft.learning import minecraft_oracle
+from ada.envs.registry import environment_for, load_tasks
+from ada.runs.learning import learn_benchmark
 from ada.llm import LLM, SimulatedBackend
 from ada.llm.simulated.rates import ErrorRates
-from ada.loop import AdaConfig, base_name, initial_state, learn, run_iteration
+from ada.learner.config import AdaConfig
+from ada.learner.loop import learn, run_iteration
+from ada.learner.state import base_name, initial_state
 from _files import file_tree
 
 
@@ -132,7 +135,7 @@ def _toolless_mine_wood():
 def test_learning_executes_minecraft_steps_directly():
     # Mini Minecraft learns by direct execution: the 1000-node search would fetch the axe and so
     # credit a definition that leaves the axe out; scoring must not
-    from ada.loop import attempt_goal
+    from ada.steps import attempt_goal
 
     env = environment_for("mining")
     assert env.learning_execution == "direct" and env.direct_action is not None and env.low_level_budget == 1000
@@ -154,7 +157,7 @@ def test_direct_execution_runs_the_action_the_step_names():
     # crafts a plank reaches them and a 1-node search credits the step; the action the step names
     # (crafting a stick from wood) does not apply, so direct execution does not
     from ada.envs.minecraft import ground_truth_library
-    from ada.loop import attempt_goal
+    from ada.steps import attempt_goal
 
     env = environment_for("crafting")
     task = next(t for t in load_tasks("crafting", source="generated") if "WoodPlank" in t.problem.goal.to_pddl())
@@ -173,7 +176,7 @@ def test_direct_execution_runs_the_action_the_step_names():
 
 def test_learning_budget_option_reaches_the_config():
     from ada.errors import ConfigError
-    from ada.learning import resolve_setup
+    from ada.runs.learning import resolve_setup
 
     assert resolve_setup("mining", llm="simulated", limit=2).config.learning_budget is None
     assert resolve_setup("mining", llm="simulated", limit=2, learning_budget=1000).config.learning_budget == 1000

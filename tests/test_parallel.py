@@ -1,4 +1,4 @@
-"""ada.parallel: results in input order at any worker count, errors raised at their item's turn,
+"""ada.io.workers: results in input order at any worker count, errors raised at their item's turn,
 and a learning run's directory byte-identical with one worker and with two."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import os
 import pytest
 
 from ada.errors import ConfigError
-from ada.parallel import WORKERS_VARIABLE, default_workers, ordered_map, resolve_workers
+from ada.io.workers import WORKERS_VARIABLE, default_workers, ordered_map, resolve_workers
 
 
 def _slow_square(i: int) -> tuple[int, int]:
@@ -59,7 +59,7 @@ def test_worker_count_from_the_environment(monkeypatch):
 
 
 def test_learning_run_is_identical_with_one_and_two_workers(tmp_path):
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     dirs = []
     for w in (1, 2):

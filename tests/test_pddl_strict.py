@@ -273,7 +273,7 @@ def test_shipped_file_is_read_by_tarski_and_unified_planning(path):
 
 @pytest.fixture(scope="module")
 def learned_run(tmp_path_factory):
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     out = tmp_path_factory.mktemp("strict") / "run"
     learn_benchmark("mining", out, llm="simulated:0", source="generated", limit=4, iterations=1)
@@ -293,7 +293,7 @@ def test_learned_library_files_are_read_by_tarski_and_unified_planning(learned_r
 def _minecraft(benchmark: str, every: bool = False):
     """(ground-truth domain, generated tasks): the first task (the generator's, seed 0, as
     ``load_tasks(benchmark, source="generated")`` starts) or, ``every``, all of ``load_tasks``."""
-    from ada.environments import load_tasks
+    from ada.envs.registry import load_tasks
     from ada.envs import minecraft
     from ada.envs.minecraft.generator import generate_benchmark
 
@@ -416,7 +416,7 @@ def test_every_generated_minecraft_problem_and_fd_text_is_read_by_tarski(benchma
 
 @pytest.mark.slow
 def test_every_alfred_problem_is_read_by_tarski_except_the_toaster_scenes(shared_data):
-    from ada.environments import load_tasks
+    from ada.envs.registry import load_tasks
 
     text = _alfred_domain().to_pddl()
     rejected, expected = set(), set()
@@ -432,7 +432,7 @@ def test_every_alfred_problem_is_read_by_tarski_except_the_toaster_scenes(shared
 
 @pytest.mark.slow
 def test_larger_learned_library_is_read_by_tarski_and_unified_planning(tmp_path):
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     learn_benchmark("mining", tmp_path / "run", llm="simulated:0", source="generated", limit=20, iterations=2)
     for f in sorted((tmp_path / "run").rglob("library.pddl")):

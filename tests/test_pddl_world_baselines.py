@@ -14,7 +14,7 @@ from ada.baselines.run import run_baseline
 from ada.baselines.simulated import make_baseline_llm, pddl_baseline_oracle
 from ada.baselines.code_api import WorldSpec
 from ada.core.problem import PlanStep
-from ada.environments import environment_for, load_tasks
+from ada.envs.registry import environment_for, load_tasks
 from ada.envs.pddl import builtin_world, ground_truth_plans
 
 

@@ -13,12 +13,12 @@ from pathlib import Path
 import pytest
 
 from ada.audit import audit_run
-from ada.environments import environment_for, load_tasks
+from ada.envs.registry import environment_for, load_tasks
 from ada.envs.pddl import export_world, register_from_card, world_card, world_from_files
 from ada.errors import ConfigError
 from ada.pddl.check import ProblemMismatch
-from ada.learning import evaluate_library, learn_benchmark
-from ada.state import base_name
+from ada.runs.learning import evaluate_library, learn_benchmark
+from ada.learner.state import base_name
 
 DOMAIN = """;; Keys and doors: walk between rooms, take keys, unlock doors.
 (define (domain keys)
@@ -131,7 +131,7 @@ def test_world_card_rebuilds_the_world_in_another_process(files: Path, tmp_path:
     toml = tmp_path / "world.toml"
     toml.write_text(f'[world]\nname = "pddl:keys-elsewhere"\ndomain = "{files / "keys.pddl"}"\n'
                     f'problems = "{files / "problems"}"\ngiven = ["walk"]\n')
-    code = ("from ada.environments import load_tasks, environment_for\n"
+    code = ("from ada.envs.registry import load_tasks, environment_for\n"
             "ts = load_tasks('pddl:keys-elsewhere'); env = environment_for('pddl:keys-elsewhere')\n"
             "print(len(ts), env.initial_library.names())")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,

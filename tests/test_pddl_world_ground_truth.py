@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import pytest
 
-from ada.bilevel import solve_task
+from ada.steps.bilevel import solve_task
 from ada.core.domain import Domain
-from ada.environments import environment_for, family, load_tasks
+from ada.envs.registry import environment_for, family, load_tasks
 from ada.envs.pddl import builtin_world, ground_truth_plans, pddl_oracle
 from ada.envs.pddl.domains import BUILTIN_DOMAINS
 

@@ -11,8 +11,8 @@ from ada.audit import audit_run
 from ada.audit.truth import ground_truth
 from ada.envs.pddl import builtin_world
 from ada.envs.pddl.domains import BUILTIN_DOMAINS
-from ada.learning import evaluate_library, learn_benchmark
-from ada.state import base_name
+from ada.runs.learning import evaluate_library, learn_benchmark
+from ada.learner.state import base_name
 
 WORLDS = tuple(BUILTIN_DOMAINS)
 

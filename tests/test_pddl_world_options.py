@@ -13,7 +13,7 @@ from ada.baselines.cli import baseline_app
 from ada.cli import app
 from ada.envs.pddl.options import command_benchmark
 from ada.errors import ConfigError
-from ada.paths import PROJECT_ROOT
+from ada.io.paths import PROJECT_ROOT
 
 KEYS = PROJECT_ROOT / "ada" / "examples" / "keys"
 DOMAIN = ["--domain", str(KEYS / "keys.pddl"), "--problems", str(KEYS / "problems"), "--given", "walk"]

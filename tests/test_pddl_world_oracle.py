@@ -11,8 +11,8 @@ import pytest
 import ada.envs.pddl.oracle as oracle
 from ada.envs.pddl import builtin_world
 from ada.errors import ConfigError, FileFormatError
-from ada.learning import LLMOptions, learn_benchmark
-from ada.runs import ORACLE
+from ada.runs.learning import LLMOptions, learn_benchmark
+from ada.runs.directory import ORACLE
 from test_pddl_names import ROVERS  # the rovers repro: plans that name a waypoint twice
 
 

@@ -23,7 +23,7 @@ def planners():
 
 def _task(bench: str, data):
     from ada.core.domain import Domain
-    from ada.environments import environment_for, load_tasks
+    from ada.envs.registry import environment_for, load_tasks
 
     env = environment_for(bench)
     task = next(iter(load_tasks(bench, source="reference", splits=None, data_root=data)))

@@ -86,7 +86,7 @@ def test_reference_crafting_task_goes_to_the_lifted_planner(shared_data, referen
 
 
 def test_alfred_task_goes_to_fast_downward(shared_data):
-    from ada.environments import environment_for, load_tasks
+    from ada.envs.registry import environment_for, load_tasks
 
     env = environment_for("alfred")
     domain = Domain(env.vocabulary, env.ground_truth_library)

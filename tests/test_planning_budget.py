@@ -84,7 +84,7 @@ def test_safety_net_hit_is_non_reproducible_and_never_cached():
 
 def _evaluate(**kw):
     from ada.envs.minecraft import ground_truth_library
-    from ada.learning import evaluate_library
+    from ada.runs.learning import evaluate_library
 
     return evaluate_library(ground_truth_library(), "crafting", source="generated", limit=4, **kw)
 
@@ -101,7 +101,7 @@ def test_evaluation_is_identical_when_the_clock_runs_ten_times_fast(monkeypatch)
 
 
 def test_evaluation_reports_safety_net_hits_as_non_reproducible_not_unsolved():
-    from ada.loop import AdaConfig
+    from ada.learner.config import AdaConfig
 
     res = _evaluate(config=AdaConfig(operator_retries=6, planning=PlanningBudget(safety_seconds=1e-9)))
     assert set(res.non_reproducible) == {t.task_id for t in res.tasks} and not res.solved

@@ -24,7 +24,7 @@ from ada.prompts.goals import (
     supervised_goal_examples,
 )
 from ada.prompts.render import MINECRAFT_STATE, render_vocabulary
-from ada.repair import repair_goal
+from ada.learner.repair import repair_goal
 
 MC = vocabulary()
 

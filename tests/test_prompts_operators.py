@@ -23,7 +23,7 @@ from ada.prompts.operators import (
     read_operator_blocks,
 )
 from ada.prompts.render import render_vocabulary
-from ada.repair import repair_operator
+from ada.learner.repair import repair_operator
 
 MC = vocabulary()
 GT = ground_truth_library()

@@ -13,7 +13,7 @@ from ada.core import And, Atom, Exists, Forall, Literal, Not, Operator, Or, Para
 from ada.envs.minecraft.ground_truth import ground_truth_library
 from ada.envs.minecraft.vocabulary import STATIC_PREDICATES, vocabulary
 from ada.pddl import parse_domain, parse_formula, parse_operator, parse_problem
-from ada.repair import (
+from ada.learner.repair import (
     DROP_REASONS,
     FIX_REASONS,
     REJECT_REASONS,
@@ -479,7 +479,7 @@ def test_reference_alfred_operators_need_balance_off(shared_data):
 def test_a_goal_requiring_a_placeholder_constant_is_rejected_with_its_reason():
     from ada.envs.minecraft.vocabulary import vocabulary
     from ada.pddl import parse_formula
-    from ada.repair import PLACEHOLDER_IN_GOAL
+    from ada.learner.repair import PLACEHOLDER_IN_GOAL
 
     vocab = vocabulary()
     objects = {"i5": "inventory", "o24": "object"}
@@ -500,7 +500,7 @@ def test_a_goal_requiring_a_placeholder_constant_is_rejected_with_its_reason():
 def test_a_disjunction_requires_a_placeholder_only_when_every_disjunct_does():
     from ada.envs.minecraft.vocabulary import vocabulary
     from ada.pddl import parse_formula
-    from ada.repair import PLACEHOLDER_IN_GOAL
+    from ada.learner.repair import PLACEHOLDER_IN_GOAL
 
     vocab = vocabulary()
     objects = {"i5": "inventory", "o24": "object", "o3": "object"}
@@ -520,6 +520,6 @@ def test_a_disjunction_requires_a_placeholder_only_when_every_disjunct_does():
 
 
 def test_the_minecraft_environment_declares_hypothetical_a_placeholder():
-    from ada.environments import environment_for
+    from ada.envs.registry import environment_for
 
     assert dict(environment_for("compositional").goal_placeholders).keys() == {"Hypothetical"}

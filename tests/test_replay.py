@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import pytest
 
-from ada.learning import evaluate_library, learn_benchmark, load_runs
-from ada.replay import PUBLISHED_COUNTS, published_supervised_ids
+from ada.runs.learning import evaluate_library, learn_benchmark, load_runs
+from ada.runs.replay import PUBLISHED_COUNTS, published_supervised_ids
 
 
 def test_supervised_tasks_are_the_ones_never_asked(shared_data):
-    from ada.environments import load_tasks
+    from ada.envs.registry import load_tasks
 
     assert published_supervised_ids("mining", load_tasks("mining")) == ("train_0", "train_1", "train_2")
 
@@ -50,7 +50,7 @@ def test_union_of_learned_libraries_on_compositional_23(mining_run, crafting_run
 
 
 def test_every_published_command_resolves_the_task_set_by_one_function():
-    from ada.replay import published_task_set
+    from ada.runs.replay import published_task_set
 
     assert published_task_set("crafting") == "crafting-exists"
     assert [published_task_set(b) for b in ("mining", "crafting-exists", "alfred")] == ["mining", "crafting-exists", "alfred"]

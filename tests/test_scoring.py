@@ -1,4 +1,4 @@
-from ada.scoring import OperatorCounts, ScoringConfig, count_uses, verdict
+from ada.learner.acceptance import OperatorCounts, ScoringConfig, count_uses, verdict
 
 
 def test_unused_is_rejected_with_reason():

@@ -7,17 +7,17 @@ import pytest
 
 from ada.core.domain import Library
 from ada.core.env import Task
-from ada.environments import LearningEnvironment
-from ada.config import CompletionLimits
+from ada.envs.base import LearningEnvironment
+from ada.learner.config import CompletionLimits
 from ada.errors import ConfigError, SimulatorError
 from ada.llm.types import ChatResponse, Completion, Provenance, Usage
-from ada.loop import AdaConfig
+from ada.learner.config import AdaConfig
 from ada.lowlevel.toyworld import LIBRARY, VOCABULARY, corridor
 from ada.pddl import parse_formula, parse_operator
 from ada.planning.distinct import DistinctParametersPlanner
 from ada.planning.lifted import LiftedPlanner
 from ada.prompts.render import MINECRAFT_STATE
-from ada.state import Candidate, LearnerState, SolvedTask, initial_state
+from ada.learner.state import Candidate, LearnerState, SolvedTask, initial_state
 from ada.steps import (
     check_replay,
     decompose,

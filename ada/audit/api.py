@@ -43,7 +43,7 @@ def audit_operator(
 ) -> OperatorAudit:
     """Align ``op`` with the operator of ``truth`` it stands for and read the diff as errors.
 
-    ``repairs``: the notes repair recorded for it (``str`` of ``ada.repair.Drop``/``Fix``), read for
+    ``repairs``: the notes repair recorded for it (``str`` of ``ada.learner.repair.Drop``/``Fix``), read for
     errors repair already removed (an invented predicate, a retyped parameter)."""
     index = truth_index(truth, vocabulary, tuple(sorted(config.type_predicates)))
     learned = normalize(op, vocabulary, type_predicates=config.type_predicates)
@@ -71,7 +71,7 @@ def audit_library(
     """Audit a library and its candidates. The ``given`` operators (those the learner started with)
     are audited with status ``given`` and left out of the library's figures.
 
-    ``candidates``: ``ada.loop.Candidate`` values (accepted and rejected; those without an operator
+    ``candidates``: ``ada.learner.loop.Candidate`` values (accepted and rejected; those without an operator
     are listed as unaudited with their reason)."""
     cfg = config if config is not None else AuditConfig(injective=truth.injective)
     given = tuple(given)
@@ -132,8 +132,8 @@ def _as_truth(against, env) -> Truth:
 
 def run_environment(run_dir: str | os.PathLike, *, benchmark: str | None = None):
     """The ``LearningEnvironment`` a run directory was learned in (its config), and the benchmark."""
-    from ada.environments import environment_for
-    from ada.runs import RunDirectory
+    from ada.envs.registry import environment_for
+    from ada.runs.directory import RunDirectory
 
     cfg = RunDirectory(run_dir).config()
     bench = benchmark or cfg.get("benchmark") or cfg.get("benchmark_asked")
@@ -151,12 +151,12 @@ def completed_iterations(run_dir: str | os.PathLike) -> tuple[int, ...]:
 
 
 def load_iteration_state(run_dir: str | os.PathLike, iteration: int):
-    from ada.runs import state_from_json
+    from ada.runs.directory import state_from_json
 
     f = Path(run_dir) / "iterations" / str(iteration) / "state.json"
     if not f.exists():
         raise DataNotFound(f"no completed iteration {iteration} in {run_dir} (missing {f})")
-    from ada.io import read_json
+    from ada.io.files import read_json
 
     return state_from_json(read_json(f, "learner state"), str(f))
 
@@ -184,14 +184,14 @@ def audit_run_iterations(run_dir: str | os.PathLike, *, against: str | None = No
 
 
 def _dump(path: Path, data) -> None:
-    from ada.io import write_json
+    from ada.io.files import write_json
 
     write_json(path, data)  # the run files' own deterministic JSON, written atomically
 
 
 def write_iteration_audit(run_dir: str | os.PathLike, state, env, *, against: Truth | Library | None = None) -> Path:
     """Write ``iterations/<i>/audit.json`` for the state after iteration ``i = state.iteration - 1``
-    (atomically, as ``ada.runs`` writes). Returns the path. The record names no path (``subject``
+    (atomically, as ``ada.runs.directory`` writes). Returns the path. The record names no path (``subject``
     is empty), so equal runs written to different directories stay byte-identical."""
     audit = audit_state(state, env, against=against)
     path = Path(run_dir) / "iterations" / str(state.iteration - 1) / AUDIT_FILE
@@ -216,7 +216,7 @@ def read_iteration_audits(run_dir: str | os.PathLike) -> tuple[LibraryAudit, ...
     for i in completed_iterations(run_dir):
         f = Path(run_dir) / "iterations" / str(i) / AUDIT_FILE
         if f.exists():
-            from ada.runs import read_audit
+            from ada.runs.directory import read_audit
 
             out.append(read_audit(f))
             continue

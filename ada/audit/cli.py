@@ -85,7 +85,7 @@ def _published(run: str, against: str, as_json: bool, data: Optional[Path]) -> N
 
 
 def _tasks_for(bench: str, n: int, source: Optional[str], data: Optional[Path]):
-    from ada.environments import load_tasks
+    from ada.envs.registry import load_tasks
 
     return load_tasks(bench, source=source or "reference", data_root=str(data) if data else None)[:n]
 
@@ -106,7 +106,7 @@ def _run(run_dir, against, benchmark, as_json, semantic, tasks, source, iteratio
     from ada.audit.api import audit_run, audit_run_iterations, run_environment, write_run_audits
     from ada.audit.render import format_audit, md_errors, md_verdicts, names_lines
     from ada.audit.truth import resolve, truth_for_environment
-    from ada.runs import RunDirectory
+    from ada.runs.directory import RunDirectory
 
     against_arg = None if against == "ground-truth" else against
     if write:
@@ -179,7 +179,7 @@ def _library_file(path, against, benchmark, as_json, semantic, tasks, source, ti
     from ada.audit.truth import resolve
     from ada.core import Library
     from ada.errors import ParseError
-    from ada.io import read_text
+    from ada.io.files import read_text
     from ada.pddl import parse_operators
 
     ops = parse_operators(read_text(path, "library file"), source=str(path))
@@ -191,7 +191,7 @@ def _library_file(path, against, benchmark, as_json, semantic, tasks, source, ti
     truth = resolve(None if against == "ground-truth" else against, bench)
     given = ()
     if benchmark is not None:  # the operators the benchmark's learner starts with are not scored as learned
-        from ada.environments import environment_for
+        from ada.envs.registry import environment_for
 
         given = tuple(n for n in environment_for(bench).initial_library.names() if n in library)
     audit = audit_library(library, truth, given=given, subject=str(path), benchmark=bench)

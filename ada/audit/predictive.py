@@ -437,7 +437,7 @@ def default_truth_plan(family: str):
     if family != "minecraft":
         return None
     from ada.envs.minecraft import ground_truth
-    from ada.envs.minecraft.solver import UnsolvableTask
+    from ada.envs.minecraft.rule_solver import UnsolvableTask
 
     gt = ground_truth(True)
 

@@ -25,8 +25,8 @@ PUBLISHED_RUNS = ("mining", "crafting", "alfred-dev")
 
 
 def published_benchmark(run: str) -> str:
-    """The benchmark (dataset) a published run was learned on (``ada.replay.PUBLISHED_DATASET``)."""
-    from ada.replay import PUBLISHED_DATASET
+    """The benchmark (dataset) a published run was learned on (``ada.runs.replay.PUBLISHED_DATASET``)."""
+    from ada.runs.replay import PUBLISHED_DATASET
 
     if run not in PUBLISHED_DATASET:
         raise ConfigError(f"no published run {run!r} (published: {', '.join(PUBLISHED_RUNS)})")
@@ -35,19 +35,19 @@ def published_benchmark(run: str) -> str:
 
 def _balance(benchmark: str) -> str:
     from ada.audit.truth import family_of
-    from ada.loop import AdaConfig
+    from ada.learner.config import AdaConfig
 
-    return "off" if family_of(benchmark) == "alfred" else AdaConfig().balance  # as ada.learning.resolve_setup
+    return "off" if family_of(benchmark) == "alfred" else AdaConfig().balance  # as ada.runs.learning.resolve_setup
 
 
 def audit_published(run: str, data_root: str | os.PathLike | None = None, *, against: Truth | None = None,
                     config: AuditConfig | None = None) -> LibraryAudit:
     """Every published definition of ``run`` (``mining``, ``crafting``, ``alfred-dev``), audited
     candidate by candidate (module docstring). ``against``: default the benchmark's ground truth."""
-    from ada.environments import environment_for
+    from ada.envs.registry import environment_for
     from ada.llm.published import PublishedRun
     from ada.prompts import parse_operator_completions
-    from ada.repair import repair_operator
+    from ada.learner.repair import repair_operator
 
     bench = published_benchmark(run)
     env_kwargs = {"data_root": data_root} if data_root is not None and bench.startswith("alfred") else {}

@@ -147,7 +147,7 @@ def summarize(audits: Iterable[OperatorAudit]) -> Summary:
 
 
 VERDICTS = ("accepted", "failing", "unused")
-"""The loop's verdicts on candidates that reached scoring (``ada.scoring``)."""
+"""The loop's verdicts on candidates that reached scoring (``ada.learner.acceptance``)."""
 
 
 @dataclass(frozen=True, slots=True)

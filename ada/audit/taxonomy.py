@@ -85,7 +85,7 @@ REPAIR_NOTE_KINDS: dict[str, str] = {
     "static-in-effect": EXTRA_EFFECT,
     "unbalanced-delete": EXTRA_EFFECT,
 }
-"""Repair drops and fixes (``ada.repair``) that record an error the LLM made and repair removed."""
+"""Repair drops and fixes (``ada.learner.repair``) that record an error the LLM made and repair removed."""
 
 
 @dataclass(frozen=True, slots=True, order=True)

@@ -27,7 +27,7 @@ from pathlib import Path
 
 from ada.core import Library, Vocabulary
 from ada.errors import ConfigError
-from ada.io import read_text
+from ada.io.files import read_text
 
 GROUND_TRUTH = "ground-truth"
 REFERENCE_DOMAIN = "reference-domain"
@@ -35,7 +35,7 @@ REFERENCE_DOMAIN = "reference-domain"
 
 def family_of(name: str | None) -> str:
     """``minecraft``, ``alfred`` or ``generic``, from a benchmark or environment name."""
-    from ada.environments import ALFRED_BENCHMARKS, MINECRAFT_BENCHMARKS
+    from ada.envs.registry import ALFRED_BENCHMARKS, MINECRAFT_BENCHMARKS
 
     if not name:
         return "generic"

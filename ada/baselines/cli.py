@@ -49,14 +49,14 @@ def run(
     from ada.baselines.config import BaselineConfig
     from ada.baselines.run import baseline_name, run_baseline
     from ada.baselines.simulated import make_baseline_llm
-    from ada.environments import environment_for, load_tasks
+    from ada.envs.registry import environment_for, load_tasks
     from ada.envs.pddl.options import command_benchmark
 
     try:
         key = baseline_name(name)
         benchmark = command_benchmark(benchmark, domain, problems, given, language)
         if llm == "published":
-            from ada.replay import published_task_set
+            from ada.runs.replay import published_task_set
 
             benchmark = published_task_set(benchmark)
         tasks = load_tasks(benchmark)
@@ -64,7 +64,7 @@ def run(
         spec = llm
         station = check_station
         if llm == "published":
-            from ada.replay import replay_setting
+            from ada.runs.replay import replay_setting
 
             rs = replay_setting(benchmark, tasks, check_station=check_station)
             spec, station = rs.llm_spec, rs.check_station

@@ -52,9 +52,9 @@ from ada.baselines.sandbox import SandboxResult, run_program
 from ada.baselines.search import goal_holds
 from ada.core.env import Task
 from ada.core.work import NON_REPRODUCIBLE
-from ada.environments import LearningEnvironment
+from ada.envs.base import LearningEnvironment
 from ada.llm import LLM, ChatRequest, ChatResponse, RequestTag
-from ada.loop import Attempt, TaskRecord
+from ada.learner.state import Attempt, TaskRecord
 from ada.baselines.subgoals import constructed_plan_examples
 from ada.prompts.baseline_code import CodeExample, CodeParse, SkillSource, build_code_messages, parse_code_completion
 from ada.prompts.baseline_subgoals import render_facts

@@ -1,6 +1,6 @@
 """Settings of the three baselines. The settings Ada and the baselines share — iterations,
 temperature, seed, the goal samples (``n_goals``, ``goal_completions``), the goal supervision,
-``n_goal_examples`` — come from one base class (``ada.config.SamplingConfig``), so their defaults
+``n_goal_examples`` — come from one base class (``ada.learner.config.SamplingConfig``), so their defaults
 are defined once and a baseline gets Ada's sampling budget unless a cell says otherwise; the rest is
 per baseline."""
 
@@ -11,11 +11,11 @@ from typing import Literal
 from pydantic import Field
 
 from ada.baselines.sandbox import SandboxLimits
-from ada.config import SHARED_FIELDS, SamplingConfig
+from ada.learner.config import SHARED_FIELDS, SamplingConfig
 
 
 class BaselineConfig(SamplingConfig):
-    """The baselines' settings (``SamplingConfig`` fields shared with ``ada.config.AdaConfig``)."""
+    """The baselines' settings (``SamplingConfig`` fields shared with ``ada.learner.config.AdaConfig``)."""
 
     # low-level search (Low-level Planning Only, Subgoal Prediction)
     budget: int | None = Field(None, ge=0)
@@ -49,7 +49,7 @@ class BaselineConfig(SamplingConfig):
     @staticmethod
     def from_ada(config, **overrides) -> "BaselineConfig":
         """The baseline settings matching an ``AdaConfig`` (e.g. a published-replay setting): every
-        shared setting (``ada.config.SHARED_FIELDS``) is taken from it."""
+        shared setting (``ada.learner.config.SHARED_FIELDS``) is taken from it."""
         shared = {f: getattr(config, f) for f in SHARED_FIELDS}
         return BaselineConfig(**{**shared, **overrides})
 

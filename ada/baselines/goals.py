@@ -6,7 +6,7 @@ keyed by the task id, so published goal proposals replay for the baseline as the
   goals of tasks the baseline solved (``n_goal_examples`` in all, sampled with
   ``rng_for(seed, round, "goal-examples")`` as Ada does);
 - parse: ``ada.prompts.parse_goal_completion`` per completion (up to ``n_goals`` goals each);
-- repair: ``ada.repair.repair_goal`` over the task's objects; distinct goals (``formula_key``) in
+- repair: ``ada.learner.repair.repair_goal`` over the task's objects; distinct goals (``formula_key``) in
   order, at most ``n_goals``; what is dropped is recorded (``no-proposal``, ``parse-error``,
   ``repair: <reason>``).
 """

@@ -34,9 +34,10 @@ from ada.baselines.results import BaselineResult, SolvedRecord
 from ada.baselines.rounds import RoundSystem, TaskOutcome, run_rounds
 from ada.baselines.search import achieve, goal_holds
 from ada.core.env import Task
-from ada.environments import LearningEnvironment
+from ada.envs.base import LearningEnvironment
 from ada.llm import LLM, ChatRequest, ChatResponse, RequestTag
-from ada.loop import Attempt, TaskRecord, supervised_tasks
+from ada.learner.state import Attempt, TaskRecord
+from ada.steps import supervised_tasks
 from ada.lowlevel import Policy, simulate
 from ada.prompts import GoalExample
 

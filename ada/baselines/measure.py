@@ -5,7 +5,7 @@
     .venv/bin/python -m ada.baselines.measure --bench mining --no-policy
 
 Low-level Planning Only with the published goal proposals uses the published runs' replay settings
-(``ada.replay.replay_setting``): ``published:mining?iterations=nearest&on_miss=empty`` on the 100
+(``ada.runs.replay.replay_setting``): ``published:mining?iterations=nearest&on_miss=empty`` on the 100
 Mining training tasks, ``published:crafting?...`` on the 100 Crafting-exists tasks with
 ``check_station=False`` (the authors' crafting simulator), 4 goal completions per task, the
 published runs' goal-supervised tasks (train_0..2), 2 rounds. Numbers measured with the simulated
@@ -27,9 +27,9 @@ PAPER_KEY = {"mining": "mining", "crafting-exists": "crafting", "crafting": "cra
 
 def measure_published(bench: str, *, use_policy: bool = True, iterations: int = 2, limit: int | None = None,
                       budget: int | None = None, check_station: bool | None = None) -> dict:
-    from ada.environments import environment_for, load_tasks
+    from ada.envs.registry import environment_for, load_tasks
     from ada.llm import make_llm
-    from ada.replay import published_task_set, replay_setting
+    from ada.runs.replay import published_task_set, replay_setting
 
     bench = published_task_set(bench)
     tasks = load_tasks(bench)
@@ -52,9 +52,9 @@ def measure_published(bench: str, *, use_policy: bool = True, iterations: int = 
 def measure_simulated(name: str, bench: str, *, seed: int = 0, limit: int | None = None,
                       iterations: int = 2) -> dict:
     from ada.baselines.simulated import simulated_llm
-    from ada.environments import environment_for, load_tasks
-    from ada.loop import supervised_tasks
-    from ada.replay import PUBLISHED_CHECK_STATION, PUBLISHED_FOR_BENCHMARK
+    from ada.envs.registry import environment_for, load_tasks
+    from ada.steps import supervised_tasks
+    from ada.runs.replay import PUBLISHED_CHECK_STATION, PUBLISHED_FOR_BENCHMARK
 
     tasks = load_tasks(bench)
     run_tasks = tasks[:limit] if limit else tasks

@@ -1,10 +1,10 @@
 """Result records of the baselines — Ada's own record types, plus a thin wrapper.
 
-Per task and round an ``ada.loop.TaskRecord`` (``solved``, ``goals`` = the candidate outputs tried —
+Per task and round an ``ada.learner.loop.TaskRecord`` (``solved``, ``goals`` = the candidate outputs tried —
 goals, subgoal sequences or programs —, ``goal_rejections`` = why outputs were dropped before
-running, ``attempts`` = one ``ada.loop.Attempt`` per candidate run: ``goal`` the candidate,
+running, ``attempts`` = one ``ada.learner.loop.Attempt`` per candidate run: ``goal`` the candidate,
 ``success``, ``failure`` the failure kind, ``message``, ``plan`` the primitive actions executed,
-``failed_step``, ``nodes_expanded``); per round an ``ada.loop.IterationSummary`` (fields that do not
+``failed_step``, ``nodes_expanded``); per round an ``ada.learner.loop.IterationSummary`` (fields that do not
 apply are empty: e.g. ``names_proposed``/``accepted`` are the skills proposed/kept by Code Policy
 Prediction and empty for the other two; ``library_size`` is the skill library's size).
 
@@ -23,7 +23,7 @@ from ada.core.env import Task
 from ada.core.problem import PlanStep
 from ada.core.work import total_work
 from ada.llm import LLM, ChatRequest, ChatResponse
-from ada.loop import IterationSummary, TaskRecord
+from ada.learner.state import IterationSummary, TaskRecord
 
 
 @dataclass(frozen=True, slots=True)

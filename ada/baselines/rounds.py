@@ -28,8 +28,9 @@ from ada.baselines.results import (
     summary,
 )
 from ada.core.env import Task
+from ada.learner.rounds import rounds
 from ada.llm import LLM, ChatRequest, ChatResponse
-from ada.state import TaskRecord
+from ada.learner.state import TaskRecord
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,15 +73,24 @@ class RoundSystem:
         return ()
 
 
+@dataclass(frozen=True, slots=True)
+class _Rounds:
+    """What the rounds have done so far: the next round's index, the tasks solved, each round's record."""
+
+    iteration: int = 0
+    solved: tuple[SolvedRecord, ...] = ()
+    iterations: tuple[BaselineIteration, ...] = ()
+
+
 def run_rounds(system: RoundSystem, tasks: Sequence[Task], llm: LLM, config: BaselineConfig,
                on_event: Callable[..., None] | None = None) -> BaselineResult:
-    """At most ``config.iterations`` rounds of ``system`` over the tasks not yet solved."""
-    solved: list[SolvedRecord] = []
-    iterations: list[BaselineIteration] = []
-    for it in range(config.iterations):
-        done, unsolved = pending_tasks(tasks, solved)
-        if not unsolved:
-            break
+    """At most ``config.iterations`` rounds of ``system`` over the tasks not yet solved (the loop
+    skeleton Ada's learning runs too: :func:`ada.learner.rounds.rounds`)."""
+
+    def one_round(progress: _Rounds) -> tuple[_Rounds, BaselineIteration]:
+        it = progress.iteration
+        done, unsolved = pending_tasks(tasks, progress.solved)
+        solved = list(progress.solved)
         usage0 = llm.usage()
         system.begin(it)
         records: list[TaskRecord] = []
@@ -99,8 +109,12 @@ def run_rounds(system: RoundSystem, tasks: Sequence[Task], llm: LLM, config: Bas
         fields = {"n_candidates": n_candidates, **system.round_fields()}
         s = summary(it, len(tasks), len(done), len(solved), usage0, llm.usage(), output_rejections=rejections,
                     **fields)
-        iterations.append(iteration_record(s, records))
-    return baseline_result(system.name, tasks, iterations, solved, config, llm, system.skills())
+        record = iteration_record(s, records)
+        return _Rounds(it + 1, tuple(solved), progress.iterations + (record,)), record
+
+    end = rounds(one_round, _Rounds(), iterations=config.iterations, iteration=lambda p: p.iteration,
+                 finished=lambda p: not pending_tasks(tasks, p.solved)[1])
+    return baseline_result(system.name, tasks, end.iterations, end.solved, config, llm, system.skills())
 
 
 __all__ = ["RoundSystem", "TaskOutcome", "run_rounds"]

@@ -10,11 +10,11 @@ from ada.baselines.lowlevel_only import run_lowlevel_only
 from ada.baselines.results import BaselineResult
 from ada.baselines.subgoals import run_subgoal_prediction
 from ada.core.env import Task
-from ada.environments import LearningEnvironment
+from ada.envs.base import LearningEnvironment
 from ada.errors import ConfigError
 from ada.llm import LLM
-from ada.systems import ALIASES as SYSTEM_ALIASES
-from ada.systems import BASELINE_NAMES, baseline_id
+from ada.baselines.systems import ALIASES as SYSTEM_ALIASES
+from ada.baselines.systems import BASELINE_NAMES, baseline_id
 
 BASELINES: dict[str, Callable[..., BaselineResult]] = {
     "lowlevel-only": run_lowlevel_only,
@@ -24,7 +24,7 @@ BASELINES: dict[str, Callable[..., BaselineResult]] = {
 
 ALIASES = {alias: BASELINE_NAMES[sid] for alias, sid in SYSTEM_ALIASES.items()} | {
     sid: name for sid, name in BASELINE_NAMES.items()}
-"""Every spelling of a baseline (from the one table, ``ada.systems``) -> its name here."""
+"""Every spelling of a baseline (from the one table, ``ada.baselines.systems``) -> its name here."""
 
 PAPER_RESULTS = {
     # the paper's Table 1 (percent of tasks solved): Mining, Crafting, Compositional, ALFRED
@@ -51,8 +51,8 @@ def run_baseline(
     config=None,
     on_event: Callable[..., None] | None = None,
 ) -> BaselineResult:
-    """Run baseline ``name`` on ``tasks``. ``config``: a ``BaselineConfig``, an ``ada.loop.AdaConfig``
-    (its shared settings are taken, e.g. from ``ada.replay.replay_setting``) or None (defaults)."""
+    """Run baseline ``name`` on ``tasks``. ``config``: a ``BaselineConfig``, an ``ada.learner.loop.AdaConfig``
+    (its shared settings are taken, e.g. from ``ada.runs.replay.replay_setting``) or None (defaults)."""
     if config is None:
         config = BaselineConfig()
     elif not isinstance(config, BaselineConfig):

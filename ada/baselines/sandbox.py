@@ -74,7 +74,7 @@ from ada.baselines.code_check import Violation, check_program
 from ada.baselines.sandbox_child import MAX_DEPTH
 from ada.core.problem import PlanStep
 from ada.core.work import NON_REPRODUCIBLE
-from ada.settings import Settings
+from ada.core.settings import Settings
 from ada.errors import ConfigError
 from ada.prompts.baseline_code import SkillSource
 

@@ -144,7 +144,7 @@ class _CorruptOracle:
 def minecraft_baseline_oracle(tasks: Sequence[Task], check_station: bool = True) -> BaselineOracle:
     """The Mini Minecraft ground truth for ``tasks`` (tasks without a true plan are left out)."""
     from ada.envs.minecraft import ground_truth
-    from ada.envs.minecraft.solver import UnsolvableTask
+    from ada.envs.minecraft.rule_solver import UnsolvableTask
 
     gt = ground_truth(check_station)
     plans = {}
@@ -231,10 +231,10 @@ def _oracles(tasks: Sequence[Task], check_station: bool):
 
         return pddl_oracle(pddl_world(world), tasks), pddl_baseline_oracle(tasks)
     if is_alfred_tasks(tasks):
-        from ada.environments import alfred_oracle
+        from ada.envs.alfred.learning import alfred_oracle
 
         return alfred_oracle(tasks), alfred_baseline_oracle(tasks)
-    from ada.environments import minecraft_oracle
+    from ada.envs.minecraft.learning import minecraft_oracle
 
     return minecraft_oracle(tasks, check_station), minecraft_baseline_oracle(tasks, check_station)
 

@@ -38,9 +38,10 @@ from ada.baselines.rounds import RoundSystem, TaskOutcome, run_rounds
 from ada.baselines.search import achieve, goal_holds
 from ada.core import Formula, conjuncts
 from ada.core.env import Task
-from ada.environments import LearningEnvironment
+from ada.envs.base import LearningEnvironment
 from ada.llm import LLM, ChatRequest, ChatResponse, RequestTag
-from ada.loop import Attempt, TaskRecord, rng_for
+from ada.learner.state import Attempt, TaskRecord
+from ada.steps import rng_for
 from ada.lowlevel import Policy, simulate
 from ada.prompts import constructed_examples
 from ada.prompts.baseline_subgoals import (
@@ -52,7 +53,7 @@ from ada.prompts.baseline_subgoals import (
 )
 from ada.prompts.canonical import formula_key
 from ada.prompts.examples import describe_step
-from ada.repair import repair_goal
+from ada.learner.repair import repair_goal
 
 NAME = "subgoals"
 KEY_PREFIX = "subgoals:"

@@ -1,4 +1,4 @@
-"""What ``ada learn`` does between the command line and ``ada.learning.learn_benchmark``: every
+"""What ``ada learn`` does between the command line and ``ada.runs.learning.learn_benchmark``: every
 option checked before a file is written, a resumed run continued with its stored settings (an
 option that contradicts them is an error naming both values), progress that reaches a log file as
 well as a terminal, and one clear line (never a traceback) for everything that can go wrong.
@@ -32,7 +32,7 @@ class LearnRequest:
     llm_concurrency: int | None = None
     llm_timeout: float | None = None
     record: Path | None = None
-    workers: int | None = None  # planning processes (None: ada.parallel.default_workers); not a result
+    workers: int | None = None  # planning processes (None: ada.io.workers.default_workers); not a result
     stdout_is_terminal: bool | None = field(default=None)
 
 
@@ -90,7 +90,7 @@ def check_options(asked: dict[str, Any]) -> None:
     if asked.get("learning_execution") not in (None, "direct", "search"):
         raise ConfigError(f"--learning-execution must be direct or search, got {asked['learning_execution']!r}")
     if asked.get("max_tokens") is not None:
-        from ada.config import CompletionLimits
+        from ada.learner.config import CompletionLimits
 
         CompletionLimits.from_spec(asked["max_tokens"])
     if asked.get("data_root") is not None and not Path(asked["data_root"]).is_dir():
@@ -244,7 +244,7 @@ def damaged_file_hint(error: AdaError, run_dir: Path | None) -> str | None:
         rel = Path(error.path).resolve().relative_to(Path(run_dir).resolve())
     except ValueError:
         return None
-    from ada.runs import ORACLE
+    from ada.runs.directory import ORACLE
 
     if rel.parts == (ORACLE,):
         return (f"nothing was overwritten. {rel} is damaged: delete it, and ada learn --resume {run_dir} plans the "
@@ -269,8 +269,8 @@ def run_learn(req: LearnRequest) -> int:
     """``ada learn``: 0 when the run finished, 2 for an error (one line), 130 when interrupted."""
     from rich.console import Console
 
-    from ada.learning import LLMOptions, learn_benchmark
-    from ada.runs import RunDirectory
+    from ada.runs.learning import LLMOptions, learn_benchmark
+    from ada.runs.directory import RunDirectory
 
     # user text (paths, benchmark names like pddl:satellite:, error messages with [brackets]) is
     # printed as it is: no markup, no emoji codes, no highlighting
@@ -364,8 +364,8 @@ def unsolved_lines(run_dir: Path, iteration: int, solved: set[str], shown: int =
     f = run_dir / "iterations" / str(iteration) / "tasks.json"
     if iteration < 0 or not f.exists():
         return []
-    from ada.io import read_model
-    from ada.run_schema import TaskRecordFile
+    from ada.io.files import read_model
+    from ada.runs.schema import TaskRecordFile
 
     records = [r for r in read_model(f, list[TaskRecordFile], "task records") if r.task_id not in solved]
     if not records:

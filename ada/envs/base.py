@@ -53,7 +53,7 @@ class LearningEnvironment:
     goal_placeholders: tuple[tuple[str, str], ...] = ()
     """Constants that mark a state of things rather than name one a goal can ask for, with the
     reason (Mini Minecraft: ``Hypothetical``, the type of an object that does not exist yet): goal
-    repair rejects a candidate goal that requires one (``ada.repair``, ``placeholder-in-goal``)."""
+    repair rejects a candidate goal that requires one (``ada.learner.repair``, ``placeholder-in-goal``)."""
     learning_execution: str = "search"
     """How steps are executed while learning (the executions that score candidates;
     ``AdaConfig.learning_execution`` overrides it): ``direct`` — the action the step names, bound as

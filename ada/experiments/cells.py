@@ -27,7 +27,7 @@ PUBLISHED_CELLS = {
 """Cells the authors' published GPT-3.5 outputs can fill: Ada's Mining and Crafting runs (and
 Compositional from their union), and Low-level Planning Only from the same runs' goal proposals;
 on ALFRED, Ada and Low-level Planning Only from the alfred-dev development run (one iteration, goal
-proposals for 23 of the 223 tasks: the others are counted unsolved, see ``ada.replay``). The
+proposals for 23 of the 223 tasks: the others are counted unsolved, see ``ada.runs.replay``). The
 published runs hold no subgoal sequences, programs or compositional goals."""
 
 COMPOSITIONAL_SOURCES = ("mining", "crafting")

@@ -18,7 +18,7 @@ import typer
 
 from ada.errors import AdaError
 from ada.experiments.dry_run import DEFAULT_LATENCY_SECONDS
-from ada.io import read_text
+from ada.io.files import read_text
 from ada.llm.client import DEFAULT_CONCURRENCY
 
 experiment_app = typer.Typer(name="experiment", help="Declarative experiments (Table 1) with a cached, parallel runner.",

@@ -43,13 +43,13 @@ from typing import Literal, Annotated, Any, Mapping
 from pydantic import BeforeValidator, ValidationError, model_validator
 
 from ada.errors import DataNotFound, FileFormatError
-from ada.io import read_text
+from ada.io.files import read_text
 from ada.planning.budget import PlanningBudget
-from ada.settings import Settings, SettingsError, settings_error
-from ada.systems import ALIASES, SYSTEMS, system_id
+from ada.core.settings import Settings, SettingsError, settings_error
+from ada.baselines.systems import ALIASES, SYSTEMS, system_id
 
 SYSTEM_ALIASES = ALIASES
-"""(The one table of system names: ``ada.systems``.)"""
+"""(The one table of system names: ``ada.baselines.systems``.)"""
 
 BENCHMARKS = ("mining", "crafting", "compositional", "alfred")
 """Table 1's columns, in the paper's order."""

@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ada.errors import ConfigError
-from ada.io import read_text
+from ada.io.files import read_text
 
 _BLOCK = re.compile(r"<!--\s*(check|figure|report)\b(.*?)-->", re.DOTALL)
 

@@ -32,8 +32,8 @@ from ada.errors import AdaError
 from ada.experiments.cells import CellSpec, llm_kind
 from ada.experiments.results import CellResult
 from ada.experiments.store import ExperimentDir
-from ada.io import read_json
-from ada.paths import PROJECT_ROOT
+from ada.io.files import read_json
+from ada.io.paths import PROJECT_ROOT
 
 DEFAULT_RECORDED = (PROJECT_ROOT / "runs" / "experiments" / "table1-offline",
                     PROJECT_ROOT / "experiments" / "table1-offline.figures.json")

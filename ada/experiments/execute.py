@@ -4,14 +4,14 @@ The only side effects are the cell's own folder (Ada's run directory, the baseli
 and the LLM backend the cell names. A cell that cannot run here (no learning environment for its
 benchmark yet) is a ``not-run`` result with the reason, never a made-up number.
 
-- **Ada** on Mining / Crafting: ``ada.learning.learn_benchmark`` writing ``cell_dir/run`` (an
+- **Ada** on Mining / Crafting: ``ada.runs.learning.learn_benchmark`` writing ``cell_dir/run`` (an
   interrupted cell resumes that run directory);
 - **Ada** on Compositional: the union of the libraries (and learned low-level policies) of the
   cell's Mining and Crafting cells, evaluated with the tasks' true goals and no further learning
-  (``ada.learning.load_runs`` + ``evaluate_library``); the station type is checked only if both
+  (``ada.runs.learning.load_runs`` + ``evaluate_library``); the station type is checked only if both
   source runs checked it;
 - **baselines**: ``ada.baselines.run_baseline`` with ``make_baseline_llm``; published cells take
-  the published run's replay settings (``ada.replay.replay_setting``), as ``ada baseline run
+  the published run's replay settings (``ada.runs.replay.replay_setting``), as ``ada baseline run
   --llm published`` does.
 """
 
@@ -29,11 +29,11 @@ from ada.errors import AdaError, ConfigError
 from ada.experiments.cells import CellSpec
 from ada.experiments.results import CellResult, IterationPoint, point_from_summary
 from ada.experiments.store import RESULT, ExperimentDir, dump_json
-from ada.io import read_json
+from ada.io.files import read_json
 
-from ada.systems import BASELINE_NAMES  # noqa: E402  (the one table of system names)
+from ada.baselines.systems import BASELINE_NAMES  # noqa: E402  (the one table of system names)
 
-NO_ENVIRONMENT = "not run (no {bench} learning environment yet: ada.environments has none for {dataset!r})"
+NO_ENVIRONMENT = "not run (no {bench} learning environment yet: ada.envs.registry has none for {dataset!r})"
 
 
 def environment_available(dataset: str) -> str | None:
@@ -86,8 +86,8 @@ def _estimated(kind: str) -> bool:
 
 
 def _run_ada(cell: CellSpec, key: str, cell_dir: Path, llm_concurrency: int | None = None) -> CellResult:
-    from ada.learning import LLMOptions, learn_benchmark
-    from ada.runs import RunDirectory
+    from ada.runs.learning import LLMOptions, learn_benchmark
+    from ada.runs.directory import RunDirectory
 
     run_path = cell_dir / "run"
     resume = RunDirectory(run_path).exists()
@@ -165,8 +165,8 @@ def _failure_counts(res) -> tuple[tuple[str, int], ...]:
 def _run_true_goals(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | os.PathLike]) -> CellResult:
     """The library (and low-level policy) learned in the standard Ada cell of this benchmark, LLM
     source and seed, evaluated with the tasks' true goals: ``ada evaluate BENCH --run RUN``."""
-    from ada.learning import evaluate_library, load_runs
-    from ada.loop import AdaConfig
+    from ada.runs.learning import evaluate_library, load_runs
+    from ada.learner.config import AdaConfig
 
     [(dep_id, d, r)] = _dependency_results(cell, deps)
     library, policy = load_runs([d / "run"])
@@ -185,8 +185,8 @@ def _run_true_goals(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, st
 
 
 def _run_union(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | os.PathLike]) -> CellResult:
-    from ada.learning import evaluate_library, load_runs
-    from ada.loop import AdaConfig
+    from ada.runs.learning import evaluate_library, load_runs
+    from ada.learner.config import AdaConfig
 
     sources = _dependency_results(cell, deps)
     library, policy = load_runs([d / "run" for _, d, _ in sources])
@@ -217,7 +217,7 @@ def _union_audit(library, dataset: str) -> dict:
     """The union library against the benchmark's ground truth (the figures ``cell_figures`` gives)."""
     from ada.audit import audit_library
     from ada.audit.truth import ground_truth
-    from ada.environments import environment_for
+    from ada.envs.registry import environment_for
 
     given = environment_for(dataset).initial_library.names()
     s = audit_library(library, ground_truth(dataset), given=given).library_summary
@@ -230,7 +230,7 @@ def baseline_config(cell: CellSpec, replay_config=None):
     iterations, seed, goal samples and supervision — like for like), from the published replay's
     setting when the cell replays published outputs."""
     from ada.baselines import BaselineConfig
-    from ada.config import AdaConfig
+    from ada.learner.config import AdaConfig
 
     ada = replay_config if replay_config is not None else AdaConfig()
     return BaselineConfig.from_ada(ada, iterations=cell.iterations, seed=cell.seed)
@@ -238,7 +238,7 @@ def baseline_config(cell: CellSpec, replay_config=None):
 
 def _run_baseline(cell: CellSpec, key: str, cell_dir: Path, llm_concurrency: int | None = None) -> CellResult:
     from ada.baselines import make_baseline_llm, run_baseline
-    from ada.environments import environment_for, load_tasks
+    from ada.envs.registry import environment_for, load_tasks
 
     tasks = load_tasks(cell.dataset, source=cell.source, seed=cell.seed)
     spec = cell.llm_spec
@@ -246,7 +246,7 @@ def _run_baseline(cell: CellSpec, key: str, cell_dir: Path, llm_concurrency: int
     replay_notes: tuple[str, ...] = ()
     rs = None
     if cell.llm_kind == "published":
-        from ada.replay import replay_setting
+        from ada.runs.replay import replay_setting
 
         rs = replay_setting(cell.dataset, tasks, check_station=station)
         spec, station = rs.llm_spec, rs.check_station

@@ -30,8 +30,8 @@ from ada.experiments.paper import (
 from ada.experiments.render import Bullets, Details, Document, Heading, Image, Para, Table, to_html, to_markdown
 from ada.experiments.results import REFERENCE_MODEL, CellResult
 from ada.experiments.store import ExperimentDir
-from ada.io import read_text
-from ada.paths import PROJECT_ROOT
+from ada.io.files import read_text
+from ada.io.paths import PROJECT_ROOT
 
 SOURCES = {
     # kind: (marker, short label, what it is)
@@ -352,7 +352,7 @@ def _run_command(store: ExperimentDir, cfg: dict) -> str | None:
 
 def _published_logs(groups: Sequence[Group]) -> str | None:
     """The published runs' own per-iteration counts next to the replayed ones."""
-    from ada.replay import PUBLISHED_COUNTS
+    from ada.runs.replay import PUBLISHED_COUNTS
 
     parts = []
     for g in groups:

@@ -154,7 +154,7 @@ class CellResult:
 
 
 def point_from_summary(s) -> IterationPoint:
-    """An :class:`IterationPoint` from an ``ada.loop.IterationSummary`` (Ada's or a baseline's)."""
+    """An :class:`IterationPoint` from an ``ada.learner.loop.IterationSummary`` (Ada's or a baseline's)."""
     return IterationPoint(
         iteration=s.iteration, solved=s.solved_after, library_size=s.library_size, proposed=s.n_candidates,
         accepted=len(s.accepted), rejected_by_reason=tuple(sorted(s.rejected_by_reason)),

@@ -17,7 +17,7 @@ from ada.experiments.execute import execute_cell
 from ada.experiments.results import CellResult
 from ada.experiments.store import ExperimentDir, cell_dirname
 from ada.experiments.version import code_version
-from ada.paths import PROJECT_ROOT
+from ada.io.paths import PROJECT_ROOT
 
 DEFAULT_ROOT = PROJECT_ROOT / "runs" / "experiments"
 

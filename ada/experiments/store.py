@@ -27,7 +27,7 @@ from typing import Any, Iterable, Mapping
 from ada.errors import DataNotFound, FileFormatError
 from ada.experiments.cells import CellSpec
 from ada.experiments.results import CellResult
-from ada.io import read_bytes, read_json, read_text
+from ada.io.files import read_bytes, read_json, read_text
 
 MANIFEST = "experiment.json"
 RESULT = "result.json"

@@ -7,7 +7,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from ada import __version__
-from ada.sources import PACKAGE_ROOT, sources_digest
+from ada.io.sources import PACKAGE_ROOT, sources_digest
 
 PRESENTATION_ONLY = frozenset({
     "cli/__init__.py", "cli/learn.py", "experiments/cli.py", "experiments/report.py", "experiments/plots.py", "experiments/render.py",
@@ -38,7 +38,7 @@ def stamped_version(report_text: str) -> str | None:
 def report_staleness(report_path: str | Path) -> str | None:
     """None when the report at ``report_path`` was generated from cells computed by this code;
     else why not (its code version differs from :func:`code_version`, or it names none)."""
-    from ada.io import read_text
+    from ada.io.files import read_text
 
     text = read_text(report_path, "report")
     stamped = stamped_version(text)

@@ -31,7 +31,7 @@ from ada.llm.cache import CachedBackend, SqliteCache
 from ada.llm.client import DEFAULT_CONCURRENCY, LLM
 from ada.llm.errors import ContextLengthExceeded
 from ada.llm.prices import load_prices, price_table
-from ada.llm.recorder import Recorder
+from ada.llm.cassettes.record import Recorder
 from ada.llm.published import RUNS, PublishedEntry, PublishedRun, PublishedRunBackend
 from ada.llm.retry import RetryPolicy
 from ada.llm.simulated import (
@@ -42,8 +42,8 @@ from ada.llm.simulated import (
     SimulatedBackend,
     SimulatedServer,
 )
-from ada.llm.tape import is_tape, read_tape
-from ada.llm.tape_backend import TapeBackend
+from ada.llm.cassettes.format import is_ada_cassette, read_cassette
+from ada.llm.cassettes.replay import CassetteBackend
 from ada.llm.spec import BackendSpec, make_backend, make_llm, measure_concurrency, parse_spec
 from ada.llm.types import (
     ChatMessage,
@@ -62,7 +62,7 @@ from ada.llm.types import (
 _LAZY = {
     "OpenAIBackend": "ada.llm.openai_backend",
     "OpenAIConfig": "ada.llm.openai_backend",
-    "CassetteBackend": "ada.llm.cassette",
+    "VcrBackend": "ada.llm.cassettes.vcr",
 }
 
 
@@ -86,7 +86,7 @@ __all__ = [
     "Budget",
     "CachedBackend",
     "CallRecord",
-    "CassetteBackend",
+    "VcrBackend",
     "ChatMessage",
     "ChatRequest",
     "ChatResponse",
@@ -110,20 +110,20 @@ __all__ = [
     "SimulatedBackend",
     "SimulatedServer",
     "SqliteCache",
-    "TapeBackend",
+    "CassetteBackend",
     "Usage",
     "UsageSummary",
     "approx_prompt_tokens",
     "approx_tokens",
     "cache_key",
-    "is_tape",
+    "is_ada_cassette",
     "load_prices",
     "make_backend",
     "make_llm",
     "measure_concurrency",
     "parse_spec",
     "price_table",
-    "read_tape",
+    "read_cassette",
     "request_key",
     "sample_key",
 ]

@@ -33,7 +33,7 @@ from ada.llm.budget_gate import BudgetGate, Reservation
 from ada.llm.cache import SqliteCache
 from ada.llm.concurrency import run_bounded
 from ada.llm.errors import describe_call, naming_request
-from ada.llm.recorder import Recorder
+from ada.llm.cassettes.record import Recorder
 from ada.llm.types import (
     ChatMessage,
     ChatRequest,

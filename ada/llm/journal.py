@@ -27,7 +27,7 @@ class ReceiptJournal:
         self._rows: dict[str, list[Any]] = {}
         self._lock = threading.Lock()
         if self.path.exists():
-            from ada.io import read_bytes
+            from ada.io.files import read_bytes
 
             for line in read_bytes(self.path, "receipt journal").splitlines():
                 try:

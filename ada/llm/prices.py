@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ada.errors import ConfigError, DataNotFound
-from ada.io import read_text
+from ada.io.files import read_text
 from ada.llm.accounting import DEFAULT_PRICES, Price
 
 PricesArg = Mapping[str, Price] | str | os.PathLike[str] | None

@@ -18,7 +18,7 @@ tokenizer's where it is at hand offline (``cl100k_base``, :mod:`ada.llm.tokens`)
 approximation, flagged ``estimated``.
 
 Data root: explicit ``data_root``, else ``$ADA_DATA``, else ``../shared/data`` beside the project
-(see :func:`ada.paths.data_root`). The raw published prompts are exposed by :class:`PublishedRun`.
+(see :func:`ada.io.paths.data_root`). The raw published prompts are exposed by :class:`PublishedRun`.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ from ada.errors import ConfigError, DataNotFound, PublishedRunMiss
 from ada.llm.tokens import count_usage
 from ada.llm.backend import BaseBackend
 from ada.llm.types import ChatMessage, ChatRequest, Completion, Provenance, RequestTag, SampleReply
-from ada.paths import data_root as _data_root
+from ada.io.paths import data_root as _data_root
 
 RUNS: Mapping[str, str] = {
     "mining": "_cw_v20230204_mining_only_final_generated",

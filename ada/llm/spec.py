@@ -24,7 +24,7 @@ Options after ``?`` (``&``-separated ``key=value``): openai/cassette: ``send_tag
 flight per batch), ``record=PATH`` and ``record_mode=fresh|append|replace`` (write an ada cassette; ``fresh`` refuses an existing file),
 ``prices=PATH`` (a JSON/TOML price table).
 
-``cassette:PATH`` replays an *ada cassette* (written by ``record=``; :mod:`ada.llm.tape`) or a
+``cassette:PATH`` replays an *ada cassette* (written by ``record=``; :mod:`ada.llm.cassettes.format`) or a
 vcrpy cassette, whichever the file is.
 """
 
@@ -43,7 +43,7 @@ from ada.llm.backend import Backend
 from ada.llm.cache import SqliteCache
 from ada.llm.client import DEFAULT_CONCURRENCY, LLM
 from ada.llm.prices import PricesArg, price_table
-from ada.llm.recorder import Recorder
+from ada.llm.cassettes.record import Recorder
 from ada.llm.retry import RetryPolicy, Sleep
 from ada.llm.simulated.oracle import GroundTruthOracle
 from ada.llm.simulated.rates import MODES, ErrorRates
@@ -236,15 +236,15 @@ def _openai(s: BackendSpec, ctx: BuildContext) -> Backend:
 
 def _cassette(s: BackendSpec, ctx: BuildContext) -> Backend:
     mode = ctx.cassette_mode or s.option("mode", "replay") or "replay"
-    from ada.llm.tape import is_tape
+    from ada.llm.cassettes.format import is_ada_cassette
 
-    if mode == "replay" and is_tape(s.target):
-        from ada.llm.tape_backend import TapeBackend
+    if mode == "replay" and is_ada_cassette(s.target):
+        from ada.llm.cassettes.replay import CassetteBackend
 
-        return TapeBackend(Path(s.target))
-    from ada.llm.cassette import CassetteBackend
+        return CassetteBackend(Path(s.target))
+    from ada.llm.cassettes.vcr import VcrBackend
 
-    return CassetteBackend(
+    return VcrBackend(
         Path(s.target), mode, model=s.option("model"), base_url=s.option("url"), api_key=ctx.api_key,
         send_tag=ctx.send_tag, retry=ctx.retry, sleep=ctx.sleep, timeout_s=ctx.timeout_s,
     )

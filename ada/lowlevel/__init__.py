@@ -1,8 +1,19 @@
-"""Low-level planning: BFS over primitive actions for subgoals, and the learned lifted policy."""
+"""Low-level planning: BFS over primitive actions for subgoals (:mod:`.search`), and the learned lifted
+policy (:mod:`.policy`: the value, how a search uses it, how it learns), over canonical lifting and
+unification (:mod:`.lifting`)."""
 
-from ada.lowlevel.guided import DEFAULT_CONFIG, PolicyConfig, search_subgoal, simulate
 from ada.lowlevel.lifting import Lifter, LiftedSubgoal, bind_context, ground_actions, match_subgoal
-from ada.lowlevel.policy import LiftedTrajectory, Policy, PolicyRecord, hindsight_records, lift_record
+from ada.lowlevel.policy import (
+    DEFAULT_CONFIG,
+    LiftedTrajectory,
+    Policy,
+    PolicyConfig,
+    PolicyRecord,
+    hindsight_records,
+    lift_record,
+    search_subgoal,
+    simulate,
+)
 from ada.lowlevel.search import (
     DEFAULT_BUDGET,
     BFSRun,

@@ -38,7 +38,7 @@ Minecraft and the PDDL worlds; ALFRED and learning use their own budgets)."""
 class FailureReason(str, Enum):
     BUDGET_EXHAUSTED = "budget-exhausted"
     SPACE_EXHAUSTED = "space-exhausted"
-    # direct execution (ada.bilevel.execute_directly)
+    # direct execution (ada.steps.bilevel.execute_directly)
     NO_NAMED_ACTION = "no-named-action"  # the step names no primitive action
     ACTION_INVALID = "action-invalid"  # the named action does not apply in the state
     EFFECTS_NOT_ACHIEVED = "effects-not-achieved"  # it applies, but the step's effects do not hold after it

@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from ada.errors import DataNotFound, ParseError, StrictPDDLError
-from ada.io import read_text
+from ada.io.files import read_text
 
 TARSKI = "tarski"
 UP = "unified-planning"

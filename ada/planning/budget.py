@@ -30,7 +30,7 @@ import time
 
 from pydantic import Field
 
-from ada.settings import Settings
+from ada.core.settings import Settings
 
 DEFAULT_MAX_EVALUATIONS = 20_000
 """Lifted search: heuristic evaluations per planner call (see the module docstring)."""

@@ -22,9 +22,9 @@ from pathlib import Path
 from ada.core.domain import Domain
 from ada.core.problem import Plan, PlanStep, Problem
 from ada.errors import FileFormatError
-from ada.io import read_text
+from ada.io.files import read_text
 from ada.planning.base import Planner, PlanResult, PlanStatus
-from ada.sources import PACKAGE_ROOT, sources_digest
+from ada.io.sources import PACKAGE_ROOT, sources_digest
 
 _CACHEABLE = (PlanStatus.SOLVED, PlanStatus.UNSOLVABLE, PlanStatus.LIMIT)
 

@@ -95,7 +95,7 @@ class FastDownwardPlanner:
             timings = (("write", t_write), ("translate", _phase_time(out, "translate")),
                        ("search", _phase_time(out, "search")), ("fd", t_fd))
             if code in (0, 1, 2, 3) and plan_file.exists():
-                from ada.io import read_text
+                from ada.io.files import read_text
 
                 plan = _read_plan(read_text(plan_file, "Fast Downward plan"), domain, problem)
                 return PlanResult(PlanStatus.SOLVED, self.name, plan, timings=timings,

@@ -24,7 +24,7 @@ Parser (:func:`parse_subgoal_completion`) — tolerant, never raises:
   skipped (``parse-error``); a subgoal equal to the one before it is dropped (``duplicate``);
   beyond ``max_subgoals`` the rest is dropped (``over-limit``).
 
-Repair (done by the runner, ``ada.repair.repair_goal`` per subgoal over the task's objects) drops
+Repair (done by the runner, ``ada.learner.repair.repair_goal`` per subgoal over the task's objects) drops
 invented predicates, ill-typed atoms and unknown constants; a subgoal with nothing left is rejected
 and the sequence goes on without it.
 """

@@ -12,7 +12,7 @@
 An LLM step is three parts: build its requests (pure), answer them as one batch through the LLM
 seam (``LLM.answer_all``, the only effect), parse and repair the answers (pure). ``solve``
 composes plan and execute per task (best-of over the candidate goals). The simulator is stepped in
-one place, bi-level planning (``ada.bilevel.solve_task``: refine, execute, judge);
+one place, bi-level planning (``ada.steps.bilevel.solve_task``: refine, execute, judge);
 ``check_replay`` is the invariant that a replay agrees, checked by the tests. No function here
 shadows its module.
 """

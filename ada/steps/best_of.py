@@ -15,14 +15,14 @@ from typing import TYPE_CHECKING, Callable, Sequence
 from ada.core.domain import Library
 from ada.core.env import Task
 from ada.lowlevel.policy import Policy
-from ada.state import SolvedTask, TaskRecord
+from ada.learner.state import SolvedTask, TaskRecord
 from ada.steps.decomposition import Sketches
 from ada.steps.execution import execute
 from ada.steps.goals import CandidateGoals
 from ada.steps.goal_planning import plan
 
 if TYPE_CHECKING:  # annotations only (no import cycle at run time)
-    from ada.config import AdaConfig
+    from ada.learner.config import AdaConfig
     from ada.envs.base import DirectAction, LearningEnvironment
     from ada.planning.base import Planner
 
@@ -46,7 +46,7 @@ def solve(pending: Sequence[Task], goals: CandidateGoals, sketches: Sketches, li
     """Best-of over each pending task's candidate goals with the library (learned + candidates).
 
     With direct execution the low-level policy is neither read nor changed, so the tasks are
-    independent: they are solved in ``workers`` processes (None: ``ada.parallel.default_workers``)
+    independent: they are solved in ``workers`` processes (None: ``ada.io.workers.default_workers``)
     and merged in task order — the same result as one process. With search the policy is threaded
     through the tasks in order, so they are solved one after another here."""
     planner = env.planner(config.planning)
@@ -59,7 +59,7 @@ def solve(pending: Sequence[Task], goals: CandidateGoals, sketches: Sketches, li
                          direct)
 
     if direct is not None:
-        from ada.parallel import ordered_map
+        from ada.io.workers import ordered_map
 
         results = ordered_map(lambda i: one(i, policy)[0], len(pending), workers)
     else:

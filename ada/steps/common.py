@@ -10,10 +10,10 @@ from typing import TYPE_CHECKING, Sequence
 from ada.core.env import Task
 from ada.prompts import supervised_goal_examples
 from ada.prompts.text import END_MARKER
-from ada.state import LearnerState
+from ada.learner.state import LearnerState
 
 if TYPE_CHECKING:  # annotations only (no import cycle at run time)
-    from ada.config import AdaConfig
+    from ada.learner.config import AdaConfig
 
 STOP: tuple[str, ...] = (END_MARKER,)
 """Every LLM step's stop sequence: the prompts end each few-shot answer with ``<END>``, so a model

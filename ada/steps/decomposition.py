@@ -25,11 +25,11 @@ from ada.prompts import (
     parse_decomposition,
     sample_examples,
 )
-from ada.state import LearnerState, base_name
+from ada.learner.state import LearnerState, base_name
 from ada.steps.common import STOP, rng_for
 
 if TYPE_CHECKING:  # annotations only (no import cycle at run time)
-    from ada.config import AdaConfig
+    from ada.learner.config import AdaConfig
     from ada.envs.base import LearningEnvironment
 
 

@@ -2,7 +2,7 @@
 
 ``operator_requests`` builds one request per new name (its uses in the sketches as examples, the
 initial library and the learned operators as example definitions, the vocabulary P);
-``define_operators`` parses the answers, repairs each definition (``ada.repair``: invented or
+``define_operators`` parses the answers, repairs each definition (``ada.learner.repair``: invented or
 ill-typed predicates dropped, arguments recomputed, operators without a valid effect or over the
 arity limit rejected), keeps the first ``n_definitions`` distinct ones as candidates ``name_k``, and
 records every rejected proposal with its reason. All pure.
@@ -15,12 +15,12 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 from ada.core.domain import Operator
 from ada.llm.types import ChatRequest, ChatResponse, RequestTag
 from ada.prompts import build_operator_messages, distinct_definitions, parse_operator_completions
-from ada.repair import repair_operator
-from ada.state import Candidate, LearnerState
+from ada.learner.repair import repair_operator
+from ada.learner.state import Candidate, LearnerState
 from ada.steps.common import CUT_NOTE, STOP
 
 if TYPE_CHECKING:  # annotations only (no import cycle at run time)
-    from ada.config import AdaConfig
+    from ada.learner.config import AdaConfig
     from ada.envs.base import LearningEnvironment
 
 

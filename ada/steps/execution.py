@@ -1,7 +1,7 @@
 """Step 5 of Algorithm 1, **execute**: the plan's primitive actions run in the environment; the
 hidden goal decides success (the agent never sees it).
 
-The simulator is stepped in one place only: bi-level planning (``ada.bilevel.solve_task``, called
+The simulator is stepped in one place only: bi-level planning (``ada.steps.bilevel.solve_task``, called
 by ``ada.steps.goal_planning.plan``) refines each high-level step into primitive actions, runs them
 in the task's simulator as it goes, and judges the final state by the hidden goal. :func:`execute`
 is that step's verdict as Algorithm 1 names it; it runs nothing again.
@@ -17,11 +17,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ada.bilevel import TaskFailure
+from ada.steps.bilevel import TaskFailure
 from ada.core.env import Task
 from ada.core.evaluate import holds
 from ada.errors import SimulatorError
-from ada.lowlevel.guided import simulate
+from ada.lowlevel.policy import simulate
 from ada.steps.goal_planning import GoalPlan
 
 if TYPE_CHECKING:  # annotations only (no import cycle at run time)

@@ -2,7 +2,7 @@
 
 A high-level plan over the library (the learned operators plus this iteration's candidates) for the
 goal, then per step the operator's grounded effects as a subgoal for the low-level search on the
-agent's model of the environment (``ada.bilevel.solve_task``: the learned policy first, then BFS
+agent's model of the environment (``ada.steps.bilevel.solve_task``: the learned policy first, then BFS
 within the node budget) — or, while learning Mini Minecraft and the PDDL worlds, by *direct
 execution*: only the one primitive action the step names, bound as the step binds it. When a step
 of a learned or candidate operator misses its subgoal, the goal is planned again without that
@@ -18,17 +18,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ada.bilevel import TaskFailure, TaskResult, solve_task
+from ada.steps.bilevel import TaskFailure, TaskResult, solve_task
 from ada.core.domain import Library
 from ada.core.env import Task
 from ada.core.formula import Formula
 from ada.core.problem import PlanStep
 from ada.core.work import Work, total_work
 from ada.lowlevel.policy import Policy
-from ada.state import Attempt
+from ada.learner.state import Attempt
 
 if TYPE_CHECKING:  # annotations only (no import cycle at run time)
-    from ada.config import AdaConfig
+    from ada.learner.config import AdaConfig
     from ada.envs.base import DirectAction, LearningEnvironment
     from ada.planning.base import Planner
 

@@ -4,7 +4,7 @@ The goal-supervised tasks (a seeded ``goal_supervision`` fraction, or ``supervis
 asked: their true goal is the supervision — a prompt example and their planning goal.
 ``goal_requests`` builds one request per other pending task (``goal_completions`` completions; the
 examples: the supervised goals, then goals of solved tasks, drawn with a seeded rng);
-``propose_goals`` parses and repairs the answers (``ada.repair.repair_goal`` over the task's objects)
+``propose_goals`` parses and repairs the answers (``ada.learner.repair.repair_goal`` over the task's objects)
 and keeps the first ``n_goals`` distinct goals, recording every dropped output with its reason. All pure.
 """
 
@@ -17,12 +17,12 @@ from ada.core.env import Task
 from ada.core.formula import Formula
 from ada.llm.types import ChatRequest, ChatResponse, RequestTag
 from ada.prompts import GoalExample, build_goal_messages, formula_key, parse_goal_completion
-from ada.repair import repair_goal
-from ada.state import LearnerState
+from ada.learner.repair import repair_goal
+from ada.learner.state import LearnerState
 from ada.steps.common import CUT_NOTE, STOP, rng_for, supervised_tasks
 
 if TYPE_CHECKING:  # annotations only (no import cycle at run time)
-    from ada.config import AdaConfig
+    from ada.learner.config import AdaConfig
     from ada.envs.base import LearningEnvironment
 
 

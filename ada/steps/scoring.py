@@ -1,7 +1,7 @@
 """Step 6 of Algorithm 1, **score**: keep a candidate operator if ``b > tau_b`` and ``s/b > tau_r``.
 
 ``b`` = times it appeared in a tried high-level step, ``s`` = times its subgoal was achieved, counted
-by ``ada.scoring.count_uses`` over the outcomes of plan + execute. Accepted candidates join the
+by ``ada.learner.acceptance.count_uses`` over the outcomes of plan + execute. Accepted candidates join the
 library; the new ``LearnerState`` adds this iteration's candidates (with verdicts), the solved tasks
 and the summary. Pure.
 """
@@ -14,12 +14,12 @@ from typing import TYPE_CHECKING, Sequence
 
 from ada.core.env import Task
 from ada.core.work import total_work
-from ada.scoring import count_uses, verdict
-from ada.state import Candidate, IterationReport, IterationSummary, LearnerState
+from ada.learner.acceptance import count_uses, verdict
+from ada.learner.state import Candidate, IterationReport, IterationSummary, LearnerState
 from ada.steps.best_of import Solving
 
 if TYPE_CHECKING:  # annotations only (no import cycle at run time)
-    from ada.config import AdaConfig
+    from ada.learner.config import AdaConfig
 
 
 def scored_candidates(proposals: Sequence[Candidate], outcomes: Sequence[tuple[str, bool]],

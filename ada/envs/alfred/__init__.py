@@ -15,7 +15,7 @@ from ada.envs.alfred.pruning import PrunedPlanner, prune_problem, relevant_types
 from ada.envs.alfred.replay import ReplayResult, replay_expert
 from ada.envs.alfred.scene import Scene, load_scene, parse_scene, scene_from_json, scene_to_json
 from ada.envs.alfred.simulator import AlfredSimulator, AlfredState
-from ada.envs.alfred.solve import ALFRED_BUDGET, default_planner, solve
+from ada.envs.alfred.bilevel import ALFRED_BUDGET, default_planner, solve
 from ada.envs.alfred.tasks import BENCHMARKS, Benchmark, load_benchmark, simulator_for
 from ada.envs.alfred.trials import Trial, list_trials, load_trial
 from ada.envs.alfred.vocabulary import alfred_vocabulary, reference_vocabulary

@@ -126,7 +126,7 @@ def alfred_environment(
     the same keywords for every benchmark."""
     from ada.envs.base import LearningEnvironment
     from ada.envs.alfred.operators import ground_truth_library, initial_library
-    from ada.envs.alfred.solve import ALFRED_BUDGET
+    from ada.envs.alfred.bilevel import ALFRED_BUDGET
     from ada.envs.alfred.tasks import simulator_for
     from ada.envs.alfred.vocabulary import STATIC_PREDICATES, alfred_vocabulary
     from ada.prompts.render import ALFRED_STATE

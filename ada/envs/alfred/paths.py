@@ -1,4 +1,4 @@
-"""Where the ALFRED data lives under the data root (``ada.paths.data_root``: ``$ADA_DATA`` or
+"""Where the ALFRED data lives under the data root (``ada.io.paths.data_root``: ``$ADA_DATA`` or
 ``../shared/data`` beside the project root).
 
 The data is third-party and read-only; nothing from it is copied into the project.
@@ -10,11 +10,11 @@ import os
 from pathlib import Path
 
 from ada.errors import DataNotFound
-from ada.paths import data_root as _data_root
+from ada.io.paths import data_root as _data_root
 
 
 def shared_data_root(explicit: str | os.PathLike | None = None) -> Path:
-    """The data root (``ada.paths.data_root``; existence not checked)."""
+    """The data root (``ada.io.paths.data_root``; existence not checked)."""
     return _data_root(explicit)
 
 

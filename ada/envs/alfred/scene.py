@@ -40,7 +40,7 @@ from ada.envs.alfred.ids import decode_name, distance, encode_id, name_class, po
 from ada.envs.alfred.tables import SLICE_PIECES, AlfredTables, is_knife, load_tables, sliced_class
 from ada.envs.alfred.vocabulary import AGENT
 from ada.errors import ParseError
-from ada.io import read_text
+from ada.io.files import read_text
 
 SCHEMA = "ada.alfred.scene/1"
 

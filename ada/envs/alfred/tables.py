@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from ada.envs.alfred.paths import constants_path, require
-from ada.io import read_text
+from ada.io.files import read_text
 
 # Slicing replaces an object by pieces ``<id>|<Class>Sliced_k`` (an egg cracks into one
 # ``EggCracked_0``). AI2-THOR's piece counts are engine data; these are the smallest counts that

@@ -38,7 +38,7 @@ from ada.envs.alfred.problem import scene_problem
 from ada.envs.alfred.simulator import AlfredSimulator
 from ada.envs.alfred.trials import SPLITS, Trial, has_trial, list_trials, load_trial
 from ada.errors import ConfigError
-from ada.io import read_text
+from ada.io.files import read_text
 
 FILES = {
     "filtered": "alfred-cot-250-filtered-NLgoals-operators.json",

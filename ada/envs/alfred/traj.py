@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ada.errors import ParseError
-from ada.io import read_text
+from ada.io.files import read_text
 
 NAVIGATION = frozenset({"MoveAhead", "RotateLeft", "RotateRight", "LookUp", "LookDown"})
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from ada.core.domain import Predicate, TypeDecl, Vocabulary
 from ada.core.formula import Param
 from ada.errors import DataNotFound
-from ada.io import read_text
+from ada.io.files import read_text
 
 DOMAIN_NAME = "alfred"
 AGENT = "agent1"

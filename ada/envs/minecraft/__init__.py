@@ -43,7 +43,7 @@ from ada.envs.minecraft.rules import (
     MiningRule,
 )
 from ada.envs.minecraft.simulator import PRIMITIVE_ACTIONS, MinecraftSimulator
-from ada.envs.minecraft.solver import GoalTarget, UnsolvableTask, goal_target, solve_with_rules
+from ada.envs.minecraft.rule_solver import GoalTarget, UnsolvableTask, goal_target, solve_with_rules
 from ada.envs.minecraft.state import CraftingState, initial_state_from_problem, state_atoms, static_atoms
 from ada.envs.minecraft.task_io import load_tasks, save_tasks, task_from_dict, task_to_dict, tasks_from_json, tasks_to_json
 from ada.envs.minecraft.vocabulary import domain_vocabulary, reference_vocabulary, vocabulary

@@ -17,7 +17,7 @@ from typing import Any, Mapping, Sequence
 from ada.core.env import Task
 from ada.envs.minecraft.paths import reference_file, shared_data_root
 from ada.errors import ConfigError, DataNotFound
-from ada.io import read_text
+from ada.io.files import read_text
 from ada.pddl import parse_problem
 
 REFERENCE_DATASETS: Mapping[str, str] = {

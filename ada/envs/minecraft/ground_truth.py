@@ -199,7 +199,7 @@ class GroundTruth:
 
     def plan(self, task: Task) -> tuple[PlanStep, ...]:
         """A ground-truth high-level plan over the 29 operators that reaches the task's hidden goal."""
-        from ada.envs.minecraft.solver import solve_with_rules
+        from ada.envs.minecraft.rule_solver import solve_with_rules
 
         return tuple(solve_with_rules(task, check_station=self.check_station))
 

@@ -16,7 +16,7 @@ from ada.core.domain import Library
 from ada.core.env import Task
 from ada.envs.base import LearningEnvironment, TaskOracle
 from ada.envs.registry import BenchmarkSpec, register
-from ada.envs.minecraft.solver import UnsolvableTask
+from ada.envs.minecraft.rule_solver import UnsolvableTask
 from ada.envs.minecraft.rules import HYPOTHETICAL
 from ada.errors import ConfigError
 from ada.lowlevel.search import DEFAULT_BUDGET as LOWLEVEL_NODES

@@ -6,13 +6,13 @@ import os
 from pathlib import Path
 
 from ada.errors import DataNotFound
-from ada.paths import data_root as _data_root
+from ada.io.paths import data_root as _data_root
 
 REFERENCE_DIR = "ada-reference"
 
 
 def shared_data_root(data_root: str | os.PathLike | None = None) -> Path:
-    """The data root (``ada.paths.data_root``: ``data_root``, else ``$ADA_DATA``, else ``../shared/data``)."""
+    """The data root (``ada.io.paths.data_root``: ``data_root``, else ``$ADA_DATA``, else ``../shared/data``)."""
     return _data_root(data_root)
 
 

@@ -30,7 +30,7 @@ from ada.envs.minecraft.reference_plans import NamedStep, PlanExecution, execute
 from ada.envs.minecraft.rules import HYPOTHETICAL, MINING_LOCATIONS, pascal_to_snake, pascal_to_words
 from ada.envs.minecraft.simulator import MinecraftSimulator
 from ada.errors import ParseError
-from ada.io import read_text
+from ada.io.files import read_text
 
 SOLUTIONS_FILE = "generated/_cw_final_solutions.txt"
 

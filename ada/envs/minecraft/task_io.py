@@ -25,7 +25,7 @@ from typing import Any, Iterable, Mapping
 
 from ada.core.env import Task
 from ada.errors import ParseError
-from ada.io import read_text
+from ada.io.files import read_text
 from ada.pddl import parse_problem
 
 FORMAT = "ada.minecraft.tasks"

@@ -15,7 +15,7 @@ from ada.core import Param, Predicate, TypeDecl, Vocabulary
 from ada.errors import DataNotFound
 from ada.envs.minecraft.paths import reference_file
 from ada.envs.minecraft.rules import OBJECT_TYPES
-from ada.io import read_text
+from ada.io.files import read_text
 
 DOMAIN_NAME = "crafting-world-v20230404-teleport"
 REFERENCE_DOMAIN = "data/domains/crafting_world_teleport/domain.pddl"

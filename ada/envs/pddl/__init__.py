@@ -9,7 +9,7 @@ simulated model's oracle (``oracle``). Three classic domains are built in (``dom
 :func:`world_from_files`::
 
     from ada.envs.pddl import world_from_files
-    from ada.learning import learn_benchmark
+    from ada.runs.learning import learn_benchmark
 
     spec = world_from_files("domain.pddl", "problems/", given=["pick-up", "put-down"])
     state, setup = learn_benchmark(spec.name, "runs/mine", llm="simulated:0")   # the TEST DOUBLE

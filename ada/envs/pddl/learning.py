@@ -2,7 +2,7 @@
 user's domain + problem files (``world_from_files``, ``register_pddl_world``).
 
 Every world registers a ``BenchmarkSpec`` (family ``pddl``) in ``ada.envs.registry``, so
-``ada.learning.learn_benchmark(name, out, llm="simulated:0")``, ``evaluate_library``, the
+``ada.runs.learning.learn_benchmark(name, out, llm="simulated:0")``, ``evaluate_library``, the
 baselines and the audit take it by name like any other benchmark. Registration lives in the
 process: a user world registered in one Python process is unknown in the next. To rebuild it
 elsewhere, keep its *card* (``world_card(name)``: the files and options it was built from) and call
@@ -42,7 +42,7 @@ from ada.envs.pddl.verbalise import Language, language_path, load_language
 from ada.envs.pddl.world import PDDLWorld, WorldProblem
 from ada.envs.registry import BenchmarkSpec, register
 from ada.errors import ConfigError, DataNotFound
-from ada.io import read_text
+from ada.io.files import read_text
 
 FAMILY = "pddl"
 WORLDS_ENV = "ADA_PDDL_WORLDS"
@@ -195,7 +195,7 @@ def register_pddl_world(
     ``distinct_parameters`` None: decided from the domain's own plans (``parameter_semantics``, with
     ``planner``, ``semantics_store`` and ``on_progress``); ``decide=False`` registers such a world as
     injective without planning (only to name a run before its directory exists:
-    ``ada.learning.learn_benchmark`` then registers it again, decided).
+    ``ada.runs.learning.learn_benchmark`` then registers it again, decided).
     Outside the supported fragment: ``UnsupportedPDDL`` naming the construct and the line."""
     dpath = Path(domain_path)
     if not dpath.is_file():

@@ -1,6 +1,6 @@
 """The command-line form of a user's PDDL world: ``--domain FILE --problems DIR_OR_GLOB [--given OP
 ...] [--language FILE]``, shared by ``ada evaluate`` and ``ada baseline run`` (``ada learn`` takes
-the same options through ``ada.learning.resolve_setup``).
+the same options through ``ada.runs.learning.resolve_setup``).
 
     ada evaluate --domain keys.pddl --problems problems/ --given walk --run runs/keys
     ada baseline run subgoals --domain keys.pddl --problems problems/ --given walk

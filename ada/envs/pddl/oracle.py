@@ -30,7 +30,7 @@ from ada.core.domain import Domain
 from ada.core.env import Task
 from ada.core.problem import PlanStep, Problem
 from ada.envs.base import TaskOracle
-from ada.io import read_json, write_json
+from ada.io.files import read_json, write_json
 from ada.llm.types import sha256_hex
 from ada.pddl.parser import parse_plan
 from ada.planning.budget import PlanningBudget

@@ -37,7 +37,7 @@ from typing import Mapping, Sequence
 from ada.core.domain import Predicate, Vocabulary
 from ada.core.formula import And, Atom, Exists, Forall, Formula, Not, Or, is_variable
 from ada.errors import ConfigError, DataNotFound
-from ada.io import read_text
+from ada.io.files import read_text
 
 DEFAULT_FRAME = "Reach a state where {goal}."
 LANGUAGE_SUFFIX = ".language.toml"

@@ -186,7 +186,7 @@ class PDDLWorld:
         (``stack_1`` -> ``stack``), its arguments taken by parameter name (positionally when the
         names differ but the arity agrees). ``SimulatorError`` when the step names no action."""
         from ada.errors import SimulatorError
-        from ada.state import base_name
+        from ada.learner.state import base_name
 
         gt = self.ground_truth.get(base_name(operator.name))
         if gt is None:

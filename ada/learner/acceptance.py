@@ -14,7 +14,7 @@ from typing import Iterable
 
 from pydantic import Field
 
-from ada.settings import Settings
+from ada.core.settings import Settings
 
 
 class ScoringConfig(Settings):

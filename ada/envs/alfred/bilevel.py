@@ -1,6 +1,6 @@
 """Bi-level planning on ALFRED tasks: high-level steps refined by low-level search in the simulator.
 
-The mapping is ``ada.bilevel``'s: each high-level step's grounded effects are the subgoal, reached
+The mapping is ``ada.steps.bilevel``'s: each high-level step's grounded effects are the subgoal, reached
 by the learned policy or a breadth-first search of at most ``ALFRED_BUDGET`` = 50 expansions (the
 paper's ALFRED budget) over ``AlfredSimulator``'s primitive actions; the hidden goal is checked on Φ
 of the final state. The default planner is Fast Downward on the relevance-pruned problem.
@@ -41,13 +41,13 @@ def solve(
     macros: bool = False,
     **kwargs,
 ):
-    """``ada.bilevel.solve_task`` on an ALFRED task with its scene's simulator; returns (result, policy).
+    """``ada.steps.bilevel.solve_task`` on an ALFRED task with its scene's simulator; returns (result, policy).
 
     ``library`` defaults to the ground-truth library, ``goal`` to the hidden goal (the oracle
     setting), ``planner`` to ``default_planner()``; ``macros`` adds the simulator's heat/cool/clean
     macro actions.
     """
-    from ada.bilevel import solve_task
+    from ada.steps.bilevel import solve_task
 
     domain = alfred_domain(library if library is not None else ground_truth_library())
     sim = simulator_for(task, data_root, macros=macros)

@@ -4,14 +4,14 @@
 
     AdaConfig                      the learning loop (Algorithm 1)
       ├─ SamplingConfig fields     shared with the baselines: iterations, temperature, seed, goal samples
-      ├─ scoring: ScoringConfig    the acceptance rule (ada.scoring)
+      ├─ scoring: ScoringConfig    the acceptance rule (ada.learner.acceptance)
       ├─ planning: PlanningBudget  the planner's work budget and safety net (ada.planning.budget)
       └─ completion: CompletionLimits  max_tokens per LLM step (bounded completions)
     BaselineConfig                 the three baselines (ada.baselines.config): SamplingConfig fields,
       └─ limits: SandboxLimits     the code-policy sandbox
     ExperimentConfig               an experiment TOML (ada.experiments.config)
       └─ planning: PlanningBudget
-    PolicyConfig                   the low-level policy's limits (ada.lowlevel.guided)
+    PolicyConfig                   the low-level policy's limits (ada.lowlevel.policy)
 
 Values are validated when built (``AdaConfig(iterations=0)`` is a ``ConfigError`` naming
 ``iterations``); ``updated(**changes)`` returns a validated copy; ``to_dict`` / ``from_dict`` are the
@@ -26,8 +26,8 @@ from pydantic import Field, ValidationError
 
 from ada.errors import ConfigError
 from ada.planning.budget import PlanningBudget
-from ada.scoring import ScoringConfig
-from ada.settings import Settings, settings_error
+from ada.learner.acceptance import ScoringConfig
+from ada.core.settings import Settings, settings_error
 
 
 class SamplingConfig(Settings):
@@ -134,7 +134,7 @@ class AdaConfig(SamplingConfig):
     completion: CompletionLimits = CompletionLimits()
     """``max_tokens`` per LLM step (``CompletionLimits``); every request also stops at ``<END>``."""
     balance: Literal["drop", "reject", "off"] = "drop"
-    """How repair treats a delete effect the precondition does not require (``ada.repair``):
+    """How repair treats a delete effect the precondition does not require (``ada.learner.repair``):
     ``drop`` it (default: deleting a false atom changes nothing in STRIPS), ``reject`` the operator,
     or ``off``."""
     operator_retries: int = Field(6, ge=0)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ada.errors import DataNotFound
 
-PROJECT_ROOT = Path(__file__).resolve().parents[1]
+PROJECT_ROOT = Path(__file__).resolve().parents[2]
 
 
 def data_root(explicit: str | os.PathLike | None = None, *, must_exist: bool = False) -> Path:

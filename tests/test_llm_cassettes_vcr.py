@@ -9,7 +9,7 @@ import pytest
 
 from ada.errors import DataNotFound, ReplayMiss, ReplayMismatch
 from ada.llm import LLM, ChatMessage, ChatRequest, RequestTag, SimulatedBackend, SimulatedServer
-from ada.llm.cassette import CassetteBackend
+from ada.llm.cassettes.vcr import VcrBackend
 from ada.llm.simulated.toy import toy_oracle
 
 FAKE_KEY = "sk-test-SECRET123"
@@ -37,7 +37,7 @@ def recorded(tmp_path, monkeypatch):
     sim = SimulatedBackend(toy_oracle(), seed=3)
     server = SimulatedServer(sim).start()
     try:
-        llm = LLM(CassetteBackend(path, "record", base_url=server.base_url, api_key=FAKE_KEY, send_tag=True))
+        llm = LLM(VcrBackend(path, "record", base_url=server.base_url, api_key=FAKE_KEY, send_tag=True))
         responses = [llm.complete(r) for r in _requests()]
         seen = server.requests_seen
     finally:
@@ -49,7 +49,7 @@ def test_record_then_replay_byte_identical_with_server_stopped(recorded):
     path, responses, sim, seen = recorded
     assert seen == sum(r.n for r in _requests())  # one HTTP call per sample
     assert path.exists()
-    replay = LLM(CassetteBackend(path))  # strict replay, no key, no server
+    replay = LLM(VcrBackend(path))  # strict replay, no key, no server
     for req, original in zip(_requests(), responses):
         again = replay.complete(req)
         assert again.texts == original.texts
@@ -65,13 +65,13 @@ def test_record_then_replay_byte_identical_with_server_stopped(recorded):
 
 def test_replay_ignores_host_and_port(recorded):
     path, responses, _, _ = recorded
-    elsewhere = LLM(CassetteBackend(path, base_url="http://10.255.255.1:9/v1"))
+    elsewhere = LLM(VcrBackend(path, base_url="http://10.255.255.1:9/v1"))
     assert elsewhere.complete(_requests()[0]).texts == responses[0].texts
 
 
 def test_changed_prompt_in_strict_replay_names_the_call(recorded):
     path, _, _, _ = recorded
-    replay = LLM(CassetteBackend(path))
+    replay = LLM(VcrBackend(path))
     changed = dataclasses.replace(
         _requests()[0], messages=(ChatMessage("user", "Translate the goal of t-stick, please"),)
     )
@@ -101,13 +101,13 @@ def test_key_in_body_is_scrubbed(tmp_path, monkeypatch):
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     path = tmp_path / "leak.json"
     with SimulatedServer(SimulatedBackend(toy_oracle(), seed=0)) as srv:
-        be = CassetteBackend(path, "record", base_url=srv.base_url, api_key=FAKE_KEY, send_tag=True)
+        be = VcrBackend(path, "record", base_url=srv.base_url, api_key=FAKE_KEY, send_tag=True)
         req = ChatRequest.from_prompt("m", f"my key is {FAKE_KEY}", tag=RequestTag("goal", "t-stick", 0))
         LLM(be).sample(req, 0)
     assert b"SECRET123" not in path.read_bytes()
     assert b"<REDACTED>" in path.read_bytes()
     # the scrubbed request still replays (the same scrubbing is applied before matching)
-    assert LLM(CassetteBackend(path, api_key=FAKE_KEY)).sample(req, 0).text
+    assert LLM(VcrBackend(path, api_key=FAKE_KEY)).sample(req, 0).text
 
 
 def test_vcr_intercepts_the_openai_clients_http_library(recorded):
@@ -128,14 +128,14 @@ def test_new_episodes_appends_and_replays(tmp_path, monkeypatch):
     sim = SimulatedBackend(toy_oracle(), seed=4)
     r1, r2 = _requests()[:2]
     with SimulatedServer(sim) as srv:
-        LLM(CassetteBackend(path, "record", base_url=srv.base_url, send_tag=True)).complete(r1)
+        LLM(VcrBackend(path, "record", base_url=srv.base_url, send_tag=True)).complete(r1)
         n_first = srv.requests_seen
-        LLM(CassetteBackend(path, "new_episodes", base_url=srv.base_url, send_tag=True)).complete(
+        LLM(VcrBackend(path, "new_episodes", base_url=srv.base_url, send_tag=True)).complete(
             dataclasses.replace(r1, n=4)
         )
         assert srv.requests_seen == n_first + 1  # only sample 3 was new
-        LLM(CassetteBackend(path, "new_episodes", base_url=srv.base_url)).complete(r2)  # send_tag auto-detected
-    replay = LLM(CassetteBackend(path))
+        LLM(VcrBackend(path, "new_episodes", base_url=srv.base_url)).complete(r2)  # send_tag auto-detected
+    replay = LLM(VcrBackend(path))
     assert replay.complete(r2).texts == LLM(sim).complete(r2).texts
     assert replay.complete(dataclasses.replace(r1, n=4)).texts == LLM(sim).complete(dataclasses.replace(r1, n=4)).texts
 
@@ -145,9 +145,9 @@ def test_record_mode_starts_afresh(tmp_path, monkeypatch):
     path = tmp_path / "fresh.yaml"
     r1, r2 = _requests()[:2]
     with SimulatedServer(SimulatedBackend(toy_oracle(), seed=4)) as srv:
-        LLM(CassetteBackend(path, "record", base_url=srv.base_url, send_tag=True)).sample(r1, 0)
-        LLM(CassetteBackend(path, "record", base_url=srv.base_url, send_tag=True)).sample(r2, 0)
-    replay = LLM(CassetteBackend(path))
+        LLM(VcrBackend(path, "record", base_url=srv.base_url, send_tag=True)).sample(r1, 0)
+        LLM(VcrBackend(path, "record", base_url=srv.base_url, send_tag=True)).sample(r2, 0)
+    replay = LLM(VcrBackend(path))
     replay.sample(r2, 0)
     with pytest.raises(ReplayMiss):
         replay.sample(r1, 0)
@@ -155,11 +155,11 @@ def test_record_mode_starts_afresh(tmp_path, monkeypatch):
 
 def test_missing_cassette_for_replay():
     with pytest.raises(DataNotFound):
-        CassetteBackend("/nonexistent/cassette.yaml")
+        VcrBackend("/nonexistent/cassette.yaml")
 
 
 def test_probe_request_replays_first_recorded(recorded):
-    be = CassetteBackend(recorded[0])
+    be = VcrBackend(recorded[0])
     req, k = be.probe_request()
     assert req.tag == RequestTag("goal", "t-stick", 0) and k == 0
     assert LLM(be).sample(req, k) == recorded[1][0].completions[0]
@@ -173,7 +173,7 @@ def test_failed_responses_are_not_recorded(tmp_path, monkeypatch):
     sim = SimulatedBackend(toy_oracle(), seed=5)
     req = _requests()[0]
     with SimulatedServer(sim, failures=[429, 500]) as srv:
-        be = CassetteBackend(path, "record", base_url=srv.base_url, send_tag=True,
+        be = VcrBackend(path, "record", base_url=srv.base_url, send_tag=True,
                              retry=RetryPolicy(max_attempts=3, base_s=0.0, jitter=0.0), sleep=lambda s: None)
         recorded = LLM(be).sample(req, 0)
         assert srv.requests_seen == 3
@@ -181,7 +181,7 @@ def test_failed_responses_are_not_recorded(tmp_path, monkeypatch):
 
     statuses = [i["response"]["status"]["code"] for i in yaml.safe_load(path.read_text())["interactions"]]
     assert statuses == [200]  # the 429 and the 500 were not stored
-    assert LLM(CassetteBackend(path)).sample(req, 0) == recorded == LLM(sim).sample(req, 0)
+    assert LLM(VcrBackend(path)).sample(req, 0) == recorded == LLM(sim).sample(req, 0)
 
 
 def test_spec_helpers_of_the_simulated_server(monkeypatch):

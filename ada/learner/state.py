@@ -1,9 +1,9 @@
 """The learner's frozen values: the state an iteration maps to the next, and what it records.
 
 ``LearnerState`` (library, every candidate ever proposed with its verdict, the low-level policy,
-the solved tasks, the iteration summaries) is what ``ada.loop.run_iteration`` maps to the next
+the solved tasks, the iteration summaries) is what ``ada.learner.loop.run_iteration`` maps to the next
 state; ``Candidate``, ``Attempt``, ``TaskRecord``, ``IterationSummary`` and ``IterationReport`` are
-what each step records (and what ``ada.runs`` writes to a run directory). All are immutable, with
+what each step records (and what ``ada.runs.directory`` writes to a run directory). All are immutable, with
 tuples inside, so states can be hashed, cached and compared.
 """
 

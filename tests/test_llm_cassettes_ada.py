@@ -18,10 +18,10 @@ from ada.llm import (
     RequestTag,
     SimulatedBackend,
     SimulatedServer,
-    TapeBackend,
-    is_tape,
+    CassetteBackend,
+    is_ada_cassette,
     make_llm,
-    read_tape,
+    read_cassette,
 )
 from ada.llm.simulated.toy import toy_oracle
 
@@ -68,10 +68,10 @@ def _record(tmp_path, name, concurrency=8, **server):
 
 def test_record_then_replay_with_the_network_blocked(tmp_path, monkeypatch):
     tape, recorded, sim = _record(tmp_path, "rec")
-    assert is_tape(tape) and len(read_tape(tape).answers) == sum(r.n for r in _reqs())
+    assert is_ada_cassette(tape) and len(read_cassette(tape).answers) == sum(r.n for r in _reqs())
     _block_network(monkeypatch)
     llm = make_llm(f"cassette:{tape}", cache=tmp_path / "replay.sqlite", concurrency=8)
-    assert isinstance(llm.backend, TapeBackend) and llm.simulated  # recorded from the simulated endpoint
+    assert isinstance(llm.backend, CassetteBackend) and llm.simulated  # recorded from the simulated endpoint
     replayed = llm.answer_all(_reqs())
     assert llm.sample(_reqs()[0], 2) == recorded[0].completions[2]
     llm.close()
@@ -111,12 +111,12 @@ def test_secrets_are_scrubbed_from_the_cassette_file(tmp_path, monkeypatch):
     assert port not in text and "127.0.0.1" not in text  # host and port are not stored
     assert "<REDACTED>" in text and "desk-lamp-thing" in text
     # the scrubbed prompt still replays: answers are found by the original request's key
-    assert LLM(TapeBackend(tape)).complete(leaky).texts == LLM(sim).complete(leaky).texts
+    assert LLM(CassetteBackend(tape)).complete(leaky).texts == LLM(sim).complete(leaky).texts
 
 
 def test_a_changed_prompt_is_an_error_naming_the_request(tmp_path):
     tape, _, _ = _record(tmp_path, "rec")
-    replay = LLM(TapeBackend(tape))
+    replay = LLM(CassetteBackend(tape))
     changed = dataclasses.replace(_reqs()[0], messages=(ChatMessage("user", "Translate the goal of t-stick, please"),))
     with pytest.raises(ReplayMismatch) as info:
         replay.sample(changed, 1)
@@ -154,7 +154,7 @@ def test_append_mode_keeps_what_a_resumed_run_does_not_ask_again(tmp_path):
     # ... "replace" does, on purpose (ada cassettes record)
     replaced = make_llm(srv.spec(), record=tape, record_mode="replace")
     replaced.close()
-    assert read_tape(tape).answers == ()
+    assert read_cassette(tape).answers == ()
 
 
 def test_recording_refuses_a_directory_and_keeps_a_foreign_file(tmp_path):
@@ -179,7 +179,7 @@ def test_cache_hits_are_recorded_too(tmp_path):
         rec.answer_all(_reqs())
         rec.close()
         assert srv.requests_seen == 0
-    assert len(read_tape(tmp_path / "t.json").answers) == sum(r.n for r in _reqs())
+    assert len(read_cassette(tmp_path / "t.json").answers) == sum(r.n for r in _reqs())
 
 
 def test_tag_keyed_backends_record_and_replay_by_tag(tmp_path):
@@ -189,7 +189,7 @@ def test_tag_keyed_backends_record_and_replay_by_tag(tmp_path):
     rec = make_llm("simulated:2", oracle=toy_oracle(), record=tape, record_mode="fresh", cache=tmp_path / "a.sqlite")
     out = rec.answer_all(same_text)
     rec.close()
-    t = read_tape(tape)
+    t = read_cassette(tape)
     assert t.keyed_by_tag and t.namespace.startswith("simulated:") and len(t.answers) == 4 and len(t.requests) == 1
     replay = make_llm(f"cassette:{tape}", cache=tmp_path / "b.sqlite")
     again = replay.answer_all(same_text)
@@ -207,14 +207,14 @@ def test_appending_to_another_kind_of_cassette_is_refused(tmp_path):
         make_llm("simulated:3", oracle=toy_oracle(), record=tape)
     vcr_like = tmp_path / "vcr.json"
     vcr_like.write_text('{"version": 1, "interactions": []}')
-    assert not is_tape(vcr_like)
+    assert not is_ada_cassette(vcr_like)
     with pytest.raises(ConfigError, match="not an ada cassette"):
         make_llm("simulated:3", oracle=toy_oracle(), record=vcr_like)
 
 
 def test_probe_request_replays_the_first_recorded(tmp_path):
     tape, recorded, _ = _record(tmp_path, "rec")
-    be = TapeBackend(tape)
+    be = CassetteBackend(tape)
     req, k = be.probe_request()
     assert LLM(be).sample(req, k).text
     assert "ada cassette" in be.describe() and "SIMULATED" in be.describe()
@@ -231,4 +231,4 @@ def test_a_cassette_that_inflates_past_the_read_limit_is_refused(tmp_path, monke
     assert bomb.stat().st_size < 100_000
     monkeypatch.setenv("ADA_MAX_FILE_MB", "1")
     with pytest.raises(FileFormatError, match="inflates past what ada reads"):
-        read_tape(bomb)
+        read_cassette(bomb)

@@ -6,7 +6,7 @@ library and no learning. LLM sources (``llm=``):
 
 - ``None`` — the project's own cassette for the benchmark (answers of the *simulated* model, a test
   double, recorded through its local HTTP endpoint): no key, no network;
-- ``"published"`` — the authors' published GPT-3.5 outputs, in the setting they ran (``ada.replay``);
+- ``"published"`` — the authors' published GPT-3.5 outputs, in the setting they ran (``ada.runs.replay``);
 - ``"simulated[:SEED]"`` — the simulated model (test double) live, answering from the ground truth;
 - any other ``make_llm`` spec (``openai:MODEL@URL``, ``cassette:PATH``, ...).
 """
@@ -21,19 +21,22 @@ from typing import Callable, Sequence
 from ada.core.domain import Library
 from ada.core.env import Task
 from ada.core.work import NON_REPRODUCIBLE, Work, total_work
-from ada.environments import LearningEnvironment, environment_for, load_tasks, oracle_for, select_tasks
+from ada.envs.base import LearningEnvironment
+from ada.envs.registry import environment_for, load_tasks, oracle_for, select_tasks
 from ada.envs.registry import benchmark as benchmark_spec
 from ada.envs.registry import default_budget
 from ada.errors import ConfigError, DataNotFound
-from ada.io import read_text
+from ada.io.files import read_text
 from ada.lowlevel.policy import Policy, PolicyRecord
 from ada.llm import LLM, make_llm
-from ada.config import CompletionLimits
-from ada.loop import AdaConfig, IterationReport, LearnerState, attempt_goal, initial_state, run_iteration
-from ada.paths import PROJECT_ROOT
+from ada.learner.config import AdaConfig, CompletionLimits
+from ada.learner.loop import learn
+from ada.learner.state import IterationReport, LearnerState, initial_state
+from ada.steps import attempt_goal
+from ada.io.paths import PROJECT_ROOT
 from ada.planning.budget import PlanningBudget
-from ada.replay import published_task_set, replay_setting
-from ada.runs import RunDirectory
+from ada.runs.replay import published_task_set, replay_setting
+from ada.runs.directory import RunDirectory
 
 CASSETTE_DIR = PROJECT_ROOT / "cassettes"
 
@@ -160,10 +163,10 @@ def spec_is_simulated(spec: str) -> bool:
     if spec.startswith("simulated"):
         return True
     if spec.startswith("cassette:"):
-        from ada.llm.tape import is_tape, read_tape
+        from ada.llm.cassettes.format import is_ada_cassette, read_cassette
 
         path = spec[len("cassette:"):].split("?", 1)[0]
-        return is_tape(path) and read_tape(path).simulated
+        return is_ada_cassette(path) and read_cassette(path).simulated
     return False
 
 
@@ -191,7 +194,7 @@ class LLMOptions:
     ``concurrency`` (requests in flight per batch; None: what a
     real server is measured to answer at once, ``ada.llm.spec.measure_concurrency``, else 8), ``timeout`` (seconds per HTTP request),
     ``record`` (write an ada cassette of every answer), ``record_mode`` (None: ``append`` on a resume,
-    else ``fresh``, which refuses an existing file; ``ada.llm.recorder``), ``endpoint`` (on a
+    else ``fresh``, which refuses an existing file; ``ada.llm.cassettes.record``), ``endpoint`` (on a
     resume: the spec of the same model at another URL, ``ada.llm.spec.same_model_elsewhere``; the
     run's stored spec is kept)."""
 
@@ -251,9 +254,9 @@ def _make_llm(setup: LearnSetup, cache, options: LLMOptions, resume: bool, oracl
 
 
 def _is_tape_spec(spec: str) -> bool:
-    from ada.llm.tape import is_tape
+    from ada.llm.cassettes.format import is_ada_cassette
 
-    return is_tape(spec[len("cassette:"):].split("?", 1)[0])
+    return is_ada_cassette(spec[len("cassette:"):].split("?", 1)[0])
 
 
 def learn_benchmark(
@@ -307,9 +310,9 @@ def learn_benchmark(
     try:
         if resume and llm.cache is not None:  # killed after the last state.json, before the cache's rewrite
             llm.cache.canonicalize()
-        while state.iteration < setup.config.iterations and len(state.solved_ids) < len(setup.tasks):
-            now[0] = state.iteration
-            state, report = run_iteration(state, setup.tasks, setup.env, llm, setup.config, on_event, workers)
+        started = [not fresh]  # an iteration of this run is on disk (a failed start leaves nothing behind)
+
+        def written(state: LearnerState, report: IterationReport) -> None:
             # the answers themselves say whether a test double gave them (e.g. a local HTTP endpoint)
             simulated = setup.simulated or llm.usage().simulated
             labels = {"source": setup.llm_label + ("" if setup.simulated or not simulated else
@@ -318,11 +321,15 @@ def learn_benchmark(
             run.write_iteration(state, report, setup.env.vocabulary, labels, audit=_audit(state, setup.env))
             if llm.cache is not None:  # its bytes then depend only on its rows (resume, concurrency)
                 llm.cache.canonicalize()
-            fresh = False
+            started[0] = True
+            now[0] = state.iteration
             if on_iteration is not None:
                 on_iteration(state, report)
+
+        state = learn(setup.tasks, setup.env, llm, setup.config, state, on_iteration=written, on_event=on_event,
+                      workers=workers)
     except BaseException as e:
-        unanswered = fresh and (llm.cache is None or len(llm.cache) == 0)
+        unanswered = not started[0] and (llm.cache is None or len(llm.cache) == 0)
         llm.close()
         if unanswered:
             _abandon_start(run, e)

@@ -25,7 +25,7 @@ Failed responses (non-2xx, e.g. a 429 that was retried) are never recorded.
 
 vcrpy patches the HTTP client process-wide, so cassette calls are serialised with a module lock and
 batches through this backend are answered one call at a time. To record at any concurrency, record
-an *ada cassette* instead (``make_llm(spec, record=PATH)``, :mod:`ada.llm.recorder`).
+an *ada cassette* instead (``make_llm(spec, record=PATH)``, :mod:`ada.llm.cassettes.record`).
 The cassette file format follows its suffix: ``.json`` -> JSON, anything else -> YAML.
 """
 
@@ -97,7 +97,7 @@ def _body_text(body: Any) -> str:
     return str(body)
 
 
-class CassetteBackend(BaseBackend):
+class VcrBackend(BaseBackend):
     """An :class:`OpenAIBackend` whose HTTP traffic goes through a vcrpy cassette at ``path``.
 
     ``send_tag=None`` means: in ``replay``/``new_episodes`` use tags iff the cassette's bodies carry
@@ -130,7 +130,7 @@ class CassetteBackend(BaseBackend):
         if mode == "replay" and not self.path.exists():
             raise DataNotFound(f"cassette not found for strict replay: {self.path}")
         if mode == "replay" and self.path.suffix == ".json":  # a truncated file: one clear error naming it
-            from ada.io import read_json
+            from ada.io.files import read_json
 
             data = read_json(self.path, "cassette")
             if not isinstance(data, dict) or not data.get("interactions"):

@@ -20,7 +20,7 @@ from typing import Any, TypeVar
 from pydantic import BaseModel, TypeAdapter, ValidationError
 
 from ada.errors import ConfigError, DataNotFound, FileFormatError
-from ada.settings import dotted
+from ada.core.settings import dotted
 
 M = TypeVar("M", bound=BaseModel)
 

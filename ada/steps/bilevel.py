@@ -42,7 +42,7 @@ from ada.core.evaluate import holds
 from ada.core.formula import Formula, Literal
 from ada.core.work import NON_REPRODUCIBLE, Work, total_work
 from ada.core.problem import Plan, PlanStep, Problem
-from ada.lowlevel.guided import DEFAULT_CONFIG, PolicyConfig, search_subgoal, simulate
+from ada.lowlevel.policy import DEFAULT_CONFIG, PolicyConfig, search_subgoal, simulate
 from ada.lowlevel.policy import Policy
 from ada.errors import SimulatorError
 from ada.lowlevel.search import DEFAULT_BUDGET, FailureReason, SearchMethod, SearchResult

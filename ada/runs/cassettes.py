@@ -1,6 +1,6 @@
 """The project's own cassettes: the answers of the simulated model (a TEST DOUBLE, not an LLM) to the
 default ``ada learn BENCHMARK`` run, recorded through its local OpenAI-compatible HTTP endpoint with
-the real ``openai`` client, as ada cassettes (:mod:`ada.llm.tape`, gzipped).
+the real ``openai`` client, as ada cassettes (:mod:`ada.llm.cassettes.format`, gzipped).
 
 They make the default ``ada learn`` run offline with no key, and the regression tests replay them
 strictly (``tests/test_cassettes.py``): a changed prompt fails loudly, naming the request. The recorded
@@ -21,8 +21,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from ada.learning import LLMOptions, default_cassette, learn_benchmark, resolve_setup
-from ada.environments import oracle_for
+from ada.runs.learning import LLMOptions, default_cassette, learn_benchmark, resolve_setup
+from ada.envs.registry import oracle_for
 
 SHIPPED = ("mining", "crafting", "crafting-exists", "compositional")
 """Benchmarks with a cassette in ``cassettes/`` (generated tasks: nothing derived from ../shared)."""
@@ -43,7 +43,7 @@ def run_outcome(run_dir: Path) -> dict[str, Any]:
     iteration, the accepted operators, LLM calls, the planner work (evaluations and calls) per
     iteration, the final library's operator names, the number of tasks."""
     run_dir = Path(run_dir)
-    from ada.io import read_json
+    from ada.io.files import read_json
 
     summary = read_json(run_dir / "summary.json", "run summary")
     its = summary["iterations"]

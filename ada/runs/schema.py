@@ -116,7 +116,7 @@ class SetupRecord(Record):
     limit: int | None = Field(None, ge=1)
     strict_replay: bool | None = None
     max_tokens: str | None = None
-    """The LLM steps' completion limits (``ada.config.CompletionLimits.from_spec``; None: the defaults;
+    """The LLM steps' completion limits (``ada.learner.config.CompletionLimits.from_spec``; None: the defaults;
     absent: a run started before completions were bounded, resumed unbounded)."""
     data_root: str | None = None
     learning_budget: int | None = Field(None, ge=1)

@@ -19,7 +19,7 @@ from typing import Any
 from ada.errors import FileFormatError, ReplayMiss, ReplayMismatch
 from ada.llm.backend import BaseBackend
 from ada.llm.diff import first_difference
-from ada.llm.tape import AnswerKey, TapeAnswer, answer_key, read_tape
+from ada.llm.cassettes.format import AnswerKey, CassetteAnswer, answer_key, read_cassette
 from ada.llm.types import ChatMessage, ChatRequest, Completion, SampleReply, request_key
 
 
@@ -29,20 +29,20 @@ def _call(request: ChatRequest, k: int) -> str:
     return f"{what} sample={k} model={request.model} request_key={request_key(request)[:12]}"
 
 
-def _describe(a: TapeAnswer, content: dict[str, Any]) -> str:
+def _describe(a: CassetteAnswer, content: dict[str, Any]) -> str:
     t = a.tag
     what = f"kind={t.kind} key={t.key} iteration={t.iteration}" if t else "untagged request"
     return f"{what} sample={a.sample} model={content.get('model')} request_key={a.request_key[:12]}"
 
 
-class TapeBackend(BaseBackend):
+class CassetteBackend(BaseBackend):
     """Answers from the ada cassette at ``path`` (see the module docstring)."""
 
     name = "cassette"
 
     def __init__(self, path: str | os.PathLike[str]):
         self.path = Path(path)
-        tape = read_tape(self.path)
+        tape = read_cassette(self.path)
         if not tape.answers:
             raise FileFormatError(self.path, "the cassette holds no answers (an empty or unfinished recording); "
                                              "record it again")
@@ -50,10 +50,10 @@ class TapeBackend(BaseBackend):
         self.keyed_by_tag = tape.keyed_by_tag
         self.cache_namespace = tape.namespace
         self.simulated = tape.simulated
-        self._index: dict[AnswerKey, TapeAnswer] = {}
-        for a in sorted(tape.answers, key=TapeAnswer.order):
+        self._index: dict[AnswerKey, CassetteAnswer] = {}
+        for a in sorted(tape.answers, key=CassetteAnswer.order):
             self._index.setdefault(a.key(tape.keyed_by_tag), a)
-        first = min(tape.answers, key=TapeAnswer.order, default=None)
+        first = min(tape.answers, key=CassetteAnswer.order, default=None)
         model = tape.requests.get(first.request_key, {}).get("model") if first is not None else None
         self.default_model = model or BaseBackend.default_model
 
@@ -95,15 +95,15 @@ class TapeBackend(BaseBackend):
         e.call, e.closest, e.difference = call, closest, diff  # type: ignore[attr-defined]
         return e
 
-    def _closest(self, request: ChatRequest, k: int) -> TapeAnswer:
-        answers = sorted(self.tape.answers, key=TapeAnswer.order)
+    def _closest(self, request: ChatRequest, k: int) -> CassetteAnswer:
+        answers = sorted(self.tape.answers, key=CassetteAnswer.order)
         if request.tag is not None:
             tagged = [a for a in answers if a.tag == request.tag]
             if tagged:
                 return min(tagged, key=lambda a: (a.sample != k, a.sample))
         asked = request.prompt_text()
 
-        def text(a: TapeAnswer) -> str:
+        def text(a: CassetteAnswer) -> str:
             msgs = self.tape.requests.get(a.request_key, {}).get("messages", [])
             return "\n".join(m.get("content", "") for m in msgs)
 
@@ -113,7 +113,7 @@ class TapeBackend(BaseBackend):
 
     def probe_request(self, model: str | None = None) -> tuple[ChatRequest, int]:
         """The first recorded request (so ``ada llm check`` on a cassette replays something real)."""
-        for a in sorted(self.tape.answers, key=TapeAnswer.order):
+        for a in sorted(self.tape.answers, key=CassetteAnswer.order):
             c = self.tape.requests.get(a.request_key)
             if not c:
                 continue

@@ -24,19 +24,17 @@ so a run stopped at any moment leaves complete files only.
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
 
 from ada import __version__
 from ada.core.domain import Domain, Library
 from ada.core.problem import PlanStep
 from ada.core.work import Work
 from ada.errors import AdaError, ConfigError, DataNotFound, FileFormatError
-from ada.io import read_json, read_model, read_text, validate, write_json, write_text
-from ada.run_schema import (
+from ada.io.files import read_json, read_model, read_text, validate, write_json, write_text
+from ada.runs.schema import (
     RUN_FORMAT,
     CandidateRecord,
     RunConfigRecord,
@@ -45,14 +43,8 @@ from ada.run_schema import (
     SummaryRecord,
     TaskRecordFile,
 )
-from ada.loop import (
-    AdaConfig,
-    Candidate,
-    IterationReport,
-    IterationSummary,
-    LearnerState,
-    SolvedTask,
-)
+from ada.learner.config import AdaConfig
+from ada.learner.state import Candidate, IterationReport, IterationSummary, LearnerState, SolvedTask
 from ada.lowlevel.policy import Policy
 from ada.pddl import parse_formula, parse_operator
 from ada.core.domain import Vocabulary

@@ -1,8 +1,8 @@
 """ada's own cassette format ("tape"): the answers of a run, one entry per (request, sample index).
 
-Recorded at the seam (:mod:`ada.llm.recorder`), not at the HTTP level, so a tape does not depend on
+Recorded at the seam (:mod:`ada.llm.cassettes.record`), not at the HTTP level, so a tape does not depend on
 how answers travelled (concurrency, retries, ``n`` fallbacks, a 429 in between) and replays through
-:class:`~ada.llm.tape_backend.TapeBackend` with no network. The file is JSON, written in a
+:class:`~ada.llm.cassettes.replay.CassetteBackend` with no network. The file is JSON, written in a
 deterministic layout — the requests by key, then the answers ordered by (iteration, kind, key,
 request key, sample), one per line — so the same answers always give the same bytes::
 
@@ -41,7 +41,7 @@ AnswerKey = tuple[str, int, tuple[str, str, int] | None]
 
 
 @dataclass(frozen=True, slots=True)
-class TapeAnswer:
+class CassetteAnswer:
     """Sample ``sample`` of the request with key ``request_key`` (``tag``: what it was asked for)."""
 
     request_key: str
@@ -73,7 +73,7 @@ class TapeAnswer:
         }
 
     @classmethod
-    def from_json(cls, d: Mapping[str, Any]) -> "TapeAnswer":
+    def from_json(cls, d: Mapping[str, Any]) -> "CassetteAnswer":
         tag = d.get("tag")
         u, p = d["usage"], d["provenance"]
         return cls(
@@ -94,13 +94,13 @@ def answer_key(request_key: str, sample: int, tag: RequestTag | None, keyed_by_t
 
 
 @dataclass(frozen=True, slots=True)
-class Tape:
+class Cassette:
     """A whole cassette: ``requests`` (key -> content, scrubbed) and ``answers`` (any order)."""
 
     namespace: str
     keyed_by_tag: bool
     requests: Mapping[str, Mapping[str, Any]]
-    answers: tuple[TapeAnswer, ...]
+    answers: tuple[CassetteAnswer, ...]
 
     @property
     def simulated(self) -> bool:
@@ -117,7 +117,7 @@ class Tape:
             lines.append(f"  {json.dumps(key)}: {json.dumps(content, ensure_ascii=False, sort_keys=True)}{sep}")
         lines.append(" },")
         lines.append(' "answers": [')
-        answers = sorted(self.answers, key=TapeAnswer.order)
+        answers = sorted(self.answers, key=CassetteAnswer.order)
         for i, a in enumerate(answers):
             sep = "," if i + 1 < len(answers) else ""
             lines.append("  " + json.dumps(a.to_json(), ensure_ascii=False, sort_keys=True) + sep)
@@ -130,7 +130,7 @@ GZIP_MAGIC = b"\x1f\x8b"
 
 def _read(p: Path) -> str:
     """The cassette's text; a ``.gz`` cassette (gzip, any name) is decompressed."""
-    from ada.io import gunzip_bounded, read_bytes
+    from ada.io.files import gunzip_bounded, read_bytes
 
     data = read_bytes(p, "cassette")
     if data[:2] == GZIP_MAGIC:
@@ -141,7 +141,7 @@ def _read(p: Path) -> str:
         raise FileFormatError(p, f"not UTF-8 text at byte {err.start}: not a cassette") from None
 
 
-def is_tape(path: str | os.PathLike[str]) -> bool:
+def is_ada_cassette(path: str | os.PathLike[str]) -> bool:
     """True if ``path`` is an ada cassette (as opposed to a vcrpy cassette), gzipped or not."""
     p = Path(path)
     if not p.is_file():
@@ -157,8 +157,8 @@ def is_tape(path: str | os.PathLike[str]) -> bool:
     return b'"format": "ada-cassette/' in head or b'"format":"ada-cassette/' in head
 
 
-def read_tape(path: str | os.PathLike[str]) -> Tape:
-    from ada.io import parse_json
+def read_cassette(path: str | os.PathLike[str]) -> Cassette:
+    from ada.io.files import parse_json
 
     p = Path(path)
     if not p.exists():
@@ -174,15 +174,15 @@ def read_tape(path: str | os.PathLike[str]) -> Tape:
     if not isinstance(raw, list):
         raise FileFormatError(p, "must be a list of answers", key="answers")
     try:
-        answers = tuple(TapeAnswer.from_json(a) for a in raw)
+        answers = tuple(CassetteAnswer.from_json(a) for a in raw)
     except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as err:
         raise FileFormatError(p, f"a malformed answer ({type(err).__name__}: {err})", key="answers") from None
-    return Tape(str(data.get("namespace", "llm")), bool(data.get("keyed_by_tag", False)), requests, answers)
+    return Cassette(str(data.get("namespace", "llm")), bool(data.get("keyed_by_tag", False)), requests, answers)
 
 
-def write_tape(path: str | os.PathLike[str], tape: Tape) -> None:
+def write_cassette(path: str | os.PathLike[str], tape: Cassette) -> None:
     """Write atomically (a temporary file, then rename): a reader never sees half a cassette."""
-    from ada.io import atomic_write_bytes
+    from ada.io.files import atomic_write_bytes
 
     p = Path(path)
     data = tape.text().encode("utf-8")

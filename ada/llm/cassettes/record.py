@@ -1,4 +1,4 @@
-"""Record once: every answer the LLM seam gives, written to an ada cassette (:mod:`ada.llm.tape`).
+"""Record once: every answer the LLM seam gives, written to an ada cassette (:mod:`ada.llm.cassettes.format`).
 
 :class:`Recorder` is attached to an :class:`~ada.llm.LLM` (``make_llm(spec, record=PATH)``). The
 facade hands it each sample it answers — live or from the run's cache, so a resumed run still
@@ -24,7 +24,7 @@ from typing import Any, Callable, Iterable
 
 from ada.errors import ConfigError
 from ada.llm.secrets import known_secrets, scrub
-from ada.llm.tape import Tape, TapeAnswer, is_tape, read_tape, write_tape
+from ada.llm.cassettes.format import Cassette, CassetteAnswer, is_ada_cassette, read_cassette, write_cassette
 from ada.llm.types import ChatRequest, Provenance, SampleReply, request_key
 
 MODES = ("fresh", "append", "replace")
@@ -65,7 +65,7 @@ class Recorder:
         self.keyed_by_tag = keyed_by_tag
         self._secrets = known_secrets(*secrets)
         self._requests: dict[str, dict[str, Any]] = {}
-        self._answers: dict[tuple, TapeAnswer] = {}
+        self._answers: dict[tuple, CassetteAnswer] = {}
         self._lock = threading.Lock()
         self._clock = clock
         self._min_interval = min_interval_s
@@ -74,9 +74,9 @@ class Recorder:
             raise ConfigError(f"cannot record to {self.path}: it is a directory (give a file path, e.g. {self.path}/answers.json.gz)")
         if mode == "fresh" and self.path.exists():
             what = "a file"
-            if is_tape(self.path):
+            if is_ada_cassette(self.path):
                 try:
-                    what = f"a cassette of {len(read_tape(self.path).answers)} answers"
+                    what = f"a cassette of {len(read_cassette(self.path).answers)} answers"
                 except Exception:  # unreadable: still not ours to replace
                     what = "a damaged cassette"
             raise ConfigError(f"{self.path} exists ({what}); recording would replace it. Choose another path, delete "
@@ -85,9 +85,9 @@ class Recorder:
         self._dirty = mode in ("fresh", "replace")  # a new cassette is written even if nothing is recorded
         _check_writable(self.path)
         if mode == "append" and self.path.exists():
-            if not is_tape(self.path):
+            if not is_ada_cassette(self.path):
                 raise ConfigError(f"cannot append to {self.path}: it is not an ada cassette")
-            tape = read_tape(self.path)
+            tape = read_cassette(self.path)
             if (tape.namespace, tape.keyed_by_tag) != (namespace, keyed_by_tag):
                 raise ConfigError(
                     f"cannot append to {self.path}: it was recorded from another kind of backend "
@@ -108,7 +108,7 @@ class Recorder:
         """Record sample ``k`` of ``request`` (ignored if that sample is already recorded)."""
         rkey = request_key(request)
         p = reply.provenance
-        answer = TapeAnswer(
+        answer = CassetteAnswer(
             request_key=rkey, sample=int(k), tag=request.tag, text=self._scrub(reply.completion.text),
             finish_reason=reply.completion.finish_reason, usage=reply.usage,
             provenance=Provenance(p.backend, self._scrub(p.source), p.simulated),
@@ -125,9 +125,9 @@ class Recorder:
                 self._requests[rkey] = content
             self._dirty = True
 
-    def tape(self) -> Tape:
+    def tape(self) -> Cassette:
         with self._lock:
-            return Tape(self.namespace, self.keyed_by_tag, dict(self._requests), tuple(self._answers.values()))
+            return Cassette(self.namespace, self.keyed_by_tag, dict(self._requests), tuple(self._answers.values()))
 
     def flush(self, force: bool = False) -> bool:
         """Write the cassette if anything changed (and, unless ``force``, the last write is old enough)."""
@@ -139,7 +139,7 @@ class Recorder:
                 return False
             self._dirty = False
             self._last_write = now
-        write_tape(self.path, self.tape())
+        write_cassette(self.path, self.tape())
         return True
 
     def close(self) -> None:

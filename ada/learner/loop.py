@@ -15,23 +15,13 @@ from __future__ import annotations
 
 from typing import Callable, Sequence
 
-from ada.config import PUBLISHED_REPLAY, AdaConfig  # noqa: F401  (re-exported)
 from ada.core.env import Task
 from ada.envs.base import LearningEnvironment
+from ada.learner.config import AdaConfig
+from ada.learner.rounds import rounds
+from ada.learner.state import IterationReport, LearnerState, initial_state
 from ada.llm import LLM
-from ada.state import (  # noqa: F401  (re-exported: the learner's values)
-    Attempt,
-    Candidate,
-    IterationReport,
-    IterationSummary,
-    LearnerState,
-    SolvedTask,
-    TaskRecord,
-    base_name,
-    initial_state,
-)
-from ada.steps import (  # noqa: F401  (re-exported)
-    attempt_goal,
+from ada.steps import (
     decompose,
     decompose_requests,
     define_operators,
@@ -39,10 +29,8 @@ from ada.steps import (  # noqa: F401  (re-exported)
     new_operator_uses,
     operator_requests,
     propose_goals,
-    rng_for,
     score,
     solve,
-    supervised_tasks,
     unsolved,
 )
 
@@ -105,9 +93,7 @@ def learn(
 ) -> LearnerState:
     """Run iterations until ``config.iterations`` are done or every task is solved (``workers``: as
     in :func:`run_iteration`)."""
-    state = state if state is not None else initial_state(env)
-    while state.iteration < config.iterations and len(state.solved_ids) < len(tasks):
-        state, report = run_iteration(state, tasks, env, llm, config, on_event, workers)
-        if on_iteration is not None:
-            on_iteration(state, report)
-    return state
+    return rounds(lambda s: run_iteration(s, tasks, env, llm, config, on_event, workers),
+                  state if state is not None else initial_state(env), iterations=config.iterations,
+                  iteration=lambda s: s.iteration, finished=lambda s: len(s.solved_ids) >= len(tasks),
+                  on_round=on_iteration)

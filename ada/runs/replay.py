@@ -8,7 +8,7 @@ reproduces their setting rather than a different one:
   the Crafting run, which used the crafting-exists dataset);
 - their simulator: the Crafting run did not check the station type (``check_station=False``);
 - their sampling: one proposal per completion, 4 goal and 5 decomposition completions per task,
-  3 operator completions per name (``ada.loop.PUBLISHED_REPLAY``);
+  3 operator completions per name (``ada.learner.loop.PUBLISHED_REPLAY``);
 - their goal supervision: the tasks the run never asked goals for (train_0..2 in both runs) were
   the supervised ones; they are supervised here too;
 - answers missing at an iteration are taken from the nearest iteration that has them
@@ -18,12 +18,12 @@ reproduces their setting rather than a different one:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Sequence
 
 from ada.core.env import Task
 from ada.errors import ConfigError
-from ada.loop import PUBLISHED_REPLAY, AdaConfig
+from ada.learner.config import AdaConfig, PUBLISHED_REPLAY
 
 PUBLISHED_FOR_BENCHMARK = {"mining": "mining", "crafting": "crafting", "crafting-exists": "crafting",
                            "alfred": "alfred-dev", "alfred-223": "alfred-dev", "alfred-cot-250": "alfred-dev"}
@@ -137,7 +137,7 @@ def alfred_dev_supervised_ids(tasks: Sequence[Task], data_root=None) -> tuple[st
 def type_signature(op) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """(sorted type constants an operator requires, sorted type constants it produces), ignoring
     ``Hypothetical``: e.g. craft-iron-ingot -> ((Coal, Furnace, IronOre), (IronIngot,))."""
-    from ada.core.formula import Atom, Not, conjuncts
+    from ada.core.formula import Atom, conjuncts
 
     needs = sorted(a.args[1] for a in conjuncts(op.precondition)
                    if isinstance(a, Atom) and a.predicate == "object-of-type" and len(a.args) == 2

@@ -1,6 +1,6 @@
 """The base of ada's configuration tree: frozen, validated pydantic models with keyed errors.
 
-Every settings class (``ada.config.AdaConfig`` and what it holds — ``ScoringConfig``,
+Every settings class (``ada.learner.config.AdaConfig`` and what it holds — ``ScoringConfig``,
 ``PlanningBudget``, ``PolicyConfig`` — ``ada.baselines.BaselineConfig``, ``ada.experiments``'
 ``ExperimentConfig``) derives from :class:`Settings`: immutable and hashable, unknown keys
 rejected, each default defined once (on its field), and every invalid value reported as one
