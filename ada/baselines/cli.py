@@ -46,7 +46,6 @@ def run(
     language: Optional[Path] = typer.Option(None, "--language", help="With --domain: a TOML file of predicate templates for the task descriptions."),
 ) -> None:
     """Run one baseline on a benchmark's training tasks and print the solved counts per round."""
-    from ada.baselines.config import BaselineConfig
     from ada.baselines.run import baseline_name, run_baseline
     from ada.baselines.simulated import make_baseline_llm
     from ada.envs.registry import environment_for, load_tasks

@@ -568,15 +568,16 @@ def pick_concurrency(backend: "OpenAIBackend", default: int) -> tuple[int, str]:
     key = (backend.config.endpoint, backend.default_model)
     if key in _PICKED:  # one measurement per server and model in a process (an experiment's many cells)
         return _PICKED[key]
+    def failed(why: str) -> tuple[int, str]:
+        return default, f"LLM concurrency {default} (the default): measuring {where} failed ({why}); --llm-concurrency N chooses"
+
     try:
         report = measure_parallelism(backend, levels=AUTO_PROBE_LEVELS, max_tokens=16, stream_probe=False)
     except Exception as e:  # the measurement must never be what stops a run: the first real request reports
-        return default, f"LLM concurrency {default} (the default): measuring {where} failed ({type(e).__name__}: " \
-                        f"{backend._scrub(str(e))[:160]}); --llm-concurrency N chooses"
+        return failed(f"{type(e).__name__}: {backend._scrub(str(e))[:160]}")
     errors = [err for lv in report.levels for err in lv.errors]
     if errors:
-        return default, (f"LLM concurrency {default} (the default): measuring {where} failed ({errors[0]}); "
-                         f"--llm-concurrency N chooses")
+        return failed(str(errors[0]))
     _PICKED[key] = report.recommended, (
         f"LLM concurrency {report.recommended}: measured {where}, which answered {report.served_at_once} "
         f"request(s) at once (one alone {report.single_s:.2f} s; `ada llm check` shows the levels); "

@@ -191,8 +191,8 @@ def _covered(notes: Sequence[str]) -> str:
 @dataclass(frozen=True)
 class LLMOptions:
     """How the LLM is reached — never part of a run's results, so not stored in ``config.json``:
-    ``concurrency`` (requests in flight per batch; None: what a
-    real server is measured to answer at once, ``ada.llm.spec.measure_concurrency``, else 8), ``timeout`` (seconds per HTTP request),
+    ``concurrency`` (requests in flight per batch; None: what a real server is measured to answer at
+    once, ``ada.llm.spec.measure_concurrency``, else 8), ``timeout`` (seconds per HTTP request),
     ``record`` (write an ada cassette of every answer), ``record_mode`` (None: ``append`` on a resume,
     else ``fresh``, which refuses an existing file; ``ada.llm.cassettes.record``), ``endpoint`` (on a
     resume: the spec of the same model at another URL, ``ada.llm.spec.same_model_elsewhere``; the
