@@ -725,7 +725,9 @@ def whole_process_env(tmp: Path) -> dict[str, str]:
 def whole_call(cmd: list[str], cwd: Path, env: dict[str, str], timeout: float, memory_mb: int) -> dict:
     """Run ``cmd`` as one fresh process (its own session, ``RLIMIT_AS`` of ``memory_mb``, its process
     group killed ``timeout`` + 5 s after the start); wall clock from before the start to the exit,
-    CPU and peak RSS from ``os.wait4`` (the process and its waited-for children)."""
+    CPU and peak RSS from ``os.wait4`` (the process and its waited-for children). The peak RSS is
+    floored by this process's own RSS at the fork (Linux keeps the pre-exec high-water mark), so it is
+    recorded in the rows but not printed."""
     import signal
     import threading
 

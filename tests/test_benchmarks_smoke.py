@@ -96,6 +96,24 @@ def test_planners_quick_prints_checked_figures(shared_data):
         assert parts[-2:] == ["1.00", "1.00"]  # time and memory ratios of ada to itself
 
 
+def test_planners_whole_process_quick_solves_both_tasks(shared_data):
+    # benchmarks/planners.py --whole-process --quick: `python -m ada plan` as a fresh process per task
+    # (Mining and Crafting-exists train_0), beside each Powerlifted configuration when it is built
+    # (ada alone otherwise); every ada call must solve with a valid plan, and the figures be printed
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "planners.py"), "--whole-process", "--quick"],
+                         capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert out.returncode == 0, out.stderr[-3000:]
+    rows = [r for r in (line.split() for line in out.stdout.splitlines())
+            if r[:1] in (["mining"], ["crafting-exists"]) and any(re.fullmatch(r"\d+/\d+", x) for x in r[2:4])]
+    assert {r[0] for r in rows} == {"mining", "crafting-exists"}, out.stdout
+    for r in rows:
+        if "(ada" in r:  # Powerlifted not built: "SET - 1/1 (ada alone: wall median X s)"
+            assert r[2] == "1/1", " ".join(r)
+        else:  # "SET CONFIG 1/1 1/1 RATIO ..." (per-task best is two words)
+            ada = r[3] if r[1] == "per-task" else r[2]
+            assert ada == "1/1", " ".join(r)
+
+
 def test_growth_distractors_are_llm_style_variants_of_the_library():
     # benchmarks/planners.py --growth adds these to the ground truth (29 -> 99 -> 299 operators);
     # they must be distinct, well-formed operators over the same vocabulary, so that only size changes
