@@ -554,15 +554,19 @@ app.add_typer(cassettes_app, name="cassettes")
 def cassettes_record(
     benchmark: str = typer.Argument("mining"),
     source: str = typer.Option("generated", "--source"),
-    seed: int = typer.Option(0, "--seed"),
-    iterations: int = typer.Option(2, "--iterations"),
+    seed: Optional[int] = typer.Option(None, "--seed", help="The learner's seed (default: AdaConfig's, as ada learn)."),
+    iterations: Optional[int] = typer.Option(None, "--iterations", help="Iterations (default: AdaConfig's, as ada learn)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Cassette file (default: the project cassette, cassettes/BENCH-SOURCE-simulated.json.gz)."),
     keep_run: Optional[Path] = typer.Option(None, "--keep-run", help="Also keep the recorded run's directory here (a new directory), e.g. for benchmarks/learning_cost.py --run."),
 ) -> None:
     """Re-record the default run's cassette of BENCHMARK through the simulated model's local HTTP
     endpoint (a TEST DOUBLE, not an LLM)."""
+    from ada.learner.config import AdaConfig
     from ada.runs.cassettes import expected_path, record_cassette
 
+    defaults = AdaConfig()
+    seed = defaults.seed if seed is None else seed
+    iterations = defaults.iterations if iterations is None else iterations
     try:
         path = record_cassette(benchmark, source, seed=seed, iterations=iterations, path=out, keep_run=keep_run)
     except AdaError as e:
