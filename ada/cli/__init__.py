@@ -181,12 +181,14 @@ def _read(path: Path, what: str) -> str:
     return read_text(path, f"{what} file")
 
 
-_lazy("plan", __name__, "plan_cmd",
-      "Plan for DOMAIN and PROBLEM, validate the plan on the symbolic model and print it. The\n"
-      "domain is checked against itself (every action's predicates, arities, parameter types and\n"
-      "constants) and the problem against the domain (declared predicates, objects, types, arities)\n"
-      "first, whichever planner is asked; a problem naming another domain gets a warning (planners\n"
-      "ignore the name, and published datasets often disagree with their domain files).")
+_PLAN_HELP = (
+    "Plan for DOMAIN and PROBLEM, validate the plan on the symbolic model and print it. The\n"
+    "domain is checked against itself (every action's predicates, arities, parameter types and\n"
+    "constants) and the problem against the domain (declared predicates, objects, types, arities)\n"
+    "first, whichever planner is asked; a problem naming another domain gets a warning (planners\n"
+    "ignore the name, and published datasets often disagree with their domain files).")
+"""``ada plan``'s help: the stand-in's and the command's own (its docstring), written once."""
+_lazy("plan", __name__, "plan_cmd", _PLAN_HELP)
 
 
 def _plan_command():
@@ -204,11 +206,6 @@ def _plan_command():
         as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
         strict: bool = typer.Option(False, "--strict", help="First check DOMAIN and PROBLEM as standard PDDL with tarski and unified-planning (errors stop; warnings are printed)."),
     ) -> None:
-        """Plan for DOMAIN and PROBLEM, validate the plan on the symbolic model and print it. The
-        domain is checked against itself (every action's predicates, arities, parameter types and
-        constants) and the problem against the domain (declared predicates, objects, types, arities)
-        first, whichever planner is asked; a problem naming another domain gets a warning (planners
-        ignore the name, and published datasets often disagree with their domain files)."""
         from ada.pddl import parse_domain, parse_problem
         from ada.planning import make_planner, validate_plan
 
@@ -272,6 +269,7 @@ def _plan_command():
         if not result.solved or (report is not None and not report.valid):
             raise typer.Exit(1)
 
+    plan_cmd.__doc__ = _PLAN_HELP
     return plan_cmd
 
 
@@ -298,7 +296,8 @@ def _completion_defaults() -> str:
     return CompletionLimits().to_spec()
 
 
-_lazy("learn", __name__, "learn_cmd", "Learn an operator library for BENCHMARK from natural-language tasks (Ada).")
+_LEARN_HELP = "Learn an operator library for BENCHMARK from natural-language tasks (Ada)."
+_lazy("learn", __name__, "learn_cmd", _LEARN_HELP)
 
 
 def _learn_command():
@@ -338,7 +337,6 @@ def _learn_command():
         language: Optional[Path] = typer.Option(None, "--language", help="With --domain: a TOML file of predicate templates for the task descriptions."),
         distinct_parameters: Optional[bool] = typer.Option(None, "--distinct-parameters/--plain-parameters", help="With --domain: plan with pairwise different objects for an action's parameters, or with plain PDDL semantics (default: decided from the domain's own plans: plain when some problem is solved only with coinciding parameters)."),
     ) -> None:
-        """Learn an operator library for BENCHMARK from natural-language tasks (Ada)."""
         from ada.cli.learn import LearnRequest, run_learn
 
         asked = {k: v for k, v in dict(
@@ -354,11 +352,12 @@ def _learn_command():
         if code:
             raise typer.Exit(code)
 
+    learn_cmd.__doc__ = _LEARN_HELP
     return learn_cmd
 
 
-_lazy("evaluate", __name__, "evaluate_cmd",
-      "Solve BENCHMARK (or your --domain/--problems) with a fixed library and the tasks' true goals (no learning).")
+_EVALUATE_HELP = "Solve BENCHMARK (or your --domain/--problems) with a fixed library and the tasks' true goals (no learning)."
+_lazy("evaluate", __name__, "evaluate_cmd", _EVALUATE_HELP)
 
 
 def _evaluate_command():
@@ -391,7 +390,6 @@ def _evaluate_command():
         given: Optional[list[str]] = typer.Option(None, "--given", help="With --domain: an operator of the domain that is given (repeatable)."),
         language: Optional[Path] = typer.Option(None, "--language", help="With --domain: a TOML file of predicate templates."),
     ) -> None:
-        """Solve BENCHMARK (or your --domain/--problems) with a fixed library and the tasks' true goals (no learning)."""
         from ada.runs.learning import evaluate_library, load_libraries, load_runs
         from ada.learner.config import AdaConfig
 
@@ -447,6 +445,7 @@ def _evaluate_command():
                            f"safety net, so their outcome depends on this machine (neither solved nor unsolved): "
                            f"{', '.join(sorted(nonrep))}. Rerun them with --task ID (and a larger --safety-seconds).")
 
+    evaluate_cmd.__doc__ = _EVALUATE_HELP
     return evaluate_cmd
 
 
