@@ -118,7 +118,6 @@ def families() -> tuple[str, ...]:
 
 
 _spec = benchmark  # (inside the by-name helpers, ``benchmark`` is the name argument)
-known_benchmarks = names
 
 
 def family(benchmark: str) -> str:
@@ -189,6 +188,6 @@ def oracle_for(benchmark: str, tasks: Sequence[Task], check_station: bool = True
 
 __all__ = [
     "ALFRED_BENCHMARKS", "BUILTIN", "BenchmarkSpec", "ENTRY_POINT_GROUP", "MINECRAFT_BENCHMARKS", "benchmark",
-    "default_budget", "environment_for", "families", "family", "known_benchmarks", "load_tasks", "names",
+    "default_budget", "environment_for", "families", "family", "load_tasks", "names",
     "oracle_for", "register", "select_tasks", "split_suffix",
 ]

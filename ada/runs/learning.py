@@ -162,11 +162,10 @@ def spec_is_simulated(spec: str) -> bool:
     answers: ``learn_benchmark`` labels the run from the answers' provenance then.)"""
     if spec.startswith("simulated"):
         return True
-    if spec.startswith("cassette:"):
-        from ada.llm.cassettes.format import is_ada_cassette, read_cassette
+    if _is_ada_cassette_spec(spec):
+        from ada.llm.cassettes.format import read_cassette
 
-        path = spec[len("cassette:"):].split("?", 1)[0]
-        return is_ada_cassette(path) and read_cassette(path).simulated
+        return read_cassette(_cassette_path(spec)).simulated
     return False
 
 
@@ -229,7 +228,7 @@ def _make_llm(setup: LearnSetup, cache, options: LLMOptions, resume: bool, oracl
               on_event: Callable) -> LLM:
     kwargs = {}
     if setup.llm_spec.startswith("simulated") or (setup.llm_spec.startswith("cassette:")
-                                                  and not _is_tape_spec(setup.llm_spec)):
+                                                  and not _is_ada_cassette_spec(setup.llm_spec)):
         # the in-process test double (or a vcrpy cassette of it) answers from the oracle
         kwargs["oracle"] = oracle_for(
             setup.benchmark, setup.tasks, setup.check_station, store=oracle_store, planner=setup.planner,
@@ -253,10 +252,16 @@ def _make_llm(setup: LearnSetup, cache, options: LLMOptions, resume: bool, oracl
     return llm
 
 
-def _is_tape_spec(spec: str) -> bool:
+def _cassette_path(spec: str) -> str:
+    """The file of a ``cassette:PATH[?OPTIONS]`` spec."""
+    return spec[len("cassette:"):].split("?", 1)[0]
+
+
+def _is_ada_cassette_spec(spec: str) -> bool:
+    """Whether ``spec`` replays an ada cassette (not a vcrpy recording, not another backend)."""
     from ada.llm.cassettes.format import is_ada_cassette
 
-    return is_ada_cassette(spec[len("cassette:"):].split("?", 1)[0])
+    return spec.startswith("cassette:") and is_ada_cassette(_cassette_path(spec))
 
 
 def learn_benchmark(
