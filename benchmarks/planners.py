@@ -82,6 +82,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from _machine import load_average  # noqa: E402  (benchmarks/_machine.py, beside this script)
+
 MINECRAFT = ("mining", "crafting", "crafting-exists", "compositional")
 SETS = MINECRAFT + ("union", "alfred")
 PLANNERS = ("lifted", "fd", "pymimir", "pyperplan", "powerlifted")
@@ -699,14 +701,6 @@ def side_by_side(args, tmp: Path) -> int:
 
 
 # ----------------------------------------------------------------------------- whole process
-
-
-def load_average() -> str:
-    try:
-        one, five, fifteen = os.getloadavg()
-        return f"load average {one:.2f} {five:.2f} {fifteen:.2f} on {os.cpu_count()} CPUs"
-    except OSError:
-        return f"{os.cpu_count()} CPUs"
 
 
 def whole_process_env(tmp: Path) -> dict[str, str]:

@@ -42,19 +42,14 @@ import tempfile
 import time
 from pathlib import Path
 
+from _machine import load_average  # benchmarks/_machine.py, beside this script
+
 ROOT = Path(__file__).resolve().parents[1]
 ADA = [sys.executable, "-m", "ada"]
 TARGET_S = 0.5
 PLAN = "ada plan <Mining train_0> (lifted)"
 BYTECODE = {"cache": "cached (.pyc read and written)", "none": "none (every module compiled at every start)",
             "env": "as the environment has it"}
-
-
-def load() -> str:
-    try:
-        return "load average %.2f %.2f %.2f" % os.getloadavg() + f" on {os.cpu_count()} CPUs"
-    except OSError:
-        return f"{os.cpu_count()} CPUs"
 
 
 def commands(mining: Path) -> list[tuple[str, list[str]]]:
@@ -116,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
                 walls[label].append(dt)
 
     print(f"whole-process wall clock of `{' '.join(Path(x).name if i == 0 else x for i, x in enumerate(ADA))} ...`, "
-          f"{runs} interleaved round(s) after a warm-up; bytecode: {BYTECODE[a.bytecode]}; {load()}")
+          f"{runs} interleaved round(s) after a warm-up; bytecode: {BYTECODE[a.bytecode]}; {load_average()}")
     print(f"{'command':<40}{'runs':>6}{'median s':>10}{'min s':>8}")
     for label, ts in walls.items():
         print(f"{label:<40}{len(ts):>6}{statistics.median(ts):>10.3f}{min(ts):>8.3f}")
