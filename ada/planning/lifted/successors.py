@@ -13,6 +13,12 @@ import itertools
 from ada.planning.lifted.complement import is_complement
 from ada.planning.lifted.grounding import GroundTask, atom_builder
 
+MEMO_BINDINGS = 16
+"""Components with this many bindings or more keep their applicable bindings per projected state
+(the same lists, in the same order, as scanning: a speed-up only)."""
+MEMO_STATES = 4096
+"""Projected states a component keeps at most (then it starts afresh): bounds the memory of a long call."""
+
 # An action: (operator index, values per operator variable, add mask, delete mask)
 Action = tuple[int, tuple[str, ...], int, int]
 
@@ -23,9 +29,15 @@ class SuccessorGenerator:
         self.ops = []
         for oi, gop in enumerate(task.operators):
             s = gop.schema
-            comps = [
-                (comp.vars, list(zip(comp.masks, comp.values))) for comp in gop.components
-            ]
+            comps = []
+            for comp in gop.components:
+                binds = list(zip(comp.masks, comp.values))
+                union = 0
+                for m in comp.masks:
+                    union |= m
+                # a component with many bindings remembers its applicable bindings by the state's
+                # atoms it reads (``union``): neighbouring states mostly agree there
+                comps.append((comp.vars, binds, union, {} if len(binds) >= MEMO_BINDINGS else None))
             # components with the fewest bindings first: cheap early exit
             comps.sort(key=lambda c: len(c[1]))
             # the literals' and effects' atoms from an action's values, compiled (``atom_builder``:
@@ -47,8 +59,16 @@ class SuccessorGenerator:
         for oi, nvars, comps, free, neq, neg, add, delete in self.ops:
             choices = []
             ok = True
-            for vars_, binds in comps:
-                app = [vals for m, vals in binds if m & state == m]
+            for vars_, binds, union, memo in comps:
+                if memo is None:
+                    app = [vals for m, vals in binds if m & state == m]
+                else:
+                    key = state & union
+                    app = memo.get(key)
+                    if app is None:
+                        if len(memo) >= MEMO_STATES:
+                            memo.clear()
+                        app = memo[key] = [vals for m, vals in binds if m & key == m]
                 if not app:
                     ok = False
                     break

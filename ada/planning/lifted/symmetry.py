@@ -69,6 +69,7 @@ class Canonicalizer:
                 out.append((o, key))
             contrib.append(tuple(out))
         self.contrib = contrib
+        self.with_members = sum(1 << i for i, c in enumerate(contrib) if c)  # the atoms naming a class member
         self.atoms = gtask.atoms
         self.atom_id = gtask.atom_id
         self.memo: dict[int, int] = {}  # a search generates the same child again and again
@@ -87,14 +88,12 @@ class Canonicalizer:
         contrib = self.contrib
         sig: dict[str, list[tuple[str, ...]]] = {o: [] for o in self.members}
         touched: list[int] = []
-        bits = bin(state)[:1:-1]
+        bits = bin(state & self.with_members)[:1:-1]  # only these atoms contribute
         i = bits.find("1")
         while i >= 0:
-            c = contrib[i]
-            if c:
-                touched.append(i)
-                for o, key in c:
-                    sig[o].append(key)
+            touched.append(i)
+            for o, key in contrib[i]:
+                sig[o].append(key)
             i = bits.find("1", i + 1)
         mapping: dict[str, str] = {}
         for cls in self.classes:
