@@ -92,3 +92,38 @@ def test_compare_finds_two_runs_identical_and_names_a_changed_file(tmp_path):
     assert r.exit_code == 1 and "DIFFERENT: run/library.pddl" in r.output
     r = runner.invoke(_app(), ["experiment", "compare", str(tmp_path / "a"), str(tmp_path / "missing")])
     assert r.exit_code == 2
+
+
+def test_compare_by_id_pairs_cells_across_code_versions_and_ignores_only_the_key(tmp_path):
+    import json
+    import shutil
+
+    from ada.experiments.store import MANIFEST, ExperimentDir
+
+    cfg = tmp_path / "one.toml"
+    cfg.write_text(ONE)
+    runner = CliRunner()
+    r = runner.invoke(_app(), ["experiment", "run", str(cfg), "--out", str(tmp_path / "a"), "--engine", "sequential"])
+    assert r.exit_code == 0, r.output
+    shutil.copytree(tmp_path / "a", tmp_path / "b")
+    # b as if computed at another code version: another cache key, in the manifest, the folder and result.json
+    store = ExperimentDir(tmp_path / "b")
+    manifest = json.loads((tmp_path / "b" / MANIFEST).read_text())
+    (cell,) = manifest["cells"]
+    old_key, new_key = cell["key"], "f" * 64
+    old_dir = store.cell_dir(cell["id"], old_key)
+    cell["key"] = new_key
+    (tmp_path / "b" / MANIFEST).write_text(json.dumps(manifest))
+    new_dir = store.cell_dir(cell["id"], new_key)
+    old_dir.rename(new_dir)
+    result = json.loads((new_dir / "result.json").read_text())
+    result["key"] = new_key
+    (new_dir / "result.json").write_text(json.dumps(result, indent=1))
+    r = runner.invoke(_app(), ["experiment", "compare", str(tmp_path / "a"), str(tmp_path / "b")])
+    assert r.exit_code == 0 and "0 cell(s) identical, 0 different, 1 in only one" in r.output and "--by-id" in r.output
+    r = runner.invoke(_app(), ["experiment", "compare", str(tmp_path / "a"), str(tmp_path / "b"), "--by-id"])
+    assert r.exit_code == 0 and "1 cell(s) identical, 0 different" in r.output, r.output
+    result["solved"] = result["solved"] + 1  # a result that moved is still found
+    (new_dir / "result.json").write_text(json.dumps(result, indent=1))
+    r = runner.invoke(_app(), ["experiment", "compare", str(tmp_path / "a"), str(tmp_path / "b"), "--by-id"])
+    assert r.exit_code == 1 and "DIFFERENT: result.json" in r.output

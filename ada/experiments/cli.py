@@ -172,6 +172,9 @@ def check_report_command(
 def compare_command(
     a: Path = typer.Argument(..., help="Experiment directory (written by `ada experiment run`)."),
     b: Path = typer.Argument(..., help="Another experiment directory of the same experiment."),
+    by_id: bool = typer.Option(False, "--by-id", help="Pair cells by id alone, so runs at two code versions "
+                               "compare (a regeneration against a copy of the previous one): the cache key, "
+                               "which holds the code version, is left out of result.json."),
 ) -> None:
     """Compare the finished cells two experiment directories share (same id and cache key): their
     result.json and every file of their run directories, byte for byte. Wall time is not part of a
@@ -181,29 +184,42 @@ def compare_command(
 
     try:
         da, db = ExperimentDir(a), ExperimentDir(b)
-        ca = {(c["id"], c["key"]) for c in da.manifest()["cells"]}
-        cb = {(c["id"], c["key"]) for c in db.manifest()["cells"]}
+        ka = {c["id"]: c["key"] for c in da.manifest()["cells"]}
+        kb = {c["id"]: c["key"] for c in db.manifest()["cells"]}
     except AdaError as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from None
+    shared = sorted(i for i in ka.keys() & kb.keys() if by_id or ka[i] == kb[i])
     differ = same = 0
-    for cid, key in sorted(ca & cb):
-        xa, xb = da.cell_dir(cid, key), db.cell_dir(cid, key)
+    for cid in shared:
+        xa, xb = da.cell_dir(cid, ka[cid]), db.cell_dir(cid, kb[cid])
         if not (xa / RESULT).exists() or not (xb / RESULT).exists():
             typer.echo(f"{cid:42s} not finished in both")
             continue
-        fa = file_tree(xa)
-        bad = differing_files(fa, file_tree(xb))
+        fa, fb = file_tree(xa), file_tree(xb)
+        if by_id:
+            fa[RESULT], fb[RESULT] = _without_key(fa[RESULT]), _without_key(fb[RESULT])
+        bad = differing_files(fa, fb)
         if bad:
             differ += 1
             typer.echo(f"{cid:42s} DIFFERENT: {', '.join(bad[:8])}{' ...' if len(bad) > 8 else ''}")
         else:
             same += 1
             typer.echo(f"{cid:42s} identical ({len(fa)} files)")
-    only = len(ca ^ cb)
-    typer.echo(f"{same} cell(s) identical, {differ} different, {only} in only one of the two")
+    only = len(ka.keys() | kb.keys()) - len(shared)
+    typer.echo(f"{same} cell(s) identical, {differ} different, {only} in only one of the two"
+               + ("" if by_id else " (or at another cache key: --by-id pairs by id)"))
     if differ:
         raise typer.Exit(1)
+
+
+def _without_key(result: bytes) -> bytes:
+    """A cell's result.json without its cache key (``--by-id``): the rest, canonically dumped."""
+    import json
+
+    data = json.loads(result)
+    data.pop("key", None)
+    return json.dumps(data, sort_keys=True).encode()
 
 
 @experiment_app.command("cells")
