@@ -28,7 +28,7 @@ if TYPE_CHECKING:  # the types named in the signatures, imported only for checke
 PathLike = str | os.PathLike
 
 
-def learn(benchmark: str, out: PathLike, *, llm: str | None = None, iterations: int = 2, seed: int = 0,
+def learn(benchmark: str, out: PathLike, *, llm: str | None = None, iterations: int | None = None, seed: int = 0,
           resume: bool = False, workers: int | None = None, **options) -> tuple["LearnerState", "LearnSetup"]:
     """Run (or ``resume``) Ada on ``benchmark``'s training tasks, writing the run directory ``out``
     (``ada learn``). ``llm``: a spec (``published``, ``simulated[:SEED]``, ``openai:MODEL@URL``,
@@ -42,8 +42,10 @@ def learn(benchmark: str, out: PathLike, *, llm: str | None = None, iterations: 
 
     if resume:
         return learn_benchmark(benchmark, out, resume=True, workers=workers, **options)
-    # the command's defaults (e.g. the generated task set the project cassettes answer)
-    settings = new_run_setup({"llm": llm, "iterations": iterations, "seed": seed, **options})
+    # the command's defaults (e.g. the generated task set the project cassettes answer; iterations
+    # None: AdaConfig's)
+    asked = {"llm": llm, "seed": seed, **options} | ({} if iterations is None else {"iterations": iterations})
+    settings = new_run_setup(asked)
     return learn_benchmark(benchmark, out, workers=workers, **settings)
 
 

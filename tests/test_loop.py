@@ -182,3 +182,20 @@ def test_learning_budget_option_reaches_the_config():
     assert resolve_setup("mining", llm="simulated", limit=2, learning_budget=1000).config.learning_budget == 1000
     with pytest.raises(ConfigError, match="at least 1"):
         resolve_setup("mining", llm="simulated", limit=2, learning_budget=0)
+
+
+def test_iterations_not_given_keep_the_configs_own():
+    from ada.api import learn as api_learn
+    from ada.runs.learning import resolve_setup
+    import inspect
+
+    assert resolve_setup("mining", llm="simulated", limit=2).config.iterations == AdaConfig().iterations
+    assert resolve_setup("mining", llm="simulated", limit=2, config=AdaConfig(iterations=3)).config.iterations == 3
+    assert resolve_setup("mining", llm="simulated", limit=2, config=AdaConfig(iterations=3),
+                         iterations=1).config.iterations == 1
+    # the entry points leave the default to AdaConfig instead of writing it again
+    from ada.baselines.measure import measure_published, measure_simulated
+    from ada.runs.cassettes import record_cassette
+
+    for f in (api_learn, resolve_setup, record_cassette, measure_published, measure_simulated):
+        assert inspect.signature(f).parameters["iterations"].default is None, f.__qualname__

@@ -25,7 +25,7 @@ from ada.baselines.run import PAPER_RESULTS, baseline_name, run_baseline
 PAPER_KEY = {"mining": "mining", "crafting-exists": "crafting", "crafting": "crafting", "compositional": "compositional"}
 
 
-def measure_published(bench: str, *, use_policy: bool = True, iterations: int = 2, limit: int | None = None,
+def measure_published(bench: str, *, use_policy: bool = True, iterations: int | None = None, limit: int | None = None,
                       budget: int | None = None, check_station: bool | None = None) -> dict:
     from ada.envs.registry import environment_for, load_tasks
     from ada.llm import make_llm
@@ -36,7 +36,8 @@ def measure_published(bench: str, *, use_policy: bool = True, iterations: int = 
     rs = replay_setting(bench, tasks, check_station=check_station)
     env = environment_for(bench, check_station=rs.check_station)
     llm = make_llm(rs.llm_spec)
-    config = BaselineConfig.from_ada(rs.config, iterations=iterations, use_policy=use_policy, budget=budget)
+    rounds = {} if iterations is None else {"iterations": iterations}  # None: the replay's own
+    config = BaselineConfig.from_ada(rs.config, use_policy=use_policy, budget=budget, **rounds)
     run_tasks = tasks[:limit] if limit else tasks
     t0 = time.perf_counter()
     result = run_baseline("lowlevel-only", run_tasks, env, llm, config)
@@ -50,7 +51,7 @@ def measure_published(bench: str, *, use_policy: bool = True, iterations: int = 
 
 
 def measure_simulated(name: str, bench: str, *, seed: int = 0, limit: int | None = None,
-                      iterations: int = 2) -> dict:
+                      iterations: int | None = None) -> dict:
     from ada.baselines.simulated import simulated_llm
     from ada.envs.registry import environment_for, load_tasks
     from ada.steps import supervised_tasks
@@ -61,7 +62,7 @@ def measure_simulated(name: str, bench: str, *, seed: int = 0, limit: int | None
     station = PUBLISHED_CHECK_STATION.get(PUBLISHED_FOR_BENCHMARK.get(bench, ""), True)
     env = environment_for(bench, check_station=station)
     llm = simulated_llm(run_tasks, seed=seed, check_station=station)
-    config = BaselineConfig(iterations=iterations, seed=seed)
+    config = BaselineConfig(seed=seed, **({} if iterations is None else {"iterations": iterations}))
     supervised = {t.id for t in supervised_tasks(run_tasks, config)} if name == "lowlevel-only" else set()
     t0 = time.perf_counter()
     result = run_baseline(name, run_tasks, env, llm, config)
@@ -95,7 +96,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-policy", action="store_true", help="plain BFS (no learned low-level policy)")
     ap.add_argument("--check-station", choices=("yes", "no"), default=None,
                     help="override the replay setting's station check (crafting: no)")
-    ap.add_argument("--iterations", type=int, default=2)
+    ap.add_argument("--iterations", type=int, default=None, help="rounds (default: the configuration's)")
     ap.add_argument("--budget", type=int, action="append", help="node budget(s) of the low-level search")
     ap.add_argument("--limit", type=int, default=None)
     ap.add_argument("--json", action="store_true")

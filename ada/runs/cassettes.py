@@ -23,6 +23,8 @@ from typing import Any
 
 from ada.runs.learning import LLMOptions, default_cassette, learn_benchmark, resolve_setup
 from ada.envs.registry import oracle_for
+from ada.learner.config import AdaConfig
+from ada.llm.client import DEFAULT_CONCURRENCY
 
 SHIPPED = ("mining", "crafting", "crafting-exists", "compositional")
 """Benchmarks with a cassette in ``cassettes/`` (generated tasks: nothing derived from ../shared)."""
@@ -77,10 +79,12 @@ def outcome_mismatch(benchmark: str, expected: dict[str, Any], got: dict[str, An
 
 
 def record_cassette(benchmark: str = "mining", source: str = "generated", *, seed: int = 0,
-                    iterations: int = 2, path: Path | None = None, concurrency: int = 8,
+                    iterations: int | None = None, path: Path | None = None,
+                    concurrency: int = DEFAULT_CONCURRENCY,
                     keep_run: Path | None = None) -> Path:
     """Run the default ``ada learn`` against the simulated model's HTTP endpoint, recording every
-    answer into ``path`` (default: the project cassette) and the run's outcome beside it;
+    answer into ``path`` (default: the project cassette) and the run's outcome beside it
+    (``iterations`` None: ``AdaConfig``'s default, as ``ada learn``);
     ``keep_run``: also keep the recorded run's directory there (it must not exist)."""
     if keep_run is not None and Path(keep_run).exists():
         from ada.errors import ConfigError
@@ -89,6 +93,8 @@ def record_cassette(benchmark: str = "mining", source: str = "generated", *, see
     from ada.llm import SimulatedBackend, SimulatedServer
 
     path = Path(path or default_cassette(benchmark, source))
+    if iterations is None:
+        iterations = AdaConfig().iterations
     setup = resolve_setup(benchmark, llm="simulated", source=source, seed=seed, iterations=iterations)
     backend = SimulatedBackend(oracle_for(setup.benchmark, setup.tasks, setup.check_station), seed=seed)
     with SimulatedServer(backend) as srv, tempfile.TemporaryDirectory() as tmp:

@@ -73,7 +73,7 @@ def _env_kwargs(check_station: bool, planner: str | None, data_root) -> dict:
 
 def resolve_setup(
     benchmark: str, *, llm: str | None = None, source: str = "reference", seed: int = 0,
-    iterations: int = 2, check_station: bool | None = None, planner: str | None = None,
+    iterations: int | None = None, check_station: bool | None = None, planner: str | None = None,
     data_root: str | os.PathLike | None = None, config: AdaConfig | None = None, limit: int | None = None,
     strict_replay: bool = False, learning_budget: int | None = None, learning_execution: str | None = None,
     max_evaluations: int | None = None,
@@ -108,7 +108,9 @@ def resolve_setup(
                                      decide=decide_semantics).name
     elif distinct_parameters is not None:
         raise ConfigError("--distinct-parameters/--plain-parameters go with --domain DOMAIN.pddl (your own PDDL world)")
-    base = (config if config is not None else AdaConfig()).updated(iterations=iterations, seed=seed)
+    base = (config if config is not None else AdaConfig()).updated(seed=seed)
+    if iterations is not None:  # None: the given config's (or AdaConfig's default)
+        base = base.updated(iterations=iterations)
     # the benchmark's own work budget (ALFRED's) unless a configuration is given; the limits set win
     planning = default_budget(benchmark) if config is None else base.planning
     base = base.updated(planning=planning.with_limits(max_evaluations=max_evaluations, max_grounding=max_grounding,
