@@ -6,34 +6,33 @@ or a Dask cluster, and the Table 1 report. See docs/experiments.md.
     write_report(outcome.path, "docs/table1.md")
 """
 
-from ada.experiments.cells import CellSpec, cell_key, cell_keys, expand_cells, llm_kind
-from ada.experiments.config import (
-    BENCHMARKS,
-    SYSTEMS,
-    CellOverride,
-    ExperimentConfig,
-    ExperimentConfigError,
-    load_config,
-    parse_config,
-    parse_config_text,
-)
-from ada.experiments.engines import make_engine
-from ada.experiments.execute import execute_cell, run_cell
-from ada.experiments.results import CellResult, IterationPoint
-from ada.experiments.runner import ExperimentOutcome, default_out, run_experiment
-from ada.experiments.store import ExperimentDir
-from ada.experiments.version import code_version
-
-_LAZY = {"write_report": "ada.experiments.report", "build_report": "ada.experiments.report",
-         "aggregate": "ada.experiments.report", "PAPER_TABLE1": "ada.experiments.paper"}
+# Every name is imported on first use: `ada experiment --help` (whose package this is) then pays
+# for none of them, and the report pulls in matplotlib only when used.
+_LAZY = {
+    **dict.fromkeys(("CellSpec", "cell_key", "cell_keys", "expand_cells", "llm_kind"), "ada.experiments.cells"),
+    **dict.fromkeys(("BENCHMARKS", "SYSTEMS", "CellOverride", "ExperimentConfig", "ExperimentConfigError",
+                     "load_config", "parse_config", "parse_config_text"), "ada.experiments.config"),
+    "make_engine": "ada.experiments.engines",
+    **dict.fromkeys(("execute_cell", "run_cell"), "ada.experiments.execute"),
+    **dict.fromkeys(("CellResult", "IterationPoint"), "ada.experiments.results"),
+    **dict.fromkeys(("ExperimentOutcome", "default_out", "run_experiment"), "ada.experiments.runner"),
+    "ExperimentDir": "ada.experiments.store",
+    "code_version": "ada.experiments.version",
+    **dict.fromkeys(("write_report", "build_report", "aggregate"), "ada.experiments.report"),
+    "PAPER_TABLE1": "ada.experiments.paper",
+}
 
 
-def __getattr__(name: str):  # the report pulls in matplotlib only when used
+def __getattr__(name: str):
     if name in _LAZY:
         import importlib
 
         return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'ada.experiments' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
 
 
 __all__ = [

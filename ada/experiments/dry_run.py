@@ -17,13 +17,15 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 from ada.errors import ConfigError
-from ada.experiments.cells import CellSpec
-from ada.experiments.estimate import CellEstimate, RecordedRun, estimate_cells
 from ada.llm.accounting import Price, price_for
 from ada.llm.types import Usage
+
+if TYPE_CHECKING:  # annotations only: `ada experiment --help` reads this module's defaults
+    from ada.experiments.cells import CellSpec
+    from ada.experiments.estimate import CellEstimate, RecordedRun
 
 DEFAULT_LATENCY_SECONDS = 3.0
 """The assumed wall seconds per LLM request when none is given: a hosted chat model answering a
@@ -152,6 +154,8 @@ def plan_dry_run(name: str, spec: str, cells: Sequence[CellSpec], out: Path, rec
     pricing = {c.llm: pricing_for(c.llm, prices) for c in cells}
     live = [llm for llm, p in pricing.items() if p.billed]
     conc, conc_from = concurrency_for(live[0] if len(live) == 1 else "simulated", concurrency)
+    from ada.experiments.estimate import estimate_cells
+
     return DryRun(name, spec, out, estimate_cells(cells, recorded), pricing, conc, conc_from, latency, workers,
                   tuple(r.describe() for r in recorded))
 
