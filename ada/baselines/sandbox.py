@@ -75,7 +75,6 @@ from ada.baselines.sandbox_child import MAX_DEPTH
 from ada.core.problem import PlanStep
 from ada.core.work import NON_REPRODUCIBLE
 from ada.core.settings import Settings
-from ada.errors import ConfigError
 from ada.prompts.baseline_code import SkillSource
 
 STATIC_KINDS = ("forbidden-import", "forbidden-call", "forbidden-name", "forbidden-attribute",

@@ -20,7 +20,6 @@ from __future__ import annotations
 import os
 import socket
 import time
-from dataclasses import replace
 from pathlib import Path
 from typing import Mapping
 

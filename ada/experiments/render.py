@@ -8,7 +8,7 @@ from __future__ import annotations
 import html
 import re
 from dataclasses import dataclass, field
-from typing import Sequence, Union
+from typing import Union
 
 
 @dataclass(frozen=True)

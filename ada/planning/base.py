@@ -12,7 +12,7 @@ non-reproducible (``PlanStatus.TIMEOUT``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum
 from typing import Protocol
 

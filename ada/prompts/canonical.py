@@ -16,7 +16,7 @@ import itertools
 import math
 from typing import Iterator
 
-from ada.core import And, Atom, Exists, Forall, Formula, Literal, Not, Operator, Or, Param, is_variable
+from ada.core import And, Atom, Exists, Forall, Formula, Not, Operator, Or, Param, is_variable
 
 MAX_TIE_ORDERS = 720
 

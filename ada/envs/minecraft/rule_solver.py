@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ada.core import And, Atom, Exists, Formula, PlanStep, conjuncts, is_variable
+from ada.core import Atom, Exists, Formula, PlanStep, conjuncts, is_variable
 from ada.core.env import Task
 from ada.envs.minecraft.reference_plans import execute_reference_plan, step_to_primitive
 from ada.envs.minecraft.rules import (

@@ -20,7 +20,6 @@ from __future__ import annotations
 import os
 import re
 from dataclasses import dataclass
-from pathlib import Path
 
 from ada.core import And, Atom, Exists, Forall, Formula, Not, Or, Param, Problem
 from ada.core.env import Task

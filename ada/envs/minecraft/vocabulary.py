@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 from functools import lru_cache
-from pathlib import Path
 
 from ada.core import Param, Predicate, TypeDecl, Vocabulary
 from ada.errors import DataNotFound
