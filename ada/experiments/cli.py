@@ -214,12 +214,15 @@ def compare_command(
 
 
 def _without_key(result: bytes) -> bytes:
-    """A cell's result.json without its cache key (``--by-id``): the rest, canonically dumped."""
+    """A cell's result.json without its cache key (``--by-id``): the rest, canonically dumped, with
+    the keys' short forms in cell paths (``cells/ID-KEY12/run/library.pddl``, its own or a
+    dependency's) written as ``KEY``."""
     import json
+    import re
 
     data = json.loads(result)
     data.pop("key", None)
-    return json.dumps(data, sort_keys=True).encode()
+    return re.sub(r"(cells/[^/\"]+)-[0-9a-f]{12}/", r"\1-KEY/", json.dumps(data, sort_keys=True)).encode()
 
 
 @experiment_app.command("cells")
