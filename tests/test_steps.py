@@ -184,6 +184,28 @@ def test_plan_retries_without_a_failing_candidate_and_execute_judges_the_hidden_
         check_replay(TASKS[0], forged, e)
 
 
+def test_a_given_operator_keeps_its_place_but_its_failed_ground_step_is_planned_around():
+    # go-to ignores doors: from c0 the step to c5 crosses the locked d1, and 10 low-level nodes cannot
+    # fetch the key and unlock it; the retry forbids that one step, keeps go-to, and plans around it
+    world = corridor(6, 0, keys={"k1": 1}, doors={"d1": 2}, opens={"k1": "d1"})
+    e = LearningEnvironment(
+        name="corridor", vocabulary=VOCABULARY, initial_library=LIBRARY,
+        static_predicates=frozenset({"adjacent", "door-between", "opens"}), state_spec=MINECRAFT_STATE,
+        make_simulator=lambda task: world, make_planner=lambda b: DistinctParametersPlanner(LiftedPlanner(budget=b)),
+        low_level_budget=50, max_arity=4)
+    t = Task("t", "walk to c5", world.problem(parse_formula("(agent-at c5)"), name="t"))
+    gp, _ = plan(t, t.problem.goal, LIBRARY, e, e.planner(), initial_state(e).policy,
+                 CONFIG.updated(operator_retries=6), budget=10)
+    first, second = gp.attempts[0], gp.attempts[1]
+    assert first.failure == "subgoal-failed" and first.plan == ("(go-to c0 c5)",)
+    assert second.excluded == ("(go-to c0 c5)",) and "(go-to c0 c5)" not in second.plan
+    assert gp.result.success and execute(t, gp).success and check_replay(t, gp, e).success
+    # with no retries the first failure is final, as before
+    gp0, _ = plan(t, t.problem.goal, LIBRARY, e, e.planner(), initial_state(e).policy,
+                  CONFIG.updated(operator_retries=0), budget=10)
+    assert len(gp0.attempts) == 1 and not gp0.result.success
+
+
 def test_the_one_run_and_a_replay_agree_on_every_task_and_goal():
     e = env()
     lib = INITIAL.with_operators([parse_operator(PICK).renamed("pick-up_1")])

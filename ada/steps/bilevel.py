@@ -49,6 +49,7 @@ from ada.lowlevel.search import DEFAULT_BUDGET, FailureReason, SearchMethod, Sea
 from ada.lowlevel.subgoal import as_subgoal, subgoal_holds
 from ada.lowlevel.subgoal import Subgoal
 from ada.planning.base import PlanResult, PlanStatus, Planner
+from ada.planning.forbidden import forbid_steps
 
 
 class TaskFailure(str, Enum):
@@ -185,12 +186,14 @@ def solve_task(
     max_replans: int = 2,
     config: PolicyConfig = DEFAULT_CONFIG,
     direct: Callable[[Operator, tuple[str, ...]], PlanStep] | None = None,
+    forbidden: tuple[PlanStep, ...] = (),
 ) -> tuple[TaskResult, Policy]:
     """Plan over the library for ``goal`` (default: the hidden goal), refine and execute each step,
     and check the hidden goal. Returns (result, new policy). ``timeout``: the safety net of each
     planner call in seconds (None: the planner's default). ``direct``: *direct execution* — each
     step runs only the primitive action it names (``direct(operator, args)``; ``SimulatorError``:
-    it names none) and is achieved iff its effects then hold; no search, no learned policy."""
+    it names none) and is achieved iff its effects then hold; no search, no learned policy.
+    ``forbidden``: ground steps the planner may not use (``ada.planning.forbidden``)."""
     t_start = time.perf_counter()
     problem = task.problem if isinstance(task, Task) else task
     task_id = task.id if isinstance(task, Task) else problem.name
@@ -227,8 +230,9 @@ def solve_task(
     while True:
         pinit = simulator.abstract(state) if (init == "simulator" or plan_index > 0) else problem.init
         hl_problem = Problem(problem.name, dom.name, problem.objects, frozenset(pinit), planning_goal)
+        plan_dom, hl_problem = forbid_steps(dom, hl_problem, forbidden)
         t0 = time.perf_counter()
-        pr = planner.plan(dom, hl_problem, timeout)
+        pr = planner.plan(plan_dom, hl_problem, timeout)
         t_plan += time.perf_counter() - t0
         plan_results.append(pr)
         if pr.non_reproducible:

@@ -7,7 +7,12 @@ within the node budget) — or, while learning Mini Minecraft and the PDDL world
 execution*: only the one primitive action the step names, bound as the step binds it. When a step
 of a learned or candidate operator misses its subgoal, the goal is planned again without that
 operator, at most ``operator_retries`` times (the authors' planner likewise tried subsets of the
-operators). Every attempt is recorded; its (operator, achieved?) outcomes are what scoring counts.
+operators). A failed step of a *given* operator (the environment's initial library) keeps the
+operator but forbids that ground step (``ada.planning.forbidden``), within the same retries: the
+operator is right in general and its precondition missed the case the simulator refused (ALFRED's
+``PutObjectInReceptacle`` asks for no opened receptacle). Every attempt is recorded
+(``Attempt.excluded``: the operators left out, and the ground steps forbidden as ``(op args…)``);
+its (operator, achieved?) outcomes are what scoring counts.
 
 Outcomes are decided by counted work (the planner's budget, the node budget, the retries); a planner
 call that hits the wall-clock safety net ends the goal as non-reproducible (``ada.core.work``).
@@ -70,17 +75,23 @@ def plan(task: Task, goal: Formula, library: Library, env: LearningEnvironment, 
     excluded: list[str] = []
     attempts: list[Attempt] = []
     lib = library
+    forbidden: list[PlanStep] = []  # given operators' ground steps that failed
     for _ in range(config.operator_retries + 1):
         result, policy = solve_task(task, lib, env.simulator(task), planner, goal=goal, budget=budget, policy=policy,
-                                    timeout=config.planning.safety_seconds, vocabulary=env.vocabulary, direct=direct)
+                                    timeout=config.planning.safety_seconds, vocabulary=env.vocabulary, direct=direct,
+                                    forbidden=tuple(forbidden))
         attempts.append(attempt_record(result, tuple(excluded)))
         if result.success or result.failed_step is None or not result.steps:
             break
-        failed = result.steps[-1].operator
-        if failed in env.initial_library or result.failure is not TaskFailure.SUBGOAL_FAILED:
+        if result.failure is not TaskFailure.SUBGOAL_FAILED:
             break
-        excluded.append(failed)
-        lib = lib.without([failed])
+        step = result.steps[-1]
+        if step.operator in env.initial_library:
+            forbidden.append(PlanStep(step.operator, step.args))
+            excluded.append(forbidden[-1].to_pddl())
+        else:
+            excluded.append(step.operator)
+            lib = lib.without([step.operator])
     return GoalPlan(goal, tuple(attempts), result), policy
 
 
