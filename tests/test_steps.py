@@ -110,8 +110,6 @@ def test_define_operators_repairs_dedups_names_and_records_rejections():
 
 
 def test_goal_requests_skip_supervised_tasks_and_goals_are_repaired():
-    from dataclasses import replace
-
     state = initial_state(env())
     cfg = CONFIG.updated(supervised_ids=("t1",))
     reqs = goal_requests(TASKS, TASKS, state, env(), cfg, "m")
