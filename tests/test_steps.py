@@ -202,6 +202,12 @@ def test_a_given_operator_keeps_its_place_but_its_failed_ground_step_is_planned_
     gp0, _ = plan(t, t.problem.goal, LIBRARY, e, e.planner(), initial_state(e).policy,
                   CONFIG.updated(operator_retries=0), budget=10)
     assert len(gp0.attempts) == 1 and not gp0.result.success
+    # the published replays' rule (the authors'): a given operator's failure ends the goal
+    from ada.learner.config import PUBLISHED_REPLAY
+
+    gpa, _ = plan(t, t.problem.goal, LIBRARY, e, e.planner(), initial_state(e).policy,
+                  CONFIG.updated(operator_retries=6, **PUBLISHED_REPLAY), budget=10)
+    assert len(gpa.attempts) == 1 and not gpa.result.success
 
 
 def test_the_one_run_and_a_replay_agree_on_every_task_and_goal():

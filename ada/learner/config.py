@@ -145,6 +145,12 @@ class AdaConfig(SamplingConfig):
     (a coal-less recipe, then one at the wrong station) may have to fail before the right one is
     tried: with 2 retries the published Crafting replay never used its coal-ful iron-ingot
     definition and stopped at 95 solved tasks, with 6 it does (docs/reproduction.md)."""
+    plan_around_given: bool = True
+    """After a step of a *given* operator (the environment's initial library) missed its subgoal,
+    plan the same goal again with that ground step forbidden, within ``operator_retries``
+    (``ada.steps.goal_planning``). False: such a failure ends the goal's attempts — the authors'
+    rule, which the replays of their published runs keep (``PUBLISHED_REPLAY``) so that those
+    cells reproduce the authors' runs."""
     learning_execution: Literal["direct", "search"] | None = None
     """How steps are executed while learning (the executions that score candidates); None: the
     environment's (``LearningEnvironment.learning_execution``: Mini Minecraft and the PDDL worlds
@@ -173,10 +179,11 @@ class AdaConfig(SamplingConfig):
             raise settings_error(e, prefix="ada", source=source) from None
 
 
-PUBLISHED_REPLAY = dict(goal_completions=4, operator_completions=3, n_plan_samples=5)
+PUBLISHED_REPLAY = dict(goal_completions=4, operator_completions=3, n_plan_samples=5, plan_around_given=False)
 # (operator_completions: the published files hold one definition per completion, 3 per name)
 """Overrides for replaying the authors' published runs (their files hold 4 goal completions,
-up to 5 decompositions and 3 operator completions per key, one proposal each)."""
+up to 5 decompositions and 3 operator completions per key, one proposal each), and the authors'
+retry rule: a given operator's failed step ends the goal's attempts (``plan_around_given``)."""
 
 
 __all__ = ["AdaConfig", "CompletionLimits", "PUBLISHED_REPLAY", "SHARED_FIELDS", "SamplingConfig"]

@@ -10,7 +10,9 @@ operator, at most ``operator_retries`` times (the authors' planner likewise trie
 operators). A failed step of a *given* operator (the environment's initial library) keeps the
 operator but forbids that ground step (``ada.planning.forbidden``), within the same retries: the
 operator is right in general and its precondition missed the case the simulator refused (ALFRED's
-``PutObjectInReceptacle`` asks for no opened receptacle). Every attempt is recorded
+``PutObjectInReceptacle`` asks for no opened receptacle); with ``plan_around_given=False`` (the
+replays of the authors' published runs) such a failure ends the goal, as in the authors' loop. Every
+attempt is recorded
 (``Attempt.excluded``: the operators left out, and the ground steps forbidden as ``(op args…)``);
 its (operator, achieved?) outcomes are what scoring counts.
 
@@ -87,6 +89,8 @@ def plan(task: Task, goal: Formula, library: Library, env: LearningEnvironment, 
             break
         step = result.steps[-1]
         if step.operator in env.initial_library:
+            if not config.plan_around_given:
+                break
             forbidden.append(PlanStep(step.operator, step.args))
             excluded.append(forbidden[-1].to_pddl())
         else:
