@@ -54,3 +54,16 @@ def test_every_published_command_resolves_the_task_set_by_one_function():
 
     assert published_task_set("crafting") == "crafting-exists"
     assert [published_task_set(b) for b in ("mining", "crafting-exists", "alfred")] == ["mining", "crafting-exists", "alfred"]
+
+
+def test_a_published_replay_keeps_the_authors_retry_rule_and_its_evaluation_follows_it(mining_run, tmp_path):
+    from ada.runs.directory import RunDirectory
+    from ada.runs.learning import runs_plan_around_given
+
+    out, _, _ = mining_run
+    assert RunDirectory(out).ada_config().plan_around_given is False
+    assert runs_plan_around_given([out]) is False
+    learn_benchmark("mining", tmp_path / "sim", llm="simulated", iterations=1, limit=3)
+    assert RunDirectory(tmp_path / "sim").ada_config().plan_around_given is True
+    # a merge of runs learned under both rules plans around (the default), as does a library alone
+    assert runs_plan_around_given([out, tmp_path / "sim"]) is True and runs_plan_around_given([]) is True

@@ -389,8 +389,9 @@ def _evaluate_command():
         problems: Optional[str] = typer.Option(None, "--problems", help="With --domain: a folder or glob of problem files."),
         given: Optional[list[str]] = typer.Option(None, "--given", help="With --domain: an operator of the domain that is given (repeatable)."),
         language: Optional[Path] = typer.Option(None, "--language", help="With --domain: a TOML file of predicate templates."),
+        around: Optional[bool] = typer.Option(None, "--plan-around-given/--given-failure-ends", help="After a given operator's step failed, plan the goal again with that ground step forbidden, or end the goal (the authors' rule). Default: the --run directories' rule (the published replays: the authors'), else plan around."),
     ) -> None:
-        from ada.runs.learning import evaluate_library, load_libraries, load_runs
+        from ada.runs.learning import evaluate_library, load_libraries, load_runs, runs_plan_around_given
         from ada.learner.config import AdaConfig
 
         if not library and not run:
@@ -414,7 +415,9 @@ def _evaluate_command():
                                                            safety_seconds=safety_seconds)
             res = evaluate_library(lib, benchmark, source=source, seed=seed, splits=split, check_station=check_station,
                                    planner=planner, data_root=str(data) if data else None, limit=limit, policy=policy,
-                                   config=AdaConfig(operator_retries=retries, planning=budget),
+                                   config=AdaConfig(operator_retries=retries, planning=budget,
+                                                    plan_around_given=(around if around is not None else
+                                                                       runs_plan_around_given(run or ()))),
                                    distinct_parameters=distinct, task_ids=task)
         except (AdaError, OSError) as e:
             typer.echo(f"error: {e}", err=True)

@@ -164,15 +164,13 @@ def _failure_counts(res) -> tuple[tuple[str, int], ...]:
 def _run_true_goals(cell: CellSpec, key: str, cell_dir: Path, deps: dict[str, str | os.PathLike]) -> CellResult:
     """The library (and low-level policy) learned in the standard Ada cell of this benchmark, LLM
     source and seed, evaluated with the tasks' true goals: ``ada evaluate BENCH --run RUN``."""
-    from ada.runs.directory import RunDirectory
-    from ada.runs.learning import evaluate_library, load_runs
+    from ada.runs.learning import evaluate_library, load_runs, runs_plan_around_given
     from ada.learner.config import AdaConfig
 
     [(dep_id, d, r)] = _dependency_results(cell, deps)
     library, policy = load_runs([d / "run"])
     station = cell.check_station if cell.check_station is not None else r.check_station is not False
-    # the retry rule the library was learned with (the published replays keep the authors')
-    around = RunDirectory(d / "run").ada_config().plan_around_given
+    around = runs_plan_around_given([d / "run"])  # the published replays keep the authors' rule
     res = evaluate_library(library, cell.dataset, source=cell.source, check_station=station, limit=cell.limit,
                            policy=policy, config=AdaConfig(planning=cell.planning, plan_around_given=around))
     label = f"no LLM calls: the library learned in {dep_id} [{r.llm_label}], evaluated with the true goals"

@@ -438,6 +438,14 @@ def load_runs(paths: Sequence[str | os.PathLike]) -> tuple[Library, Policy | Non
     return load_libraries(libs), merge_policies(policies)
 
 
+def runs_plan_around_given(paths: Sequence[str | os.PathLike]) -> bool:
+    """The retry rule the runs' libraries were learned with (``AdaConfig.plan_around_given``): False
+    when every run directory kept the authors' rule (the replays of their published runs), else
+    True (the default). ``ada evaluate --run`` and the true-goals cells evaluate with it."""
+    rules = {RunDirectory(p).ada_config().plan_around_given for p in paths}
+    return rules != {False}
+
+
 def evaluate_library(
     library: Library, benchmark: str, *, source: str = "reference", splits: Sequence[str] | None = None,
     check_station: bool = True, planner: str | None = None, data_root=None, limit: int | None = None,
