@@ -303,7 +303,13 @@ def join(lits: tuple[Template, ...], out_vars: tuple[int, ...], domains, facts: 
             for _, a, _ in new:
                 del assign[a]
 
-    rec(tuple(range(len(lits))))
+    try:
+        rec(tuple(range(len(lits))))
+    finally:
+        # ``rec`` refers to itself through its closure: a reference cycle that would keep every
+        # join's closures alive until the cyclic collector runs (after the planner call: a pass
+        # over some 60,000 objects per call). Unbinding it lets reference counting free them now.
+        rec = None  # noqa: F841
     return results
 
 

@@ -7,7 +7,7 @@ Two implementations of one algorithm, giving the same costs and best supporters 
 - :class:`PythonPropagation`, the reference, in plain Python;
 - :class:`CompiledPropagation`, the same loop compiled by numba (about ten times faster on the
   Mini Minecraft graphs; ``docs/planner.md``, "Measured"). By default (:class:`AdaptiveGraph`) a
-  process uses it once it has loaded numba, and loads numba once a call has spent
+  process uses it once it has loaded numba, and loads numba once the process has spent
   ``SWITCH_WORK`` node visits in the reference propagation, so a short call never pays the half
   second numba costs to load; ``ADA_JIT=0`` in the environment keeps the reference.
 
@@ -223,7 +223,13 @@ SWITCH_WORK = 2_000_000
 graph loads the compiled kernels: loading numba costs about half a second once per process, about
 what the reference propagation spends on a couple of million node visits, so a short call (``ada
 plan`` on a Mining task: a few evaluations of a graph of a few thousand nodes) never pays it, and
-a long one pays it once. Costs and best supporters are the same either way, node for node."""
+a long one pays it once. The visits are counted over the process, not per call (the break-even
+is the process's: a learning worker's many short calls add up to the half second as surely as one
+long call does; counted per call, each of them stayed on the reference propagation). Costs and
+best supporters are the same either way, node for node."""
+
+_reference_work = [0]
+"""Node visits the adaptive graphs of this process have spent in the reference propagation."""
 
 
 class AdaptiveGraph:
@@ -237,7 +243,6 @@ class AdaptiveGraph:
         self.n = len(parents)
         self._args = (parents, is_and, n_children, weight, sources)
         self._graph: PythonGraph | CompiledGraph
-        self._work = 0
         if kernels_loaded():
             self._graph, self._adapting = CompiledGraph(*self._args), False
         else:
@@ -249,8 +254,8 @@ class AdaptiveGraph:
 
     def start(self, state: int):
         if self._adapting:
-            self._work += self.n
-            if self._work > SWITCH_WORK:
+            _reference_work[0] += self.n
+            if _reference_work[0] > SWITCH_WORK:
                 self._adapting = False
                 if compiled_available():
                     self._graph = CompiledGraph(*self._args)
