@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ada.core.evaluate import holds
-from ada.core.formula import And, Exists, conjuncts, free_variables
+from ada.core.formula import And, Exists, free_variables
 from ada.core.problem import PlanStep
 from ada.envs.alfred import toy
 from ada.envs.alfred.goals import TASK_TYPES, UnknownTaskType, hidden_goal, nested_exists

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from ada.core.formula import Atom
-from ada.core.problem import Problem
 from ada.envs.alfred import toy
 from ada.envs.alfred.goals import hidden_goal
 from ada.envs.alfred.operators import alfred_domain, ground_truth_library

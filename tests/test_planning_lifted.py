@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from ada.core.domain import Domain, Library, Operator, Predicate, TypeDecl, Vocabulary
 from ada.core.evaluate import holds
-from ada.core.formula import And, Atom, Exists, Forall, Formula, Literal, Not, Or, Param
+from ada.core.formula import And, Atom, Exists, Formula, Literal, Not, Param
 from ada.core.problem import Plan, PlanStep, Problem
 from ada.pddl import parse_domain, parse_problem
 from ada.planning.base import PlanStatus

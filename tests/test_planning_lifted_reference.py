@@ -9,7 +9,7 @@ import json
 
 import pytest
 
-from ada.pddl import parse_domain, parse_operators, parse_problem
+from ada.pddl import parse_domain, parse_problem
 from ada.planning.base import PlanStatus
 from ada.planning.lifted import LiftedPlanner
 from ada.planning.validate import validate_plan

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import json
-import random
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ada.core import Library, Param
 from ada.envs.minecraft.ground_truth import ground_truth_library
-from ada.envs.minecraft.vocabulary import STATIC_PREDICATES, vocabulary
+from ada.envs.minecraft.vocabulary import vocabulary
 from ada.llm.types import ChatMessage
 from ada.pddl import parse_operator, parse_vocabulary
 from ada.prompts.operators import (

@@ -122,7 +122,7 @@ def formula_from_sexpr(node: SExpr, source: str = "") -> Formula:
         variables = parse_typed_list(rest[0].items, source)
         for v in variables:
             if not v.name.startswith("?"):
-                raise _err(f"quantified variable must start with '?'", rest[0], source)
+                raise _err("quantified variable must start with '?'", rest[0], source)
         body = formula_from_sexpr(rest[1], source)
         return Exists(variables, body) if kw == "exists" else Forall(variables, body)
     if kw in ("imply", "when"):

@@ -301,7 +301,7 @@ def execute_directly(simulator: Simulator, state: Any, subgoal: Subgoal, direct,
     """Run the one primitive action the step names; achieved iff the subgoal then holds."""
     try:
         action = direct(op, tuple(args))
-    except SimulatorError as e:
+    except SimulatorError:
         return SearchResult(False, (), 1, state, FailureReason.NO_NAMED_ACTION, SearchMethod.DIRECT)
     out = simulator.step(state, action)
     if out.ok and subgoal_holds(as_subgoal(subgoal), simulator.abstract(out.state)):
