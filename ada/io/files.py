@@ -109,8 +109,11 @@ def parse_json(text: str, path: str | os.PathLike, what: str = "JSON file") -> A
     try:
         return json.loads(text)
     except json.JSONDecodeError as e:
-        where = "at the end (truncated?)" if e.pos >= len(text.rstrip()) else f"at line {e.lineno}, column {e.colno}"
-        raise FileFormatError(path, f"not valid JSON {where}: {e.msg}; is this a complete {what}?") from None
+        msg, end = e.msg, e.pos >= len(text.rstrip())
+        if msg.startswith("Unterminated string"):  # json reports where the string starts; it runs to the end
+            msg, end = f"the string opened at line {e.lineno}, column {e.colno} is never closed", True
+        where = "at the end (truncated?)" if end else f"at line {e.lineno}, column {e.colno}"
+        raise FileFormatError(path, f"not valid JSON {where}: {msg}; is this a complete {what}?") from None
 
 
 def read_json(path: str | os.PathLike, what: str = "JSON file") -> Any:
