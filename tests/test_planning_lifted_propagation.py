@@ -132,29 +132,26 @@ def test_the_adaptive_graph_switches_after_its_work_and_gives_the_same_values(mo
     *graph, state, _ = random_graph(rng)
     monkeypatch.setattr(prop, "kernels_loaded", lambda: False)
     monkeypatch.setattr(prop, "SWITCH_WORK", 3 * len(graph[0]))
-    monkeypatch.setattr(prop, "_reference_work", [0])
-    g = prop.AdaptiveGraph(*graph)
     ref = PythonGraph(*graph)
-    kinds = []
-    for _ in range(6):
-        p, r = g.start(state), ref.start(state)
-        kinds.append(g.compiled)
-        p.run(-1)
-        r.run(-1)
-        assert list(p.cost) == r.cost and list(p.best) == r.best
-    assert kinds == [False, False, False, True, True, True]
+
+    def kinds(calls: int, evaluations: int) -> list[bool]:
+        """Per evaluation, compiled or not, over ``calls`` graphs (one per planner call) of
+        ``evaluations`` starts each, from a fresh process's count; values checked against the reference."""
+        monkeypatch.setattr(prop, "_reference_work", [0])
+        out = []
+        for _ in range(calls):
+            g = prop.AdaptiveGraph(*graph)
+            for _ in range(evaluations):
+                p, r = g.start(state), ref.start(state)
+                out.append(g.compiled)
+                p.run(-1)
+                r.run(-1)
+                assert list(p.cost) == r.cost and list(p.best) == r.best
+        return out
+
+    assert kinds(1, 6) == [False, False, False, True, True, True]
     # the work is the process's: two calls' graphs of two evaluations each switch in the second
-    monkeypatch.setattr(prop, "_reference_work", [0])
-    kinds = []
-    for _ in range(2):
-        h = prop.AdaptiveGraph(*graph)
-        for _ in range(2):
-            p, r = h.start(state), ref.start(state)
-            kinds.append(h.compiled)
-            p.run(-1)
-            r.run(-1)
-            assert list(p.cost) == r.cost and list(p.best) == r.best
-    assert kinds == [False, False, False, True]
+    assert kinds(2, 2) == [False, False, False, True]
     monkeypatch.setattr(prop, "kernels_loaded", lambda: True)
     assert prop.AdaptiveGraph(*graph).compiled  # a process that loaded them uses them at once
 
