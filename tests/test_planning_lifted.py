@@ -549,6 +549,62 @@ binding of two atoms whose cost is a sum, so an alternative's cost can be final 
 one's is computed."""
 
 
+def evaluate_in_full(h, state: int):
+    """What ``FFHeuristic.evaluate`` gives with every level's relaxed plan extracted (no sharing of
+    h_FF's with the levels that would repeat it): the reference for the shortcut."""
+    from ada.planning.lifted.heuristic import INF
+
+    rest = h.graph.start(state)
+    rest.run(h.goal)
+    if rest.cost[h.goal] == INF:
+        return INF, 0
+    out: list = [None] * len(h.levels)
+    for j in h._order:
+        out[j] = h._extract(rest, h.levels[j])
+    return tuple(r[0] for r in out), out[0][1]
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1))
+def test_the_portfolio_shares_h_ffs_relaxed_plan_only_where_the_others_would_repeat_it(seed):
+    """``evaluate`` takes h_FF's relaxed plan for h_1 and h_cc when h_FF's extraction met no choice
+    they could make differently (``_extract``'s ``forks``): the values and helpful atoms must be
+    those of the three extractions in full, on states along random walks."""
+    from ada.planning.lifted import heuristic as H
+
+    rng = random.Random(seed)
+    domain, problem = random_task(rng) if rng.random() < 0.3 else _recipe_task(rng)
+    for state in _walk_states(domain, problem, rng, 6):
+        gtask = _ground(domain, Problem(problem.name, problem.domain_name, problem.objects, state, problem.goal))
+        if gtask is None:
+            continue
+        assert H.FFHeuristic(gtask).evaluate(gtask.init_mask) == evaluate_in_full(H.FFHeuristic(gtask), gtask.init_mask)
+
+
+@pytest.mark.parametrize("init, extractions", [
+    # two sticks in hand: the arrow's stick, eaten by the sword, has a free alternative; no level
+    # could choose otherwise, and h_FF's relaxed plan serves all three
+    ("(stick a) (stick b)", 1),
+    # two raw things: the second stick must be paid for (h_FF 4, h_1 and h_cc 6): all three extracted
+    ("(raw a) (raw b)", 3),
+])
+def test_the_portfolio_extracts_again_only_after_a_choice_the_levels_make_differently(init, extractions, monkeypatch):
+    from ada.planning.lifted import heuristic as H
+
+    d = parse_domain(RECIPES)
+    p = parse_problem(f"(define (problem r) (:domain recipes) (:objects a b - thing) (:init {init})"
+                      " (:goal (and (arrow))))")
+    gtask = _ground(d, p)
+    calls = []
+    real = H.FFHeuristic._extract
+    monkeypatch.setattr(H.FFHeuristic, "_extract", lambda self, *a, **k: calls.append(a[1]) or real(self, *a, **k))
+    h = H.FFHeuristic(gtask)
+    value = h.evaluate(gtask.init_mask)
+    assert len(calls) == extractions
+    monkeypatch.setattr(H.FFHeuristic, "_extract", real)
+    assert value == evaluate_in_full(h, gtask.init_mask)
+
+
 def _recipe_task(rng: random.Random) -> tuple[Domain, Problem]:
     """RECIPES_LONG or RECIPES_DRY with a random stock — one stick and things raw, logs, wood or
     sticks, wet, damp or dry — and a random goal: a second supply often costs more than the rest

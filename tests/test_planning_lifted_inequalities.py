@@ -162,9 +162,14 @@ def _initial_h(domain_text: str, problem_text: str) -> tuple:
     from ada.planning.lifted.normalize import normalize
     from ada.planning.lifted.relevance import relevant_operators
 
+    from test_planning_lifted import evaluate_in_full
+
     task = normalize(with_distinct_parameters(parse_domain(domain_text)), parse_problem(problem_text))
     gtask = ground(task, relevant_operators(task), WorkMeter("grounding", 10**12, float("inf")))
-    return FFHeuristic(gtask, levels=(0, 1, 2)).evaluate(gtask.init_mask)[0]
+    value = FFHeuristic(gtask, levels=(0, 1, 2)).evaluate(gtask.init_mask)
+    # the portfolio's sharing of h_FF's relaxed plan changes nothing (an inequality repair is a choice)
+    assert value == evaluate_in_full(FFHeuristic(gtask, levels=(0, 1, 2)), gtask.init_mask)
+    return value[0]
 
 
 def test_relaxed_plan_keeps_inequalities_between_components():

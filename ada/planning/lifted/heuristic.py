@@ -98,6 +98,7 @@ class FFHeuristic:
         mask_bits = bin(task.relevant_add_mask)[:1:-1]
         relevant_add = [c == "1" for c in mask_bits] + [False] * (n_atoms - len(mask_bits))
 
+        kids: dict[int, list[int]] = {}
         # A new node is appended to ``parents``, ``n_children``, ``weight`` and ``is_and`` at once
         # (its index: ``len(parents)`` before); an edge child -> parent appends the parent to
         # ``parents[child]`` and counts one child of the parent (inlined below: a call per node or
@@ -130,6 +131,7 @@ class FFHeuristic:
                         is_and.append(True)
                         for i in ids:
                             parents[i].append(b)
+                        kids[b] = sorted(ids)
                         if not ids:
                             sources.append(b)
                     nodes.append(b)
@@ -167,6 +169,7 @@ class FFHeuristic:
                         is_and.append(False)
                         for m in members:
                             parents[m].append(node)
+                        kids[node] = sorted(members)
                     proj_nodes[k] = node
                 return node
 
@@ -227,11 +230,11 @@ class FFHeuristic:
         self._alternatives: dict[tuple[int, int, int], tuple[tuple[int, tuple[int, ...]], ...]] = {}
         self.bind_vals = bind_vals
         self.cross_neq = cross_neq
-        kids: list[list[int]] = [[] for _ in parents]
-        for child, ps in enumerate(parents):
-            for p in ps:
-                kids[p].append(child)
         self.children = kids
+        """The children of the binding AND nodes and the projection OR nodes, in node order (the
+        only nodes whose children ``_extract`` reads: an atom takes its best supporter, an effect
+        node its ``eff_info`` children); recorded as the nodes are made, instead of transposing
+        the whole graph (a sixth of the construction)."""
         self.sources = sources
         self.n_nodes = len(parents)
         self.goal = task.goal_id
@@ -272,11 +275,19 @@ class FFHeuristic:
         # h_cc's extractions last: they may compute costs above the goal's, which the others must
         # not see (each relaxed plan depends on the state alone, not on the portfolio's order)
         out: list = [None] * len(levels)
+        # the levels differ only where a consumer finds no free alternative: when h_FF's extraction
+        # never met such a choice (``_extract``'s ``forks``), h_1's and h_cc's would repeat its
+        # every step, and its result is theirs
+        forks = [False, False, False] if levels[self._order[0]] == 0 else None
         for j in self._order:
-            out[j] = self._extract(rest, levels[j])
+            level = levels[j]
+            if forks is not None and out[self._order[0]] is not None and not forks[level]:
+                out[j] = out[self._order[0]]
+            else:
+                out[j] = self._extract(rest, level, forks if level == 0 else None)
         return tuple(r[0] for r in out), out[0][1]
 
-    def _extract(self, rest, level: int) -> tuple[int, int]:
+    def _extract(self, rest, level: int, forks: list[bool] | None = None) -> tuple[int, int]:
         """(relaxed plan length, helpful-atom mask) from the best supporters.
 
         Consumption-aware: a binding whose atoms a relaxed-plan action deletes (a stick eaten by a
@@ -289,7 +300,14 @@ class FFHeuristic:
         (h_cc, consumption counting: a consumed resource is produced once per consumer, down to
         its raw materials), for the cheapest alternative by its ``h_add`` cost — computing costs
         above the goal's through ``rest`` (the evaluation's propagation) when it needs them. The
-        inequality repair below takes the cheapest compatible binding under the same rule."""
+        inequality repair below takes the cheapest compatible binding under the same rule.
+
+        ``forks`` (level 0 only): set ``forks[1]`` / ``forks[2]`` when a choice was met that level 1 /
+        level 2 could make differently — a consumer of an eaten binding without a free alternative
+        (with a payable one, for level 1), or an inequality repair whose binding is not free and
+        not known to be the cheapest (for level 2, which may compute more costs). Until such a
+        choice the three extractions take the same steps, so a level whose flag stays False would
+        return level 0's result."""
         cost, best = rest.cost, rest.best
 
         def settled(alt: int, alt_key) -> bool:
@@ -353,18 +371,25 @@ class FFHeuristic:
                             options = alts[(oi, ci, ch)] = tuple((m, cons.get((oi, ci, m), ())) for m in children_of[ch])
                         limit = 1 if level >= 2 else (0 if repaired else level)  # 1: may pay
                         while True:
-                            alt, alt_key = -1, None
+                            # the first option with the least (not free, cost) key: the cheap tests
+                            # first, the eaten-atoms test only for an option that would be taken
+                            alt, af, ac = -1, 2, INF
                             for m, em in options:
                                 cm = cost[m]
                                 if cm == INF:
                                     continue
+                                f = 0 if cm == 0 or m in seen else 1
+                                if f > limit or f > af or (f == af and cm >= ac):
+                                    continue
                                 if em and not eaten.isdisjoint(em):
                                     continue
-                                k = (0 if cm == 0 or m in seen else 1, cm)
-                                if k[0] > limit:
-                                    continue
-                                if alt_key is None or k < alt_key:
-                                    alt, alt_key = m, k
+                                alt, af, ac = m, f, cm
+                            alt_key = (af, ac)
+                            if forks is not None and alt < 0:
+                                forks[2] = True  # h_cc may compute another alternative's cost
+                                if not repaired and any(
+                                        cost[m] != INF and (not em or eaten.isdisjoint(em)) for m, em in options):
+                                    forks[1] = True  # h_1 would pay for one
                             if settled(alt, alt_key):
                                 break
                             cost, best = rest.cost, rest.best
@@ -377,17 +402,23 @@ class FFHeuristic:
                     vals = _compatible(bvals.get((oi, ci, b), ()), ci, pairs, picked)
                     if vals is None and not (ch < n_atoms or is_and[ch]):
                         while True:
-                            alt, alt_key, alt_vals = -1, None, None
+                            # the first compatible binding with the least (not free, cost) key;
+                            # compatibility tested only for one that would be taken
+                            alt, af, ac, alt_vals = -1, 2, INF, None
                             for m in children_of[ch]:
                                 cm = cost[m]
                                 if cm == INF:
                                     continue
+                                f = 0 if cm == 0 or m in seen else 1
+                                if f > af or (f == af and cm >= ac):
+                                    continue
                                 mv = _compatible(bvals.get((oi, ci, m), ()), ci, pairs, picked)
                                 if mv is None:
                                     continue
-                                k = (0 if cm == 0 or m in seen else 1, cm)
-                                if alt_key is None or k < alt_key:
-                                    alt, alt_key, alt_vals = m, k, mv
+                                alt, af, ac, alt_vals = m, f, cm, mv
+                            alt_key = (af, ac)
+                            if forks is not None and (alt < 0 or (af > 0 and ac > rest.known)):
+                                forks[2] = True  # h_cc would compute more costs first
                             if settled(alt, alt_key):
                                 break
                             cost, best = rest.cost, rest.best

@@ -50,7 +50,9 @@ def start(atoms, sources, weight, cost, head, tail, nxt):
 
 @njit(Tuple((_A, _A, float64))(_A, _A, _F, _F, _A, _A, _F, _A, _A, _A, _A, int64, float64), cache=True)
 def run(ptr, idx, weight, cost, best, remaining, acc, head, tail, nxt, st, goal, last):
-    # st: [cur, node to process next in bucket cur (-1: none left), used bucket count]
+    # st: [cur, node to process next in bucket cur (-1: none left), used bucket count]. The bucket
+    # appends are ``push`` written out: as a call returning the arrays, each append cost reference
+    # counting on three values and the loop took twice as long.
     cur, node, nb = st[0], st[1], st[2]
     while cur < nb and cur <= last:
         while node >= 0:
@@ -71,13 +73,31 @@ def run(ptr, idx, weight, cost, best, remaining, acc, head, tail, nxt, st, goal,
                         cp = a + weight[p]
                         if cp < cost[p]:
                             cost[p] = cp
-                            head, tail, nb = push(p, int(cp), head, tail, nxt, nb)
-                else:  # OR node: its first child popped is its cheapest
+                            c = int(cp)
+                            if c >= head.shape[0]:
+                                size = max(2 * head.shape[0], c + 1)
+                                h2 = np.full(size, -1, np.int64)
+                                t2 = np.full(size, -1, np.int64)
+                                h2[:head.shape[0]] = head
+                                t2[:tail.shape[0]] = tail
+                                head, tail = h2, t2
+                            if c >= nb:
+                                nb = c + 1
+                            if tail[c] < 0:
+                                head[c] = p
+                            else:
+                                nxt[tail[c]] = p
+                            tail[c] = p
+                else:  # OR node: its first child popped is its cheapest (bucket cur exists)
                     p = ~p
                     if cur < cost[p]:
                         cost[p] = cur
                         best[p] = node
-                        head, tail, nb = push(p, cur, head, tail, nxt, nb)
+                        if tail[cur] < 0:
+                            head[cur] = p
+                        else:
+                            nxt[tail[cur]] = p
+                        tail[cur] = p
             node = nxt[node]
         cur += 1
         node = head[cur] if cur < nb else -1

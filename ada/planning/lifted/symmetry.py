@@ -103,14 +103,20 @@ class Canonicalizer:
                     mapping[src] = target
         if not mapping:
             return state
+        # only the atoms naming a renamed object move (the renaming is injective on atoms, so an
+        # image never lands on an atom that stays)
         atoms, atom_id = self.atoms, self.atom_id
-        out = state
+        gone = came = 0
         for i in touched:
-            out &= ~(1 << i)
-        for i in touched:
+            for o, _ in contrib[i]:
+                if o in mapping:
+                    break
+            else:
+                continue
             a = atoms[i]
             j = atom_id.get((a[0], *(mapping.get(x, x) for x in a[1:])))
             if j is None:  # the table is closed under G; never happens, but stay safe
                 return state
-            out |= 1 << j
-        return out
+            gone |= 1 << i
+            came |= 1 << j
+        return (state & ~gone) | came
