@@ -116,7 +116,30 @@ def load_calls(directory: Path | None, quick: bool, limit: int | None) -> list[t
     return calls
 
 
+EXTRACTIONS: dict[int, int] = {}
+"""Relaxed plans extracted per level (0 h_FF, 1 h_1, 2 h_cc) in the replay: the portfolio gives h_FF's
+plan to the levels that would repeat it (``heuristic.FFHeuristic.evaluate``), so h_1 and h_cc count
+fewer than h_FF."""
+
+
+def _count_extractions() -> None:
+    from ada.planning.lifted.heuristic import FFHeuristic
+
+    if getattr(FFHeuristic._extract, "counted", False):
+        return
+    real = FFHeuristic._extract
+
+    def extract(self, rest, level, *args, **kwargs):
+        EXTRACTIONS[level] = EXTRACTIONS.get(level, 0) + 1
+        return real(self, rest, level, *args, **kwargs)
+
+    extract.counted = True  # type: ignore[attr-defined]
+    FFHeuristic._extract = extract
+
+
 def replay_once(calls) -> tuple[dict[str, dict], dict[str, list[float]]]:
+    _count_extractions()
+    EXTRACTIONS.clear()
     digests: dict[str, dict] = {}
     phases: dict[str, list[float]] = {p: [] for p in PHASES + ("total",)}
     for name, c in calls:
@@ -159,6 +182,9 @@ def replay(args) -> int:
     evals = sum(d["evaluated"] or 0 for d in digests.values())
     print(f"evaluations {evals:,}; statuses "
           + ", ".join(f"{s} {n}" for s, n in sorted(_count(d['status'] for d in digests.values()).items())))
+    names = {0: "h_FF", 1: "h_1", 2: "h_cc"}
+    print("relaxed plans extracted (last run): "
+          + ", ".join(f"{names.get(k, k)} {n:,}" for k, n in sorted(EXTRACTIONS.items())))
     if args.save:
         Path(args.save).write_text(json.dumps(digests, indent=1, sort_keys=True))
         print(f"saved {args.save}")

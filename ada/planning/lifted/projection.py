@@ -240,9 +240,17 @@ class _Prover:
         for v, dom in sch.enumerate:
             bindings = [{**b, v: x} for b in bindings for x in dom]
         out = []
+        # the inequalities as (term, is it a variable) pairs: ``_bound_pair`` inlined per binding
+        neq = [(a, a[:1] == "?", c, c[:1] == "?") for a, c in sch.neq]
         for b in bindings:
             self._spend()
-            if any(_bound_pair(a, c, b) for a, c in sch.neq):
+            violated = False
+            for a, av, c, cv in neq:
+                x = b.get(a) if av else a
+                if x is not None and x == (b.get(c) if cv else c):
+                    violated = True
+                    break
+            if violated:
                 continue
             if any((g := _ground(atom, b)) is not None and g in state for atom in sch.neg):
                 continue
@@ -354,7 +362,7 @@ def _by_pred(state: frozenset) -> dict[tuple[str, int], list[Tup]]:
 def _unify(pattern: Tup, atom: Tup, binding: dict[str, str]) -> dict[str, str] | None:
     out = binding
     for p, x in zip(pattern[1:], atom[1:]):
-        if is_variable(p):
+        if p[:1] == "?":  # is_variable(p), inlined
             v = out.get(p)
             if v is None:
                 if out is binding:

@@ -60,15 +60,18 @@ class Canonicalizer:
         self.classes = classes
         label = {o: f"#{k}" for k, cls in enumerate(classes) for o in cls}
         self.members = [o for cls in classes for o in cls]
-        # per atom id: (member, abstract key) for each class member in the atom
-        contrib: list[tuple[tuple[str, tuple[str, ...]], ...]] = []
+        # per atom id: (member, abstract key) for each class member in the atom (the key ranked)
+        contrib: list[tuple[tuple[str, tuple[str, ...]], ...]] = []  # ranked below
         for atom in gtask.atoms:
             out = []
             for o in dict.fromkeys(a for a in atom[1:] if a in label):
                 key = (atom[0], *("*" if a == o else label.get(a, a) for a in atom[1:]))
                 out.append((o, key))
             contrib.append(tuple(out))
-        self.contrib = contrib
+        # the abstract keys as their ranks among all keys: a member's signature (its keys, sorted)
+        # compares the same as a list of ranks, and ints compare faster than tuples of names
+        rank = {k: r for r, k in enumerate(sorted({k for c in contrib for _, k in c}))}
+        self.contrib = [tuple((o, rank[k]) for o, k in c) for c in contrib]
         self.with_members = sum(1 << i for i, c in enumerate(contrib) if c)  # the atoms naming a class member
         self.atoms = gtask.atoms
         self.atom_id = gtask.atom_id
@@ -86,7 +89,7 @@ class Canonicalizer:
 
     def _canonical(self, state: int) -> int:
         contrib = self.contrib
-        sig: dict[str, list[tuple[str, ...]]] = {o: [] for o in self.members}
+        sig: dict[str, list[int]] = {o: [] for o in self.members}
         touched: list[int] = []
         bits = bin(state & self.with_members)[:1:-1]  # only these atoms contribute
         i = bits.find("1")
