@@ -499,14 +499,9 @@ def test_resumed_propagation_gives_what_a_complete_one_gives(compiled, seed):
     from ada.planning.lifted import heuristic as H
     from ada.planning.lifted import propagation as P
 
-    rng = random.Random(seed)
-    domain, problem = random_task(rng) if rng.random() < 0.3 else _recipe_task(rng)
     cls = P.CompiledPropagation if compiled else P.PythonPropagation
     lazy_run = cls.run
-    for state in _walk_states(domain, problem, rng, 6):
-        gtask = _ground(domain, Problem(problem.name, problem.domain_name, problem.objects, state, problem.goal))
-        if gtask is None:
-            continue
+    for gtask in _walked_ground_tasks(seed):
         lazy = H.FFHeuristic(gtask, levels=(2,), compiled=compiled).evaluate(gtask.init_mask)
         try:
             cls.run = lambda self, goal, last=H.INF: lazy_run(self, -1, last)  # never stop at the goal
@@ -527,12 +522,7 @@ def test_compiled_and_reference_propagation_give_the_same_heuristic(seed):
     costs (``propagation.py``), on states along random walks."""
     from ada.planning.lifted import heuristic as H
 
-    rng = random.Random(seed)
-    domain, problem = random_task(rng) if rng.random() < 0.3 else _recipe_task(rng)
-    for state in _walk_states(domain, problem, rng, 6):
-        gtask = _ground(domain, Problem(problem.name, problem.domain_name, problem.objects, state, problem.goal))
-        if gtask is None:
-            continue
+    for gtask in _walked_ground_tasks(seed):
         ref = H.FFHeuristic(gtask, compiled=False).evaluate(gtask.init_mask)
         assert H.FFHeuristic(gtask, compiled=True).evaluate(gtask.init_mask) == ref
 
@@ -547,6 +537,17 @@ RECIPES_DRY = RECIPES_LONG.replace("recipes-long", "recipes-dry").replace(
 """RECIPES_LONG where forging and fletching also need the stick dry (two steps from wet): a
 binding of two atoms whose cost is a sum, so an alternative's cost can be final before a cheaper
 one's is computed."""
+
+
+def _walked_ground_tasks(seed: int):
+    """The grounded tasks of the states along a random walk (6 steps) in a random task (30 %) or a
+    recipe task, from ``seed``; states whose goal grounding proves unreachable are left out."""
+    rng = random.Random(seed)
+    domain, problem = random_task(rng) if rng.random() < 0.3 else _recipe_task(rng)
+    for state in _walk_states(domain, problem, rng, 6):
+        gtask = _ground(domain, Problem(problem.name, problem.domain_name, problem.objects, state, problem.goal))
+        if gtask is not None:
+            yield gtask
 
 
 def evaluate_in_full(h, state: int):
@@ -572,12 +573,7 @@ def test_the_portfolio_shares_h_ffs_relaxed_plan_only_where_the_others_would_rep
     those of the three extractions in full, on states along random walks."""
     from ada.planning.lifted import heuristic as H
 
-    rng = random.Random(seed)
-    domain, problem = random_task(rng) if rng.random() < 0.3 else _recipe_task(rng)
-    for state in _walk_states(domain, problem, rng, 6):
-        gtask = _ground(domain, Problem(problem.name, problem.domain_name, problem.objects, state, problem.goal))
-        if gtask is None:
-            continue
+    for gtask in _walked_ground_tasks(seed):
         assert H.FFHeuristic(gtask).evaluate(gtask.init_mask) == evaluate_in_full(H.FFHeuristic(gtask), gtask.init_mask)
 
 
